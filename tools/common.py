@@ -1,0 +1,93 @@
+"""Small helpers shared by the ``aar`` subcommands: JSON output, argument parsers,
+atomic file writes."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from link.params import check_range
+
+
+def to_jsonable(obj: Any) -> Any:
+    """Convert numpy scalars/arrays (and nested containers) to plain JSON types."""
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, complex):
+        return [obj.real, obj.imag]
+    return obj
+
+
+def print_json(obj: Any) -> None:
+    json.dump(to_jsonable(obj), sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+def float_in(name: str, lo: float | None, hi: float | None):  # noqa: ANN201
+    """argparse type: a float in [lo, hi]; a bad value is a ParamError naming ``name``."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+            check_range(name, value, lo, hi)
+        except ValueError as exc:
+            # ArgumentTypeError's message is what argparse prints: one line, exit 2.
+            raise argparse.ArgumentTypeError(str(exc)) from None
+        return value
+
+    parse.__name__ = name
+    return parse
+
+
+def float_list(name: str, n: int | None = None):  # noqa: ANN201
+    """argparse type: comma-separated floats (exactly ``n`` of them if given)."""
+
+    def parse(text: str) -> list[float]:
+        try:
+            values = [float(t) for t in text.split(",") if t.strip()]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}: not a list of numbers: {text!r}") from None
+        if n is not None and len(values) != n:
+            raise argparse.ArgumentTypeError(
+                f"{name}: expected {n} comma-separated numbers, got {len(values)}"
+            )
+        return values
+
+    parse.__name__ = name
+    return parse
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temporary file and rename: never a half file."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    atomic_write_bytes(path, text.encode())
