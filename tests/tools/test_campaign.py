@@ -1,0 +1,302 @@
+"""The campaign's file logic: reproducible files, interruption and --resume, the summary
+statistics, bad arguments. The docking itself is replaced by :func:`fake_runner` (the real
+closed loop is tested with the closed loop)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tools.campaign import (
+    CampaignConfig,
+    CampaignError,
+    csv_columns,
+    read_runs_csv,
+    run_campaign,
+    summarize,
+)
+from tools.cli import main
+from tools.closed_loop import RunResult
+
+HERE = f"{__name__}"  # workers import this module by name (spawn copies sys.path)
+STOP_AT = 2  # the interrupting runners stop at run index 2
+
+
+def fake_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
+    """Stands in for the closed loop *only* to exercise the campaign's file logic: a
+    deterministic function of (draw, controller) shaped like a RunResult with histories. It
+    is no model of the docking; the real closed loop is tested elsewhere."""
+    gain = 1.0 if controller == "standard" else 0.5
+    t = np.linspace(0.0, 4.0, 41)
+    e0 = np.array(draw.delta0_m) + np.array([0.0, 0.02 * draw.crosswind_kt, 0.0])
+    e = gain * e0[None, :] * np.exp(-t)[:, None]
+    p = e + np.array([-5.0, 0.0, 0.0])[None, :] * (1.0 - t / 4.0)[:, None]
+    err = gain * (0.05 + 0.06 * abs(draw.crosswind_kt))
+    return RunResult(
+        index=draw.index,
+        root_seed=draw.root_seed,
+        controller=controller,
+        crosswind_kt=draw.crosswind_kt,
+        delta0_m=draw.delta0_m,
+        docked=True,
+        success=err <= 0.2,
+        docking_time_s=4.0,
+        error_m=err,
+        error_N_m=(0.0, err, 0.0),
+        closure_rate_m_s=1.25,
+        lateral_rel_vel_m_s=0.1 * gain,
+        vertical_rel_vel_m_s=-0.05 * gain,
+        inside_basket=err <= 0.3,
+        delta_D_m_s2=0.1 + 0.01 * abs(draw.crosswind_kt),
+        delta_R_m_s2=0.3 * gain + 0.001 * draw.index,
+        e_norm_max_m=float(np.linalg.norm(e, axis=1).max()),
+        wall_s=0.0,  # fixed, so that runs.csv is byte-reproducible
+        history={"t_s": t, "e_m": e, "e_dot_m_s": -e, "p_PD_N_m": p, "a_D_N_m_s2": 0 * e},
+    )
+
+
+def interrupted_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
+    """fake_runner, but Ctrl-C arrives during run STOP_AT."""
+    if draw.index == STOP_AT:
+        raise KeyboardInterrupt
+    return fake_runner(draw, controller, **options)
+
+
+def killed_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
+    """fake_runner, but the worker process dies (no cleanup at all) during run STOP_AT."""
+    if draw.index == STOP_AT:
+        os._exit(7)
+    return fake_runner(draw, controller, **options)
+
+
+def _cfg(out: Path, runner: str = "fake_runner", **kw) -> CampaignConfig:  # noqa: ANN003
+    base = dict(
+        runs=5,
+        seed=11,
+        controllers=("standard", "probe"),
+        out=out,
+        workers=2,
+        runner=f"{HERE}:{runner}",
+        plots=False,
+    )
+    base.update(kw)
+    return CampaignConfig(**base)  # type: ignore[arg-type]
+
+
+def _tree(out: Path) -> dict[str, bytes]:
+    return {
+        str(p.relative_to(out)): p.read_bytes()
+        for p in sorted(out.rglob("*"))
+        if p.is_file() and p.name not in ("manifest.json", "summary.json")
+    }
+
+
+def _no_wall(summary: dict) -> dict:
+    return {k: v for k, v in summary.items() if k != "wall_s"}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    """One uninterrupted campaign, shared by the tests that compare against it."""
+    out = tmp_path_factory.mktemp("ref") / "c"
+    return out, run_campaign(_cfg(out), progress=False)
+
+
+def test_same_seed_gives_identical_files(reference: tuple[Path, dict], tmp_path: Path) -> None:
+    ref_out, ref_summary = reference
+    out = tmp_path / "again"
+    summary = run_campaign(_cfg(out, workers=1), progress=False)  # another worker count too
+    assert _tree(out) == _tree(ref_out)
+    assert len(list((out / "histories").glob("*.npz"))) == 10
+    assert _no_wall(summary) == _no_wall(ref_summary)
+    m1 = json.loads((out / "manifest.json").read_text())
+    m0 = json.loads((ref_out / "manifest.json").read_text())
+    assert m1["draws"] == m0["draws"] and len(m1["draws"]) == 5
+    assert set(m1["versions"]) >= {"numpy", "scipy", "numba", "pymavlink", "zenoh", "python"}
+    assert m1["git_revision"]
+    # a different seed is a different campaign
+    other = run_campaign(_cfg(tmp_path / "other", seed=12), progress=False)
+    assert other["controllers"] != summary["controllers"]
+
+
+def test_csv_holds_every_scalar_field(reference: tuple[Path, dict]) -> None:
+    out, _ = reference
+    header = (out / "runs.csv").read_text().splitlines()[0].split(",")
+    assert header == csv_columns()
+    recs = read_runs_csv(out / "runs.csv")
+    assert [(r["controller"], r["index"]) for r in recs] == [
+        (c, i) for c in ("standard", "probe") for i in range(5)
+    ]
+    # floats are written with repr(), so they read back exactly
+    doc = json.loads((out / "runs" / "probe_0003.json").read_text())["result"]
+    assert recs[8] == doc
+    with np.load(out / "histories" / "probe_0003.npz") as z:
+        assert z["e_m"].shape == (41, 3)
+
+
+def test_summary_against_hand_computation(reference: tuple[Path, dict]) -> None:
+    out, summary = reference
+    recs = read_runs_csv(out / "runs.csv")
+    for c in ("standard", "probe"):
+        rs = [r for r in recs if r["controller"] == c]
+        err = [r["error_m"] for r in rs]
+        n = len(err)
+        mean = sum(err) / n
+        std = math.sqrt(sum((x - mean) ** 2 for x in err) / (n - 1))  # sample std, ddof = 1
+        dD = max(r["delta_D_m_s2"] for r in rs)
+        dR = max(r["delta_R_m_s2"] for r in rs)
+        bound = (dD + dR) / 0.37  # sigma_min(diag(0.41, 0.37, 35)) = 0.37
+        s = summary["controllers"][c]
+        # 1e-12: a few float roundings on numbers of order 1
+        assert s["runs"] == 5
+        assert s["mean_error_m"] == pytest.approx(mean, abs=1e-12)
+        assert s["std_error_m"] == pytest.approx(std, abs=1e-12)
+        assert s["success_rate"] == sum(r["success"] for r in rs) / n
+        assert s["delta_D"] == dD and s["delta_R"] == dR
+        assert s["bound_m"] == pytest.approx(bound, abs=1e-12)
+        assert s["max_e_norm_m"] == max(r["e_norm_max_m"] for r in rs)
+        assert s["bound_violations"] == sum(r["e_norm_max_m"] > bound for r in rs)
+    assert json.loads((out / "summary.json").read_text())["controllers"] == summary["controllers"]
+
+
+def test_summary_counts_bound_violations() -> None:
+    rec = {
+        "controller": "probe",
+        "error_m": 0.1,
+        "success": True,
+        "delta_D_m_s2": 0.1,
+        "delta_R_m_s2": 0.27,
+        "e_norm_max_m": 0.5,
+        "index": 0,
+    }
+    over = dict(rec, index=1, e_norm_max_m=1.5)  # bound = 0.37 / 0.37 = 1 m
+    s = summarize([rec, over], ["probe"])["probe"]
+    assert s["bound_m"] == pytest.approx(1.0, abs=1e-12)
+    assert s["bound_violations"] == 1 and s["max_e_norm_m"] == 1.5
+    assert s["std_error_m"] == 0.0 and s["success_rate"] == 1.0
+
+
+@pytest.mark.parametrize("runner", ["interrupted_runner", "killed_runner"])
+def test_interrupted_campaign_resumes_to_the_same_summary(
+    runner: str, reference: tuple[Path, dict], tmp_path: Path
+) -> None:
+    ref_out, ref_summary = reference
+    out = tmp_path / "c"
+    expected = KeyboardInterrupt if runner == "interrupted_runner" else CampaignError
+    with pytest.raises(expected):
+        run_campaign(_cfg(out, runner, workers=1), progress=False)
+    assert not (out / "summary.json").exists()
+    recs = read_runs_csv(out / "runs.csv")  # complete and readable
+    done = {(r["controller"], r["index"]) for r in recs}
+    assert {(c, i) for c in ("standard", "probe") for i in range(STOP_AT)} <= done
+    assert ("standard", STOP_AT) not in done
+    for c, i in done:  # every listed run has its history
+        assert (out / "histories" / f"{c}_{i:04d}.npz").is_file()
+    summary = run_campaign(_cfg(out, resume=True), progress=False)
+    assert _no_wall(summary) == _no_wall(ref_summary)
+    assert _tree(out) == _tree(ref_out)
+
+
+def test_resume_skips_complete_runs(reference: tuple[Path, dict], tmp_path: Path) -> None:
+    import shutil
+
+    ref_out, ref_summary = reference
+    out = tmp_path / "c"
+    shutil.copytree(ref_out, out)
+    (out / "runs" / "probe_0004.json").unlink()  # one run lost
+    (out / "histories" / "standard_0001.npz").write_bytes(b"PK")  # one history torn
+    # A runner that only works for the two damaged runs: the others must be skipped.
+    summary = run_campaign(_cfg(out, "only_damaged_runner", resume=True), progress=False)
+    assert _no_wall(summary) == _no_wall(ref_summary)
+    assert _tree(out) == _tree(ref_out)
+
+
+def only_damaged_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
+    """fake_runner for the two runs test_resume_skips_complete_runs damages; fails otherwise."""
+    if (controller, draw.index) not in {("probe", 4), ("standard", 1)}:
+        raise AssertionError(f"run {controller} #{draw.index} should have been skipped")
+    return fake_runner(draw, controller, **options)
+
+
+def test_existing_campaign_needs_resume(reference: tuple[Path, dict]) -> None:
+    out, _ = reference
+    with pytest.raises(ValueError, match="^out: .*--resume"):
+        run_campaign(_cfg(out), progress=False)
+    with pytest.raises(ValueError, match="^seed: "):
+        run_campaign(_cfg(out, seed=3, resume=True), progress=False)
+
+
+def test_cli_json_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "c"
+    argv = [
+        "campaign",
+        "--runs",
+        "2",
+        "--seed",
+        "11",
+        "--controllers",
+        "probe",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+        "--json",
+        "--max-time-s",
+        "30",
+        "--runner",
+        f"{HERE}:fake_runner",
+    ]
+    assert main(argv) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert set(summary) == {"controllers", "wall_s"}
+    assert set(summary["controllers"]) == {"probe"}
+    assert set(summary["controllers"]["probe"]) == {
+        "runs",
+        "mean_error_m",
+        "std_error_m",
+        "success_rate",
+        "delta_D",
+        "delta_R",
+        "bound_m",
+        "max_e_norm_m",
+        "bound_violations",
+    }
+    man = json.loads((out / "manifest.json").read_text())
+    assert man["parameters"]["options"] == {"max_time_s": 30.0}
+    assert len(list((out / "figures").glob("*.png"))) == 4
+
+
+@pytest.mark.parametrize(
+    ("args", "field"),
+    [
+        (["--controllers", "standard,lqr"], "controllers"),
+        (["--runs", "0"], "runs"),
+        (["--runs", "many"], "runs"),
+        (["--seed", "-1"], "seed"),
+        (["--workers", "0"], "workers"),
+        (["--max-time-s", "-3"], "max_time_s"),
+        (["--out", "FILE"], "out"),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line(args: list[str], field: str, tmp_path: Path) -> None:
+    afile = tmp_path / "a_file"
+    afile.write_text("x")
+    argv = ["--out", str(tmp_path / "c"), *[str(afile) if a == "FILE" else a for a in args]]
+    res = subprocess.run(
+        [sys.executable, "-m", "tools.cli", "campaign", *argv],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0], res.stderr
+    assert "Traceback" not in res.stderr
+    assert not (tmp_path / "c").exists()

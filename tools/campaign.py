@@ -1,0 +1,527 @@
+"""Monte-Carlo docking campaign: fly every controller on the same per-run draws, in parallel
+worker processes, and keep the results as files that survive an interruption.
+
+Run ``i`` of root seed ``S`` is ``plant_sim.runs.draw_run(S, i)`` for every controller. The
+docking itself is flown by a *runner*, a function ``runner(draw, controller, **options) ->
+RunResult`` named ``"module:function"`` (default :data:`DEFAULT_RUNNER`, the in-process
+closed loop); it is resolved by name inside each worker, so any importable function will do.
+
+Files written into the output directory ``DIR``::
+
+    manifest.json                       resolved parameters, per-run draws, git revision,
+                                        package versions, start time
+    runs/<controller>_<index:04d>.json  one finished run: every scalar field of RunResult and
+                                        the size and SHA-256 of its history file; written
+                                        atomically by the worker, *after* its history, so a
+                                        JSON that exists names a complete run
+    histories/<controller>_<index:04d>.npz
+                                        the run's time histories (RunResult.history),
+                                        compressed, byte-reproducible (fixed zip timestamps)
+    runs.csv                            one row per (controller, run), regenerated atomically
+                                        from runs/*.json periodically and at the end
+    summary.json                        per-controller statistics (:func:`summarize`), wall_s
+    figures/*.png                       the paper's Figs. 5-8 (``tools.plots``)
+
+Statistics (:func:`summarize`): mean and sample standard deviation (ddof = 1, 0 for a single
+run) of the docking error over all runs of a controller; success rate as a fraction in [0, 1];
+delta_D, delta_R the maxima over runs of the per-run maxima; ``bound_m`` the paper's bound
+(eq. 16) (delta_D + delta_R) / sigma_min(K_P); ``bound_violations`` the runs whose max_t
+||e(t)|| exceeds it.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import importlib
+import importlib.metadata
+import io
+import json
+import math
+import multiprocessing
+import os
+import platform
+import subprocess
+import sys
+import time
+import zipfile
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from link.params import ParamError
+from plant_sim.runs import RunDraw, draw_run
+from tools.closed_loop import CONTROLLERS, RunResult
+from tools.common import atomic_write_bytes, atomic_write_text, to_jsonable
+
+DEFAULT_RUNNER = "tools.closed_loop:fly_docking"
+# Outer-loop position gain K_P, diagonal (DESIGN.md "Gains"; paper §VI). Used for the bound
+# when the options do not name other gains.
+DEFAULT_KP_DIAG = (0.41, 0.37, 35.0)
+SUCCESS_ERROR_M = 0.2  # DESIGN.md: success when the docking error is <= 0.2 m
+SCHEMA = 1  # version of the per-run JSON and manifest layout
+CSV_PERIOD_S = 5.0  # regenerate runs.csv at most this often while the campaign runs
+PACKAGES = {  # manifest name -> distribution name
+    "numpy": "numpy",
+    "scipy": "scipy",
+    "numba": "numba",
+    "pymavlink": "pymavlink",
+    "zenoh": "eclipse-zenoh",
+    "matplotlib": "matplotlib",
+}
+
+# RunResult's scalar fields, in declaration order (the history dict is not a scalar).
+RESULT_FIELDS = tuple(f.name for f in dataclasses.fields(RunResult) if f.name != "history")
+_VECTOR_FIELDS = ("delta0_m", "error_N_m")  # 3-tuples, one CSV column per component
+_BOOL_FIELDS = ("docked", "success", "inside_basket")
+_INT_FIELDS = ("index", "root_seed")
+_STR_FIELDS = ("controller",)
+
+
+class CampaignError(RuntimeError):
+    """A campaign that could not finish (a run failed, a worker died); its finished runs are
+    on disk and ``--resume`` completes the rest."""
+
+
+@dataclass(frozen=True)
+class CampaignConfig:
+    """What to fly. ``options`` are passed to the runner as keyword arguments (JSON values);
+    ``workers`` None means one per core."""
+
+    runs: int
+    seed: int
+    controllers: tuple[str, ...]
+    out: Path
+    workers: int | None = None
+    options: dict[str, Any] = field(default_factory=dict)
+    runner: str = DEFAULT_RUNNER
+    resume: bool = False
+    plots: bool = True
+
+
+# --------------------------------------------------------------------------- file layout
+
+
+def run_stem(controller: str, index: int) -> str:
+    return f"{controller}_{index:04d}"
+
+
+def run_json_path(out: Path, controller: str, index: int) -> Path:
+    return Path(out) / "runs" / f"{run_stem(controller, index)}.json"
+
+
+def history_path(out: Path, controller: str, index: int) -> Path:
+    return Path(out) / "histories" / f"{run_stem(controller, index)}.npz"
+
+
+def csv_columns() -> list[str]:
+    cols: list[str] = []
+    for name in RESULT_FIELDS:
+        if name in _VECTOR_FIELDS:
+            cols += [f"{name}_{k}" for k in range(3)]
+        else:
+            cols.append(name)
+    return cols
+
+
+# --------------------------------------------------------------------------- pure helpers
+
+
+def resolve_runner(spec: str) -> Callable[..., RunResult]:
+    """``"package.module:function"`` -> the function."""
+    modname, sep, funcname = spec.partition(":")
+    if not sep or not modname or not funcname:
+        raise ParamError("runner", f"expected 'module:function', got {spec!r}")
+    try:
+        func = getattr(importlib.import_module(modname), funcname)
+    except (ImportError, AttributeError) as exc:
+        raise ParamError("runner", f"cannot load {spec!r}: {exc}") from None
+    if not callable(func):
+        raise ParamError("runner", f"{spec!r} is not callable")
+    return func  # type: ignore[no-any-return]
+
+
+def result_record(result: RunResult) -> dict[str, Any]:
+    """Every scalar field of ``result`` as plain JSON values (3-tuples as lists)."""
+    rec: dict[str, Any] = {}
+    for name in RESULT_FIELDS:
+        v = getattr(result, name)
+        if name in _VECTOR_FIELDS:
+            rec[name] = [float(x) for x in v]
+        elif name in _BOOL_FIELDS:
+            rec[name] = bool(v)
+        elif name in _INT_FIELDS:
+            rec[name] = int(v)
+        elif name in _STR_FIELDS:
+            rec[name] = str(v)
+        else:
+            rec[name] = float(v)
+    return rec
+
+
+def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
+    """A compressed .npz (readable by ``numpy.load``) whose bytes depend only on the arrays:
+    numpy's own ``savez_compressed`` stamps the current time into the zip entries."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name in sorted(arrays):
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            with zf.open(info, "w", force_zip64=True) as fh:
+                arr = np.ascontiguousarray(np.asarray(arrays[name]))
+                np.lib.format.write_array(fh, arr, allow_pickle=False)
+    return buf.getvalue()
+
+
+def sigma_min(kp_diag: Sequence[float] | np.ndarray) -> float:
+    """Smallest singular value of K_P (a diagonal given by its 3 entries, or a 3x3 matrix)."""
+    K = np.asarray(kp_diag, dtype=float)
+    if K.ndim == 1:
+        K = np.diag(K)
+    return float(np.linalg.svd(K, compute_uv=False).min())
+
+
+def error_bound_m(delta_D: float, delta_R: float, kp_diag: Sequence[float]) -> float:
+    """The paper's ultimate bound on ||e|| (eq. 16 / Corollary 1): (δ_D + δ_R)/σ_min(K_P).
+    Kept here as one small function until ``fcs.bound`` provides it (same formula)."""
+    return (float(delta_D) + float(delta_R)) / sigma_min(kp_diag)
+
+
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def summarize(
+    records: Iterable[dict[str, Any]],
+    controllers: Sequence[str],
+    kp_diag: Sequence[float] = DEFAULT_KP_DIAG,
+) -> dict[str, dict[str, Any]]:
+    """Per-controller statistics of finished runs (see module doc). ``records`` as returned by
+    :func:`result_record` / :func:`read_runs_csv`. A controller without runs gets zeros."""
+    by_ctrl: dict[str, list[dict[str, Any]]] = {c: [] for c in controllers}
+    for r in records:
+        if r["controller"] in by_ctrl:
+            by_ctrl[r["controller"]].append(r)
+    out: dict[str, dict[str, Any]] = {}
+    for c in controllers:
+        rs = sorted(by_ctrl[c], key=lambda r: r["index"])
+        n = len(rs)
+        err = np.array([r["error_m"] for r in rs], dtype=float)
+        dD = max((float(r["delta_D_m_s2"]) for r in rs), default=0.0)
+        dR = max((float(r["delta_R_m_s2"]) for r in rs), default=0.0)
+        bound = error_bound_m(dD, dR, kp_diag)
+        emax = np.array([r["e_norm_max_m"] for r in rs], dtype=float)
+        out[c] = {
+            "runs": n,
+            "mean_error_m": _finite_or_none(float(err.mean())) if n else None,
+            "std_error_m": (
+                _finite_or_none(float(err.std(ddof=1))) if n > 1 else (0.0 if n else None)
+            ),
+            "success_rate": (sum(bool(r["success"]) for r in rs) / n) if n else None,
+            "delta_D": _finite_or_none(dD),
+            "delta_R": _finite_or_none(dR),
+            "bound_m": _finite_or_none(bound),
+            "max_e_norm_m": _finite_or_none(float(emax.max())) if n else None,
+            "bound_violations": int(np.sum(~(emax <= bound))) if n else 0,
+        }
+    return out
+
+
+# --------------------------------------------------------------------------- result files
+
+
+def write_runs_csv(out: Path, records: Iterable[dict[str, Any]]) -> Path:
+    """runs.csv from ``records`` (sorted by controller order of appearance, then index)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(csv_columns())
+    for r in records:
+        row: list[Any] = []
+        for name in RESULT_FIELDS:
+            v = r[name]
+            if name in _VECTOR_FIELDS:
+                row += [repr(float(x)) for x in v]
+            elif isinstance(v, bool):
+                row.append("true" if v else "false")
+            elif isinstance(v, float):
+                row.append(repr(v))
+            else:
+                row.append(v)
+        w.writerow(row)
+    path = Path(out) / "runs.csv"
+    atomic_write_text(path, buf.getvalue())
+    return path
+
+
+def read_runs_csv(path: Path) -> list[dict[str, Any]]:
+    """The records of a runs.csv, typed back as :func:`result_record` gives them."""
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    recs = []
+    for row in rows:
+        rec: dict[str, Any] = {}
+        for name in RESULT_FIELDS:
+            if name in _VECTOR_FIELDS:
+                rec[name] = [float(row[f"{name}_{k}"]) for k in range(3)]
+            elif name in _BOOL_FIELDS:
+                rec[name] = row[name] == "true"
+            elif name in _INT_FIELDS:
+                rec[name] = int(row[name])
+            elif name in _STR_FIELDS:
+                rec[name] = row[name]
+            else:
+                rec[name] = float(row[name])
+        recs.append(rec)
+    return recs
+
+
+def load_run(out: Path, controller: str, index: int, root_seed: int) -> dict[str, Any] | None:
+    """The record of a finished run, or None unless its JSON parses, names this run and its
+    history file exists with the recorded size (a complete run)."""
+    p = run_json_path(out, controller, index)
+    try:
+        doc = json.loads(p.read_text())
+        rec = doc["result"]
+        if (
+            doc.get("schema") != SCHEMA
+            or rec["controller"] != controller
+            or rec["index"] != index
+            or rec["root_seed"] != root_seed
+            or any(name not in rec for name in RESULT_FIELDS)
+        ):
+            return None
+        h = Path(out) / doc["history"]["file"]
+        if h.stat().st_size != int(doc["history"]["bytes"]):
+            return None
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return rec  # type: ignore[no-any-return]
+
+
+def fly_and_store(
+    runner: str, out: str, draw: RunDraw, controller: str, options: dict[str, Any]
+) -> dict[str, Any]:
+    """Worker: fly one run, write its history then its JSON (both atomic), return its record."""
+    result = resolve_runner(runner)(draw, controller, **options)
+    if result.index != draw.index or result.controller != controller:
+        raise CampaignError(
+            f"runner returned run {result.controller} #{result.index} "
+            f"for {controller} #{draw.index}"
+        )
+    rec = result_record(result)
+    data = npz_bytes(result.history)
+    hpath = history_path(Path(out), controller, draw.index)
+    atomic_write_bytes(hpath, data)
+    doc = {
+        "schema": SCHEMA,
+        "result": rec,
+        "history": {
+            "file": f"histories/{hpath.name}",
+            "bytes": len(data),
+            "sha256": hashlib.sha256(data).hexdigest(),
+        },
+    }
+    atomic_write_text(
+        run_json_path(Path(out), controller, draw.index), json.dumps(doc, indent=1) + "\n"
+    )
+    return rec
+
+
+# --------------------------------------------------------------------------- manifest
+
+
+def git_revision() -> str:
+    here = Path(__file__).resolve().parent
+    try:
+        res = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10
+        )
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    rev = res.stdout.strip()
+    return rev if res.returncode == 0 and rev else "unknown"
+
+
+def package_versions() -> dict[str, str]:
+    versions = {"python": platform.python_version()}
+    for name, dist in PACKAGES.items():
+        try:
+            versions[name] = importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def build_manifest(cfg: CampaignConfig, draws: Sequence[RunDraw], workers: int) -> dict[str, Any]:
+    return {
+        "schema": SCHEMA,
+        "parameters": {
+            "runs": cfg.runs,
+            "seed": cfg.seed,
+            "controllers": list(cfg.controllers),
+            "workers": workers,
+            "runner": cfg.runner,
+            "options": to_jsonable(cfg.options),
+            "kp_diag": list(_kp_diag(cfg.options)),
+            "success_error_m": SUCCESS_ERROR_M,
+        },
+        "draws": [dataclasses.asdict(d) for d in draws],
+        "git_revision": git_revision(),
+        "versions": package_versions(),
+        "start_time_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+    }
+
+
+def _kp_diag(options: dict[str, Any]) -> tuple[float, float, float]:
+    kp = options.get("kp", DEFAULT_KP_DIAG)
+    try:
+        vals = tuple(float(x) for x in kp)
+    except (TypeError, ValueError):
+        raise ParamError("options.kp", f"expected three numbers, got {kp!r}") from None
+    if len(vals) != 3:
+        raise ParamError("options.kp", f"expected three numbers, got {len(vals)}")
+    return vals  # type: ignore[return-value]
+
+
+# --------------------------------------------------------------------------- the campaign
+
+
+def validate(cfg: CampaignConfig) -> None:
+    """Raise :class:`ParamError` naming the first bad field of ``cfg``."""
+    if cfg.runs < 1:
+        raise ParamError("runs", f"must be >= 1, got {cfg.runs}")
+    if cfg.seed < 0:
+        raise ParamError("seed", f"must be >= 0, got {cfg.seed}")
+    if not cfg.controllers:
+        raise ParamError("controllers", "no controller named")
+    for c in cfg.controllers:
+        if c not in CONTROLLERS:
+            raise ParamError("controllers", f"unknown controller {c!r} (known: {CONTROLLERS})")
+    if len(set(cfg.controllers)) != len(cfg.controllers):
+        raise ParamError("controllers", f"repeated name in {list(cfg.controllers)}")
+    if cfg.workers is not None and cfg.workers < 1:
+        raise ParamError("workers", f"must be >= 1, got {cfg.workers}")
+    out = Path(cfg.out)
+    if out.exists() and not out.is_dir():
+        raise ParamError("out", f"{out} exists and is not a directory")
+    _kp_diag(cfg.options)
+    if not cfg.resume and (out / "manifest.json").exists():
+        raise ParamError("out", f"{out} already holds a campaign (use --resume or a new DIR)")
+    if cfg.resume and (out / "manifest.json").exists():
+        try:
+            old = json.loads((out / "manifest.json").read_text())["parameters"]
+        except (OSError, ValueError, KeyError, TypeError):
+            raise ParamError("out", f"{out / 'manifest.json'} is unreadable") from None
+        if old.get("seed") != cfg.seed:
+            raise ParamError("seed", f"{cfg.seed} differs from the campaign's {old.get('seed')}")
+        if old.get("options") != to_jsonable(cfg.options):
+            raise ParamError("options", "differ from the campaign's; resume with the same ones")
+
+
+def collect(out: Path, cfg: CampaignConfig) -> list[dict[str, Any]]:
+    """Records of the complete runs among those ``cfg`` names, in (controller, index) order."""
+    recs = []
+    for c in cfg.controllers:
+        for i in range(cfg.runs):
+            rec = load_run(out, c, i, cfg.seed)
+            if rec is not None:
+                recs.append(rec)
+    return recs
+
+
+def run_campaign(cfg: CampaignConfig, *, progress: bool = True) -> dict[str, Any]:
+    """Fly the campaign ``cfg`` (skipping complete runs when ``cfg.resume``), write its files
+    and return the summary. On KeyboardInterrupt, a failed run or a dead worker the finished
+    runs stay on disk (runs.csv regenerated from them) and the exception propagates
+    (:class:`CampaignError` for failures)."""
+    from tqdm import tqdm
+
+    validate(cfg)
+    t0 = time.perf_counter()
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    draws = [draw_run(cfg.seed, i) for i in range(cfg.runs)]
+    done = {(r["controller"], r["index"]) for r in collect(out, cfg)} if cfg.resume else set()
+    # Interleave controllers so both results of run i arrive together.
+    todo = [(c, i) for i in range(cfg.runs) for c in cfg.controllers if (c, i) not in done]
+    workers = cfg.workers or os.cpu_count() or 1
+    workers = max(1, min(workers, len(todo)))
+    atomic_write_text(
+        out / "manifest.json", json.dumps(build_manifest(cfg, draws, workers), indent=1) + "\n"
+    )
+    if todo:
+        _fly(cfg, out, draws, todo, workers, progress, tqdm)
+    records = collect(out, cfg)
+    write_runs_csv(out, records)
+    missing = len(cfg.controllers) * cfg.runs - len(records)
+    if missing:
+        raise CampaignError(f"{missing} runs have no complete result files")
+    summary = {
+        "controllers": summarize(records, cfg.controllers, _kp_diag(cfg.options)),
+        "wall_s": round(time.perf_counter() - t0, 3),
+    }
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=1) + "\n")
+    if cfg.plots:
+        from tools.plots import draw_figures
+
+        draw_figures(out)
+        summary["wall_s"] = round(time.perf_counter() - t0, 3)
+        atomic_write_text(out / "summary.json", json.dumps(summary, indent=1) + "\n")
+    return summary
+
+
+def _fly(
+    cfg: CampaignConfig,
+    out: Path,
+    draws: Sequence[RunDraw],
+    todo: Sequence[tuple[str, int]],
+    workers: int,
+    progress: bool,
+    tqdm: Any,
+) -> None:
+    ctx = multiprocessing.get_context("spawn")  # numba and threads do not survive fork
+    ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    bar = tqdm(total=len(todo), desc="campaign", unit="run", file=sys.stderr, disable=not progress)
+    pending: dict[Future[dict[str, Any]], tuple[str, int]] = {}
+    last_csv = time.monotonic()
+    clean = False
+    try:
+        for c, i in todo:
+            fut = ex.submit(fly_and_store, cfg.runner, str(out), draws[i], c, dict(cfg.options))
+            pending[fut] = (c, i)
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                c, i = pending.pop(fut)
+                try:
+                    fut.result()
+                except BrokenProcessPool:
+                    raise CampaignError(
+                        f"a worker process died (run {c} #{i}); finished runs are kept, "
+                        "--resume flies the rest"
+                    ) from None
+                except (KeyboardInterrupt, CampaignError):
+                    raise
+                except Exception as exc:
+                    raise CampaignError(
+                        f"run {c} #{i} failed: {type(exc).__name__}: {exc}"
+                    ) from exc
+                bar.update(1)
+            if time.monotonic() - last_csv > CSV_PERIOD_S:
+                write_runs_csv(out, collect(out, cfg))
+                last_csv = time.monotonic()
+        clean = True
+    finally:
+        bar.close()
+        # Runs already in flight finish (and are stored) when we stop cleanly or a run failed;
+        # pending ones are cancelled.
+        ex.shutdown(wait=True, cancel_futures=True)
+        if not clean:
+            write_runs_csv(out, collect(out, cfg))

@@ -1,0 +1,153 @@
+"""``aar campaign``: the Monte-Carlo docking campaign of the paper's Table I (DESIGN.md, "The
+paper's scenario"), every controller on the same per-run draws, in parallel worker processes.
+
+    aar campaign --runs 50 --seed 0 --controllers standard,probe --out DIR [--workers K]
+                 [--json] [--resume] [--max-time-s T]
+
+Writes DIR/manifest.json, runs/, histories/, runs.csv, summary.json and figures/ (see
+``tools.campaign``). ``--json`` prints the summary on stdout. An interrupted campaign keeps the
+runs it finished; ``--resume`` flies the rest and rewrites the summary.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from tools.common import print_json
+
+HELP = "Monte-Carlo docking campaign (Table I)"
+
+
+def _int_at_least(name: str, lo: int):  # noqa: ANN202
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}: not an integer: {text!r}") from None
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"{name}: must be >= {lo}, got {value}")
+        return value
+
+    parse.__name__ = name
+    return parse
+
+
+def _controllers(text: str) -> tuple[str, ...]:
+    from tools.closed_loop import CONTROLLERS
+
+    names = tuple(t.strip() for t in text.split(",") if t.strip())
+    if not names:
+        raise argparse.ArgumentTypeError("controllers: no controller named")
+    for n in names:
+        if n not in CONTROLLERS:
+            raise argparse.ArgumentTypeError(
+                f"controllers: unknown controller {n!r} (known: {', '.join(CONTROLLERS)})"
+            )
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"controllers: repeated name in {text!r}")
+    return names
+
+
+def _positive_float(name: str):  # noqa: ANN202
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}: not a number: {text!r}") from None
+        if not value > 0.0 or value == float("inf"):
+            raise argparse.ArgumentTypeError(f"{name}: must be a positive number, got {text}")
+        return value
+
+    parse.__name__ = name
+    return parse
+
+
+def _f(x: float | None, fmt: str = ".3f") -> str:
+    return "n/a" if x is None else format(x, fmt)
+
+
+def _pct(x: float | None) -> str:
+    return "n/a" if x is None else format(100.0 * x, ".0f")
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--runs",
+        type=_int_at_least("runs", 1),
+        default=50,
+        help="runs per controller (default 50, as in Table I)",
+    )
+    p.add_argument(
+        "--seed",
+        type=_int_at_least("seed", 0),
+        default=0,
+        help="root seed; run i is plant_sim.runs.draw_run(seed, i)",
+    )
+    p.add_argument(
+        "--controllers",
+        type=_controllers,
+        default=("standard", "probe"),
+        help="comma-separated controller names (default standard,probe)",
+    )
+    p.add_argument(
+        "--workers",
+        type=_int_at_least("workers", 1),
+        default=None,
+        help="worker processes (default: one per core)",
+    )
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
+    p.add_argument(
+        "--resume", action="store_true", help="keep the complete runs already in DIR, fly the rest"
+    )
+    p.add_argument(
+        "--max-time-s",
+        type=_positive_float("max_time_s"),
+        default=None,
+        help="simulated-time limit of one docking run (passed to the closed loop)",
+    )
+    p.add_argument(
+        "--runner",
+        default=None,
+        metavar="MODULE:FUNCTION",
+        help="the function that flies one run (default the in-process closed "
+        "loop, tools.closed_loop:fly_docking)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from tools.campaign import DEFAULT_RUNNER, CampaignConfig, CampaignError, run_campaign
+
+    options: dict[str, object] = {}
+    if args.max_time_s is not None:
+        options["max_time_s"] = args.max_time_s
+    cfg = CampaignConfig(
+        runs=args.runs,
+        seed=args.seed,
+        controllers=tuple(args.controllers),
+        out=args.out,
+        workers=args.workers,
+        options=options,
+        runner=args.runner or DEFAULT_RUNNER,
+        resume=args.resume,
+    )
+    try:
+        summary = run_campaign(cfg)
+    except CampaignError as exc:
+        print(f"aar campaign: error: {exc}", file=sys.stderr)
+        return 1
+    if args.json:
+        print_json(summary)
+    else:
+        for name, s in summary["controllers"].items():
+            print(
+                f"{name:>9}: {s['runs']} runs, error {_f(s['mean_error_m'])} "
+                f"± {_f(s['std_error_m'])} m, success {_pct(s['success_rate'])} %, "
+                f"δ_D {_f(s['delta_D'])} δ_R {_f(s['delta_R'])} m/s², "
+                f"bound {_f(s['bound_m'])} m, max ‖e‖ {_f(s['max_e_norm_m'])} m, "
+                f"{s['bound_violations']} violations"
+            )
+        print(f"wall {summary['wall_s']:.1f} s; results in {args.out}")
+    return 0
