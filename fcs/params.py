@@ -1,0 +1,320 @@
+"""Tunable FCS parameters: frozen dataclasses, loaded strictly from ``fcs/data/fcs.toml``.
+
+Every field carries ``unit``, ``min``, ``max``, ``doc`` (``link.params.spec``) and a MAVLink
+``param_id`` of at most 16 characters (a tuple of ids for a 3-vector field). The ground
+station's parameter protocol sees the flat list :meth:`FcsParams.param_list`
+(``ParamEntry(param_id, value, min, max)``) and changes a value with
+:meth:`FcsParams.set` (bounds enforced; returns a new, validated ``FcsParams``).
+Booleans are 0/1 on the wire; the controller choice is 0 = standard, 1 = probe.
+
+Groups (TOML tables): ``outer`` (paper eqs. 3, 4, 8), ``probe`` (eq. 7), ``inner``
+(scheduled LDI, uh60.md section 6.3), ``planner`` (closure profile), ``modes``.
+Gains that are not positive raise :class:`ParamError` naming the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from link.params import ParamError, check_range, load_dataclass, read_toml, spec
+
+CONTROLLERS: tuple[str, ...] = ("standard", "probe")
+
+
+def _p(
+    param_id: str | tuple[str, ...], unit: str, lo: float | None, hi: float | None, doc: str
+) -> dict[str, Any]:
+    ids = (param_id,) if isinstance(param_id, str) else param_id
+    for pid in ids:
+        assert len(pid) <= 16, pid
+    return {**spec(unit, lo, hi, doc), "param_id": param_id}
+
+
+def _positive(where: str, values: tuple[float, ...]) -> None:
+    for i, v in enumerate(values):
+        if not (v > 0.0 and math.isfinite(v)):
+            raise ParamError(f"{where}[{i}]", f"gain must be positive (finite), got {v!r}")
+
+
+@dataclass(frozen=True)
+class OuterLoopParams:
+    """Outer loop (paper eqs. 3 and 8 to 4); gains DESIGN.md "Gains"."""
+
+    controller: str = field(
+        default="probe",
+        metadata=_p("OL_CTRL", "", None, None, "outer-loop law: standard (eq. 3) or probe (eq. 8)"),
+    )
+    kp: tuple[float, float, float] = field(
+        default=(0.41, 0.37, 35.0),
+        metadata=_p(("OL_KP_X", "OL_KP_Y", "OL_KP_Z"), "1/s^2", 0.0, 400.0, "K_P diagonal (N, E, D)"),
+    )
+    kd: tuple[float, float, float] = field(
+        default=(0.75, 0.75, 8.8),
+        metadata=_p(("OL_KD_X", "OL_KD_Y", "OL_KD_Z"), "1/s", 0.0, 100.0, "K_D diagonal (N, E, D)"),
+    )
+    max_tilt_deg: float = field(
+        default=20.0,
+        metadata=_p("OL_TILT_MAX", "deg", 1.0, 45.0, "limit of |theta_c - trim|, |phi_c - trim|"),
+    )
+    max_zddot_m_s2: float = field(
+        default=5.0, metadata=_p("OL_ZDD_MAX", "m/s^2", 0.1, 20.0, "limit of |Zddot_c|")
+    )
+    trim_adapt: bool = field(
+        default=True,
+        metadata=_p("OL_TRIM_ADPT", "", 0, 1, "estimate trim attitude (eq. 2) from measured accel"),
+    )
+    trim_tau_s: float = field(
+        default=5.0,
+        metadata=_p("OL_TRIM_TAU", "s", 0.1, 120.0, "time constant of the trim-attitude estimate"),
+    )
+
+    def __post_init__(self) -> None:
+        if self.controller not in CONTROLLERS:
+            raise ParamError(
+                "outer.controller",
+                f"unknown controller {self.controller!r} (known: {', '.join(CONTROLLERS)})",
+            )
+        _positive("outer.kp", self.kp)
+        _positive("outer.kd", self.kd)
+
+
+@dataclass(frozen=True)
+class ProbeParams:
+    """Probe tip in body axes (uh60.md section 6.4, estimate, +-0.5 m per axis)."""
+
+    xbar_B_m: tuple[float, float, float] = field(
+        default=(9.4, 0.8, -0.1),
+        metadata=_p(("PRB_X", "PRB_Y", "PRB_Z"), "m", -20.0, 20.0, "probe tip from CG, body FRD"),
+    )
+
+
+@dataclass(frozen=True)
+class InnerLoopParams:
+    """Scheduled LDI bandwidths (Horn-style, uh60.md section 6.3; values there or [EST])."""
+
+    att_cmd_wn_rad_s: float = field(
+        default=3.0,
+        metadata=_p("IL_ATT_CMD_WN", "rad/s", 0.5, 20.0, "roll/pitch 2nd-order command model wn"),
+    )
+    att_cmd_zeta: float = field(
+        default=1.0, metadata=_p("IL_ATT_CMD_Z", "", 0.3, 2.0, "roll/pitch command model damping")
+    )
+    roll_wn_rad_s: float = field(
+        default=3.5, metadata=_p("IL_ROLL_WN", "rad/s", 0.5, 20.0, "roll feedback wn")
+    )
+    pitch_wn_rad_s: float = field(
+        default=4.5, metadata=_p("IL_PITCH_WN", "rad/s", 0.5, 20.0, "pitch feedback wn")
+    )
+    att_zeta: float = field(
+        default=1.0, metadata=_p("IL_ATT_ZETA", "", 0.3, 2.0, "roll/pitch feedback damping")
+    )
+    att_int_rad_s: float = field(
+        default=0.5,
+        metadata=_p("IL_ATT_INT", "rad/s", 0.0, 5.0, "attitude integral corner (Ki = wn^2 * this)"),
+    )
+    yaw_cmd_tau_s: float = field(
+        default=0.5, metadata=_p("IL_YAW_TAU", "s", 0.02, 5.0, "yaw-rate 1st-order command filter")
+    )
+    yaw_wn_rad_s: float = field(
+        default=2.0,
+        metadata=_p("IL_YAW_WN", "rad/s", 0.2, 20.0, "yaw-rate PI: Kp = 2 wn, Ki = wn^2"),
+    )
+    zdot_wn_rad_s: float = field(
+        default=2.0,
+        metadata=_p("IL_ZDOT_WN", "rad/s", 0.2, 20.0, "vertical-speed PI: Kp = 2 wn, Ki = wn^2"),
+    )
+    zdot_err_max_m_s: float = field(
+        default=3.0,
+        metadata=_p("IL_ZDOT_EMAX", "m/s", 0.1, 20.0, "limit of |Zdot_model - Zdot| (anti-windup)"),
+    )
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    """Reference trajectories and the closure profile (drogue.md section 8; uh60.md 6.4)."""
+
+    tanker_speed_m_s: float = field(
+        default=56.58,
+        metadata=_p("PL_VT", "m/s", 0.0, 120.0, "planned drogue ground speed v_T (110 kt)"),
+    )
+    closure_rate_m_s: float = field(
+        default=1.5,
+        metadata=_p("PL_CLOSE_RATE", "m/s", 0.5, 2.6, "closure rate at contact (drogue.md 8)"),
+    )
+    closure_ramp_s: float = field(
+        default=6.0,
+        metadata=_p("PL_RAMP_S", "s", 0.5, 60.0, "smooth ramp from rest to the closure rate"),
+    )
+    initial_closure_N_m: tuple[float, float, float] = field(
+        default=(-5.0, 0.0, 0.0),
+        metadata=_p(
+            ("PL_C0_X", "PL_C0_Y", "PL_C0_Z"),
+            "m",
+            -50.0,
+            50.0,
+            "nominal start: probe minus drogue, NED (5 m behind)",
+        ),
+    )
+    closure_from_measured: bool = field(
+        default=False,
+        metadata=_p("PL_C0_MEAS", "", 0, 1, "start the closure at the measured offset"),
+    )
+    align_s: float = field(
+        default=4.0,
+        metadata=_p("PL_ALIGN_S", "s", 0.5, 60.0, "min-jerk time to null a measured y/z offset"),
+    )
+    seat_depth_m: float = field(
+        default=1.0,
+        metadata=_p("PL_SEAT_M", "m", 0.0, 5.0, "probe travel past the drogue plane after contact"),
+    )
+
+    def __post_init__(self) -> None:
+        if self.initial_closure_N_m[0] >= 0.0:
+            raise ParamError(
+                "planner.initial_closure_N_m[0]", "the probe must start behind the drogue (< 0)"
+            )
+
+
+@dataclass(frozen=True)
+class ModeParams:
+    """Refuelling modes. Autonomous default: armed and approaching from t = 0."""
+
+    auto_arm: bool = field(
+        default=True, metadata=_p("MD_AUTO_ARM", "", 0, 1, "arm on the first step with a drogue")
+    )
+    auto_approach: bool = field(
+        default=True, metadata=_p("MD_AUTO_APPR", "", 0, 1, "approach automatically once armed")
+    )
+    approach_delay_s: float = field(
+        default=0.0,
+        metadata=_p("MD_APPR_DELAY", "s", 0.0, 600.0, "station-keeping time before auto approach"),
+    )
+    drogue_timeout_s: float = field(
+        default=0.5,
+        metadata=_p("MD_DRG_TMO", "s", 0.02, 10.0, "drogue telemetry age that forces breakaway"),
+    )
+
+
+@dataclass(frozen=True)
+class FcsParams:
+    """All tunable FCS parameters (tables of ``fcs/data/fcs.toml``)."""
+
+    outer: OuterLoopParams = field(default_factory=OuterLoopParams)
+    probe: ProbeParams = field(default_factory=ProbeParams)
+    inner: InnerLoopParams = field(default_factory=InnerLoopParams)
+    planner: PlannerParams = field(default_factory=PlannerParams)
+    modes: ModeParams = field(default_factory=ModeParams)
+
+    # ------------------------------------------------------------ parameter protocol
+    def param_list(self) -> list[ParamEntry]:
+        """Every tunable value as (param_id, value, min, max), in a stable order."""
+        out: list[ParamEntry] = []
+        for ref in _param_refs():
+            out.append(ParamEntry(ref.param_id, self._get(ref), ref.lo, ref.hi))
+        return out
+
+    def get(self, param_id: str) -> float:
+        return self._get(_ref(param_id))
+
+    def set(self, param_id: str, value: float) -> FcsParams:
+        """A new FcsParams with ``param_id`` = ``value``; out of bounds -> ParamError."""
+        ref = _ref(param_id)
+        v = float(value)
+        check_range(param_id, v, ref.lo, ref.hi)
+        grp = getattr(self, ref.group)
+        cur = getattr(grp, ref.name)
+        new: Any
+        if ref.kind == "bool":
+            if v not in (0.0, 1.0):
+                raise ParamError(param_id, f"expected 0 or 1, got {v!r}")
+            new = bool(v)
+        elif ref.kind == "controller":
+            if v not in (0.0, 1.0):
+                raise ParamError(param_id, f"expected 0 (standard) or 1 (probe), got {v!r}")
+            new = CONTROLLERS[int(v)]
+        elif ref.index is not None:
+            lst = list(cur)
+            lst[ref.index] = v
+            new = tuple(lst)
+        else:
+            new = v
+        return dataclasses.replace(self, **{ref.group: dataclasses.replace(grp, **{ref.name: new})})
+
+    def _get(self, ref: _Ref) -> float:
+        val = getattr(getattr(self, ref.group), ref.name)
+        if ref.kind == "controller":
+            return float(CONTROLLERS.index(val))
+        if ref.index is not None:
+            return float(val[ref.index])
+        return float(val)
+
+
+class ParamEntry(NamedTuple):
+    param_id: str
+    value: float
+    min: float
+    max: float
+
+
+class _Ref(NamedTuple):
+    param_id: str
+    group: str
+    name: str
+    index: int | None
+    kind: str  # "float", "bool", "controller"
+    lo: float
+    hi: float
+
+
+_REFS: list[_Ref] | None = None
+
+
+def _param_refs() -> list[_Ref]:
+    global _REFS  # a lazily built constant table, not state
+    if _REFS is None:
+        refs: list[_Ref] = []
+        for gf in dataclasses.fields(FcsParams):
+            gcls = gf.default_factory  # type: ignore[misc]
+            for f in dataclasses.fields(gcls):
+                md = f.metadata
+                pid = md["param_id"]
+                if f.name == "controller":
+                    refs.append(_Ref(pid, gf.name, f.name, None, "controller", 0.0, 1.0))
+                elif isinstance(pid, tuple):
+                    for i, p in enumerate(pid):
+                        refs.append(_Ref(p, gf.name, f.name, i, "float", md["min"], md["max"]))
+                elif f.type in ("bool", bool):
+                    refs.append(_Ref(pid, gf.name, f.name, None, "bool", 0.0, 1.0))
+                else:
+                    refs.append(_Ref(pid, gf.name, f.name, None, "float", md["min"], md["max"]))
+        ids = [r.param_id for r in refs]
+        assert len(ids) == len(set(ids)), "duplicate param_id"
+        _REFS = refs
+    return _REFS
+
+
+def _ref(param_id: str) -> _Ref:
+    for r in _param_refs():
+        if r.param_id == param_id:
+            return r
+    raise ParamError(param_id, "unknown parameter id")
+
+
+def default_path() -> Path:
+    return Path(str(resources.files("fcs") / "data" / "fcs.toml"))
+
+
+def load_params(path: str | Path | None = None) -> FcsParams:
+    """Load ``FcsParams`` strictly from a TOML file (default: the packaged ``fcs.toml``)."""
+    table = read_toml(default_path() if path is None else path)
+    return load_dataclass(FcsParams, table, "")
+
+
+def params_from_table(table: dict[str, Any]) -> FcsParams:
+    """``FcsParams`` from an already-parsed table (same strict rules as the file)."""
+    return load_dataclass(FcsParams, table, "")
