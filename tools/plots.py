@@ -152,6 +152,7 @@ def fig6_docking_error(out: Path, records: list, controllers: list) -> Figure:
     ax.set_xlabel("time (s)")
     ax.set_ylabel("||x_P - x_D|| (m)")
     ax.set_yscale("log")
+    ax.set_ylim(bottom=0.01)  # below 1 cm the log scale only shows the contact itself
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     ax.set_title(f"Fig. 6: docking error against time, run {idx} (o: docking instant)")
@@ -195,6 +196,8 @@ def fig8_error_norm_bound(
         if n == 0:
             _no_data(ax, "error histories")
         bound = summary.get(c, {}).get("bound_m")
+        top = summary.get(c, {}).get("max_e_norm_m") or 0.0
+        ax.set_ylim(0.0, 1.1 * max(top, bound or 0.0) or 1.0)
         if bound is not None:
             ax.axhline(bound, color="k", ls="--", lw=1.2, label=f"bound {bound:.3f} m")
             ax.legend(loc="upper right")
