@@ -1,0 +1,109 @@
+"""Table interpolation helpers for the plant's numba kernels (no allocation, clamped ends).
+
+All functions are ``@njit(cache=True)`` and take 1-D/2-D float64 arrays.
+
+- ``interp1(xs, ys, x)``: piecewise-linear on an increasing grid ``xs``; ``x`` clamped to
+  [xs[0], xs[-1]].
+- ``interp2(xs, ys, table, x, y)``: bilinear; ``table[i, j]`` is the value at
+  (``xs[i]``, ``ys[j]``), i.e. rows follow ``xs``; both coordinates clamped.
+- ``interp1_uniform(x0, dx, ys, x)`` and ``interp2_uniform(x0, dx, y0, dy, table, x, y)``:
+  the same on uniform grids (``xs = x0 + dx * arange(n)``), no search; used by the rotor kernel.
+- ``locate(xs, x)``: index ``i`` with xs[i] <= x < xs[i+1] (clamped to 0..n-2), binary search.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def locate(xs: np.ndarray, x: float) -> int:
+    """Index i (0..n-2) of the grid interval holding x (binary search, clamped)."""
+    n = xs.shape[0]
+    if x <= xs[0]:
+        return 0
+    if x >= xs[n - 1]:
+        return n - 2
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if xs[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True)
+def interp1(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
+    """Piecewise-linear interpolation of ys(xs) at x, clamped at both ends."""
+    n = xs.shape[0]
+    if x <= xs[0]:
+        return ys[0]
+    if x >= xs[n - 1]:
+        return ys[n - 1]
+    i = locate(xs, x)
+    t = (x - xs[i]) / (xs[i + 1] - xs[i])
+    return ys[i] + t * (ys[i + 1] - ys[i])
+
+
+@njit(cache=True)
+def interp2(xs: np.ndarray, ys: np.ndarray, table: np.ndarray, x: float, y: float) -> float:
+    """Bilinear interpolation of table[i, j] = f(xs[i], ys[j]) at (x, y), clamped."""
+    nx = xs.shape[0]
+    ny = ys.shape[0]
+    xc = min(max(x, xs[0]), xs[nx - 1])
+    yc = min(max(y, ys[0]), ys[ny - 1])
+    i = locate(xs, xc)
+    j = locate(ys, yc)
+    tx = (xc - xs[i]) / (xs[i + 1] - xs[i])
+    ty = (yc - ys[j]) / (ys[j + 1] - ys[j])
+    f00 = table[i, j]
+    f01 = table[i, j + 1]
+    f10 = table[i + 1, j]
+    f11 = table[i + 1, j + 1]
+    return (1.0 - tx) * ((1.0 - ty) * f00 + ty * f01) + tx * ((1.0 - ty) * f10 + ty * f11)
+
+
+@njit(cache=True)
+def interp1_uniform(x0: float, dx: float, ys: np.ndarray, x: float) -> float:
+    """Linear interpolation on the uniform grid x0 + dx*k (k = 0..n-1), clamped."""
+    n = ys.shape[0]
+    s = (x - x0) / dx
+    if s <= 0.0:
+        return ys[0]
+    if s >= n - 1:
+        return ys[n - 1]
+    i = int(s)
+    if i > n - 2:
+        i = n - 2
+    t = s - i
+    return ys[i] + t * (ys[i + 1] - ys[i])
+
+
+@njit(cache=True)
+def interp2_uniform(
+    x0: float, dx: float, y0: float, dy: float, table: np.ndarray, x: float, y: float
+) -> float:
+    """Bilinear interpolation of table[i, j] = f(x0 + i dx, y0 + j dy), clamped."""
+    nx = table.shape[0]
+    ny = table.shape[1]
+    sx = (x - x0) / dx
+    sy = (y - y0) / dy
+    sx = min(max(sx, 0.0), nx - 1.0)
+    sy = min(max(sy, 0.0), ny - 1.0)
+    i = int(sx)
+    if i > nx - 2:
+        i = nx - 2
+    j = int(sy)
+    if j > ny - 2:
+        j = ny - 2
+    tx = sx - i
+    ty = sy - j
+    f00 = table[i, j]
+    f01 = table[i, j + 1]
+    f10 = table[i + 1, j]
+    f11 = table[i + 1, j + 1]
+    return (1.0 - tx) * ((1.0 - ty) * f00 + ty * f01) + tx * ((1.0 - ty) * f10 + ty * f11)
