@@ -62,9 +62,6 @@ from tools.closed_loop import CONTROLLERS, RunResult
 from tools.common import atomic_write_bytes, atomic_write_text, to_jsonable
 
 DEFAULT_RUNNER = "tools.closed_loop:fly_docking"
-# Outer-loop position gain K_P, diagonal (DESIGN.md "Gains"; paper §VI). Used for the bound
-# when the options do not name other gains.
-DEFAULT_KP_DIAG = (0.41, 0.37, 35.0)
 SUCCESS_ERROR_M = 0.2  # DESIGN.md: success when the docking error is <= 0.2 m
 SCHEMA = 1  # version of the per-run JSON and manifest layout
 CSV_PERIOD_S = 5.0  # regenerate runs.csv at most this often while the campaign runs
@@ -194,6 +191,14 @@ def error_bound_m(delta_D: float, delta_R: float, kp_diag: Sequence[float]) -> f
     return (float(delta_D) + float(delta_R)) / sigma_min(kp_diag)
 
 
+def default_kp_diag() -> tuple[float, float, float]:
+    """K_P diagonal the FCS ships with (``fcs/data/fcs.toml``, outer.kp; DESIGN.md "Gains")."""
+    from fcs.params import load_params
+
+    kp = load_params().outer.kp
+    return (float(kp[0]), float(kp[1]), float(kp[2]))
+
+
 def _finite_or_none(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
@@ -201,10 +206,13 @@ def _finite_or_none(x: float) -> float | None:
 def summarize(
     records: Iterable[dict[str, Any]],
     controllers: Sequence[str],
-    kp_diag: Sequence[float] = DEFAULT_KP_DIAG,
+    kp_diag: Sequence[float] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Per-controller statistics of finished runs (see module doc). ``records`` as returned by
-    :func:`result_record` / :func:`read_runs_csv`. A controller without runs gets zeros."""
+    :func:`result_record` / :func:`read_runs_csv`; ``kp_diag`` None means
+    :func:`default_kp_diag`. A controller without runs gets None statistics and 0 counts."""
+    if kp_diag is None:
+        kp_diag = default_kp_diag()
     by_ctrl: dict[str, list[dict[str, Any]]] = {c: [] for c in controllers}
     for r in records:
         if r["controller"] in by_ctrl:
@@ -337,16 +345,24 @@ def fly_and_store(
 # --------------------------------------------------------------------------- manifest
 
 
-def git_revision() -> str:
+def _git(*args: str) -> str | None:
     here = Path(__file__).resolve().parent
     try:
-        res = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10
-        )
+        res = subprocess.run(["git", *args], cwd=here, capture_output=True, text=True, timeout=10)
     except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    rev = res.stdout.strip()
-    return rev if res.returncode == 0 and rev else "unknown"
+        return None
+    return res.stdout.strip() if res.returncode == 0 else None
+
+
+def git_revision() -> str:
+    """``git rev-parse HEAD`` of the package's checkout, or "unknown"."""
+    return _git("rev-parse", "HEAD") or "unknown"
+
+
+def git_dirty() -> bool | None:
+    """Whether tracked files differ from HEAD (None when git is not available)."""
+    status = _git("status", "--porcelain", "--untracked-files=no")
+    return None if status is None else bool(status)
 
 
 def package_versions() -> dict[str, str]:
@@ -374,13 +390,17 @@ def build_manifest(cfg: CampaignConfig, draws: Sequence[RunDraw], workers: int) 
         },
         "draws": [dataclasses.asdict(d) for d in draws],
         "git_revision": git_revision(),
+        "git_dirty": git_dirty(),
         "versions": package_versions(),
         "start_time_utc": datetime.now(UTC).isoformat(timespec="seconds"),
     }
 
 
 def _kp_diag(options: dict[str, Any]) -> tuple[float, float, float]:
-    kp = options.get("kp", DEFAULT_KP_DIAG)
+    """K_P for the bound: the runner's ``kp`` option when given, else the FCS default."""
+    kp = options.get("kp")
+    if kp is None:
+        return default_kp_diag()
     try:
         vals = tuple(float(x) for x in kp)
     except (TypeError, ValueError):
@@ -448,14 +468,21 @@ def run_campaign(cfg: CampaignConfig, *, progress: bool = True) -> dict[str, Any
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     draws = [draw_run(cfg.seed, i) for i in range(cfg.runs)]
+    if cfg.resume:  # temporary files of writes a killed process never finished
+        for tmp in [*out.glob("runs/.*.tmp"), *out.glob("histories/.*.tmp")]:
+            tmp.unlink(missing_ok=True)
     done = {(r["controller"], r["index"]) for r in collect(out, cfg)} if cfg.resume else set()
     # Interleave controllers so both results of run i arrive together.
     todo = [(c, i) for i in range(cfg.runs) for c in cfg.controllers if (c, i) not in done]
     workers = cfg.workers or os.cpu_count() or 1
     workers = max(1, min(workers, len(todo)))
-    atomic_write_text(
-        out / "manifest.json", json.dumps(build_manifest(cfg, draws, workers), indent=1) + "\n"
-    )
+    manifest = build_manifest(cfg, draws, workers)
+    if cfg.resume and (out / "manifest.json").exists():  # validate() has read it once
+        old = json.loads((out / "manifest.json").read_text())
+        resumed = [*old.get("resumed_utc", []), manifest["start_time_utc"]]
+        manifest["start_time_utc"] = old.get("start_time_utc", manifest["start_time_utc"])
+        manifest["resumed_utc"] = resumed
+    atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=1) + "\n")
     if todo:
         _fly(cfg, out, draws, todo, workers, progress, tqdm)
     records = collect(out, cfg)

@@ -26,7 +26,6 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from tools.campaign import (
-    DEFAULT_KP_DIAG,
     SUCCESS_ERROR_M,
     history_path,
     read_runs_csv,
@@ -60,12 +59,12 @@ def load_results(out: Path) -> tuple[list[dict[str, Any]], dict[str, Any], list[
         raise PlotError(f"{csv_path} not found: not a campaign directory")
     records = read_runs_csv(csv_path)
     controllers: list[str] = []
-    kp = DEFAULT_KP_DIAG
+    kp = None
     man = out / "manifest.json"
     if man.is_file():
         params = json.loads(man.read_text())["parameters"]
         controllers = list(params["controllers"])
-        kp = tuple(params.get("kp_diag", kp))
+        kp = params.get("kp_diag")
     for r in records:
         if r["controller"] not in controllers:
             controllers.append(r["controller"])

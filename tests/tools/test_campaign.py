@@ -202,6 +202,7 @@ def test_interrupted_campaign_resumes_to_the_same_summary(
     summary = run_campaign(_cfg(out, resume=True), progress=False)
     assert _no_wall(summary) == _no_wall(ref_summary)
     assert _tree(out) == _tree(ref_out)
+    assert len(json.loads((out / "manifest.json").read_text())["resumed_utc"]) == 1
 
 
 def test_resume_skips_complete_runs(reference: tuple[Path, dict], tmp_path: Path) -> None:
