@@ -407,7 +407,7 @@ def _kp_diag(options: dict[str, Any]) -> tuple[float, float, float]:
         raise ParamError("options.kp", f"expected three numbers, got {kp!r}") from None
     if len(vals) != 3:
         raise ParamError("options.kp", f"expected three numbers, got {len(vals)}")
-    return vals  # type: ignore[return-value]
+    return (vals[0], vals[1], vals[2])
 
 
 # --------------------------------------------------------------------------- the campaign

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from tools.common import print_json
@@ -20,7 +21,7 @@ from tools.common import print_json
 HELP = "Monte-Carlo docking campaign (Table I)"
 
 
-def _int_at_least(name: str, lo: int):  # noqa: ANN202
+def _int_at_least(name: str, lo: int) -> Callable[[str], int]:
     def parse(text: str) -> int:
         try:
             value = int(text)
@@ -50,7 +51,7 @@ def _controllers(text: str) -> tuple[str, ...]:
     return names
 
 
-def _positive_float(name: str):  # noqa: ANN202
+def _positive_float(name: str) -> Callable[[str], float]:
     def parse(text: str) -> float:
         try:
             value = float(text)

@@ -104,7 +104,9 @@ def _no_data(ax: Any, what: str) -> None:
     )
 
 
-def fig5_error_trajectories(out: Path, records: list, controllers: list) -> Figure:
+def fig5_error_trajectories(
+    out: Path, records: list[dict[str, Any]], controllers: list[str]
+) -> Figure:
     fig = Figure(figsize=(7.0, 5.0), layout="constrained")
     ax_y, ax_z = fig.subplots(2, 1, sharex=True)
     idx = _sample_index(records, controllers)
@@ -130,7 +132,7 @@ def fig5_error_trajectories(out: Path, records: list, controllers: list) -> Figu
     return fig
 
 
-def fig6_docking_error(out: Path, records: list, controllers: list) -> Figure:
+def fig6_docking_error(out: Path, records: list[dict[str, Any]], controllers: list[str]) -> Figure:
     fig = Figure(figsize=(7.0, 4.0), layout="constrained")
     ax = fig.subplots()
     idx = _sample_index(records, controllers)
@@ -158,7 +160,9 @@ def fig6_docking_error(out: Path, records: list, controllers: list) -> Figure:
     return fig
 
 
-def fig7_error_histograms(out: Path, records: list, controllers: list) -> Figure:
+def fig7_error_histograms(
+    out: Path, records: list[dict[str, Any]], controllers: list[str]
+) -> Figure:
     fig = Figure(figsize=(7.0, 4.0), layout="constrained")
     ax = fig.subplots()
     errs = {
@@ -170,7 +174,7 @@ def fig7_error_histograms(out: Path, records: list, controllers: list) -> Figure
     bins = np.linspace(0.0, hi, 21)
     for c in controllers:
         v = errs[c][np.isfinite(errs[c])]
-        ax.hist(v, bins=bins, alpha=0.55, label=f"{_label(c)} (n={v.size})")
+        ax.hist(v, bins=list(bins), alpha=0.55, label=f"{_label(c)} (n={v.size})")
     ax.axvline(SUCCESS_ERROR_M, color="k", ls="--", lw=1.0, label=f"{SUCCESS_ERROR_M} m")
     ax.set_xlabel("docking error ||x_P - x_D|| (m)")
     ax.set_ylabel("runs")
@@ -180,7 +184,7 @@ def fig7_error_histograms(out: Path, records: list, controllers: list) -> Figure
 
 
 def fig8_error_norm_bound(
-    out: Path, records: list, controllers: list, summary: dict[str, Any]
+    out: Path, records: list[dict[str, Any]], controllers: list[str], summary: dict[str, Any]
 ) -> Figure:
     fig = Figure(figsize=(7.0, 2.8 * max(1, len(controllers))), layout="constrained")
     axes = np.atleast_1d(fig.subplots(len(controllers), 1, sharex=True, squeeze=False)[:, 0])
