@@ -1,0 +1,322 @@
+"""Static equilibrium of the hose-drogue and its linearisation (lowest modes).
+
+References: drogue.md §3.10 (march from the drogue to the tow point: the force a ball-jointed
+link carries is minus the sum of the external forces below it, and the link is aligned with
+it; iterate per link because its own drag depends on its direction), §9 (validation
+targets).
+
+The march gives the shape without bending; a Newton polish on the full dynamic model
+(:func:`plant_sim.hose.hose_deriv`, rates zero) then makes every angle acceleration vanish,
+bending included. Frame: the tanker-carried frame, NED axes, origin at the tow point, moving
+with the (constant) tow-point velocity ``tow_v_N``; a constant-velocity, non-rotating frame,
+so the hose state at rest there is a steady state of the inertial model.
+
+``wind_fn(points_T (M, 3)) -> (M, 3)``: air velocity (NED, m/s, inertial) at points given in
+the tanker-carried frame; ``None`` = still air.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from plant_sim import hose as H
+
+WindFn = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """xh: hose state at rest (4N+2); p_T_m: node positions from the tow point (N+1, 3), NED
+    axes; tension_n: link tensions T_1..T_N (N); residual: max |angle acceleration| (rad/s^2)."""
+
+    xh: np.ndarray
+    p_T_m: np.ndarray
+    tension_n: np.ndarray
+    residual: float
+
+    @property
+    def drogue_T_m(self) -> np.ndarray:
+        return self.p_T_m[-1]
+
+    def link_elevation_deg(self) -> np.ndarray:
+        """Angle of each link below the horizontal (deg), tow point first."""
+        d = self.p_T_m[1:] - self.p_T_m[:-1]
+        horiz = np.hypot(d[:, 0], d[:, 1])
+        return np.degrees(np.arctan2(d[:, 2], horiz))
+
+
+def node_masses(lengths: np.ndarray, hp: np.ndarray) -> np.ndarray:
+    """Node masses m_1..m_N (kg), as hose_deriv computes them (index 0 unused = 0)."""
+    n = len(lengths)
+    m = np.zeros(n + 1)
+    rho_h = hp[H.HP_RHO_LIN]
+    if hp[H.HP_MASS_MODE] < 0.5:
+        for i in range(1, n):
+            m[i] = 0.5 * rho_h * (lengths[i - 1] + lengths[i])
+        m[n] = 0.5 * rho_h * lengths[n - 1] + hp[H.HP_DR_MASS]
+    else:
+        m[1:] = rho_h * lengths
+        m[n] += hp[H.HP_DR_MASS]
+    return m
+
+
+def _angles(e: np.ndarray) -> tuple[float, float]:
+    ps = float(np.arcsin(np.clip(e[1], -1.0, 1.0)))
+    th = float(np.arctan2(-e[2], e[0]))
+    return th, ps
+
+
+def _e(th: float, ps: float) -> np.ndarray:
+    return np.array([np.cos(th) * np.cos(ps), np.sin(ps), -np.sin(th) * np.cos(ps)])
+
+
+def _winds(p: np.ndarray, wind_fn: WindFn | None) -> tuple[np.ndarray, np.ndarray]:
+    n = p.shape[0] - 1
+    if wind_fn is None:
+        return np.zeros((n, 3)), np.zeros(3)
+    pts = np.vstack([0.5 * (p[:-1] + p[1:]), p[-1:]])
+    w = np.asarray(wind_fn(pts), dtype=float)
+    return np.ascontiguousarray(w[:n]), np.ascontiguousarray(w[n])
+
+
+def _state(lengths: np.ndarray, th: np.ndarray, ps: np.ndarray) -> np.ndarray:
+    n = len(lengths)
+    xh = np.zeros(H.n_state(n))
+    xh[:n] = th
+    xh[n : 2 * n] = ps
+    xh[4 * n] = lengths[0]
+    return xh
+
+
+def _positions(lengths: np.ndarray, th: np.ndarray, ps: np.ndarray) -> np.ndarray:
+    p = np.zeros((len(lengths) + 1, 3))
+    for i in range(len(lengths)):
+        p[i + 1] = p[i] - lengths[i] * _e(th[i], ps[i])
+    return p
+
+
+def march(
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    rho: float,
+    nu: float,
+    tow_v_N: np.ndarray,
+    wind_fn: WindFn | None = None,
+    outer: int = 4,
+    inner: int = 8,
+) -> tuple[np.ndarray, np.ndarray]:
+    """drogue.md §3.10 march (no bending): returns link angles (th, ps)."""
+    n = len(lengths)
+    m = node_masses(lengths, hp)
+    g = np.array([0.0, 0.0, hp[H.HP_G]])
+    tow_v_N = np.asarray(tow_v_N, dtype=float)
+    # first guess: straight trailing, 30 deg down (only used to place the wind samples)
+    th = np.full(n, np.radians(30.0))
+    ps = np.zeros(n)
+    xd = np.zeros(H.n_state(n))
+    diag = np.zeros(H.n_diag(n))
+    # one-link helper: the aero force of link i for unit vector e (steady: v_node = tow_v)
+    lens1 = np.array([1.0])
+    for _ in range(outer):
+        p = _positions(lengths, th, ps)
+        w_mid, w_dr = _winds(p, wind_fn)
+        # drogue aero: use hose_deriv on a 1-link dummy with zero hose properties
+        hp_dr = hp.copy()
+        hp_dr[H.HP_RHO_LIN] = 0.0
+        hp_dr[H.HP_D] = 0.0
+        hp_dr[H.HP_EI] = 0.0
+        hp_dr[H.HP_CB] = 0.0
+        hp_dr[H.HP_REEL_ON] = 0.0
+        hp_dr[H.HP_DR_MASS] = 1.0
+        hp_dr[H.HP_DR_AXMODE] = hp[H.HP_DR_AXMODE]
+        s = m[n] * g.copy()
+        th_new = th.copy()
+        ps_new = ps.copy()
+        for i in range(n - 1, -1, -1):
+            e = _e(th[i], ps[i])
+            s_below = s.copy()
+            if i == n - 1:
+                # drogue force depends on the last link only through the normal-force axis
+                for _k in range(inner):
+                    f_dr = _drogue_force(e, tow_v_N, w_dr, rho, nu, hp_dr, lens1, xd, diag)
+                    f_link = _link_force(e, lengths[i], w_mid[i] - tow_v_N, rho, nu, hp)
+                    tot = s_below + f_dr + 0.5 * f_link
+                    e = -tot / np.linalg.norm(tot)
+                f_dr = _drogue_force(e, tow_v_N, w_dr, rho, nu, hp_dr, lens1, xd, diag)
+                s_below = s_below + f_dr
+            for _k in range(inner):
+                f_link = _link_force(e, lengths[i], w_mid[i] - tow_v_N, rho, nu, hp)
+                tot = s_below + 0.5 * f_link
+                e = -tot / np.linalg.norm(tot)
+            f_link = _link_force(e, lengths[i], w_mid[i] - tow_v_N, rho, nu, hp)
+            th_new[i], ps_new[i] = _angles(e)
+            # the sum carried by link i-1 adds the other half of link i, and node i-1's weight
+            s = s_below + f_link + (m[i] * g if i > 0 else 0.0)
+        th, ps = th_new, ps_new
+        if wind_fn is None:
+            break
+    return th, ps
+
+
+def _link_force(e: np.ndarray, l: float, v_rel: np.ndarray, rho: float, nu: float, hp) -> np.ndarray:
+    vt = float(v_rel @ e)
+    vn_vec = v_rel - vt * e
+    vn = float(np.linalg.norm(vn_vec))
+    d = hp[H.HP_D]
+    if hp[H.HP_CN_MODE] > 0.5:
+        vmag = float(np.linalg.norm(v_rel))
+        cn = H.cn_ro_kamman(vmag * d / nu)
+        cf = H.cf_ro_kamman(np.pi * 0.5 * d * vmag * vmag / (nu * max(vn, 1e-9)))
+    else:
+        cn, cf = hp[H.HP_CN], hp[H.HP_CF]
+    return 0.5 * rho * d * l * cn * vn * vn_vec + 0.5 * rho * np.pi * d * l * cf * abs(vt) * vt * e
+
+
+def _drogue_force(e, tow_v_N, w_dr, rho, nu, hp_dr, lens1, xd, diag) -> np.ndarray:
+    """Drogue aerodynamic force for last-link direction e (steady), via hose_deriv itself."""
+    th, ps = _angles(e)
+    xh = np.array([th, ps, 0.0, 0.0, 1.0, 0.0])
+    packed = H.pack(lens1, hp_dr)
+    H.hose_deriv(
+        xh, np.zeros(3), np.asarray(tow_v_N, float), np.zeros(3), np.zeros((1, 3)),
+        np.asarray(w_dr, float), np.zeros(3), rho, nu, xd[:6], diag[: H.n_diag(1)], *packed,
+    )
+    return diag[H.DG_F_DR : H.DG_F_DR + 3].copy()
+
+
+def _residual(
+    ang: np.ndarray, lengths, hp, rho, nu, tow_v_N, wind_fn, packed, xd, diag
+) -> np.ndarray:
+    n = len(lengths)
+    xh = _state(lengths, ang[:n], ang[n:])
+    p = _positions(lengths, ang[:n], ang[n:])
+    w_mid, w_dr = _winds(p, wind_fn)
+    H.hose_deriv(
+        xh, np.zeros(3), tow_v_N, np.zeros(3), w_mid, w_dr, np.zeros(3), rho, nu, xd, diag,
+        *packed,
+    )
+    return np.concatenate([xd[2 * n : 3 * n], xd[3 * n : 4 * n]])
+
+
+def static_equilibrium(
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    rho: float,
+    nu: float,
+    tow_v_N: np.ndarray,
+    wind_fn: WindFn | None = None,
+    newton_iters: int = 12,
+    tol: float = 1e-9,
+) -> Equilibrium:
+    """Hose at rest in the tanker-carried frame: march (§3.10), then Newton on hose_deriv."""
+    lengths = np.ascontiguousarray(lengths, dtype=float)
+    hp = hp.copy()
+    hp[H.HP_REEL_ON] = 0.0  # reel locked at equilibrium
+    n = len(lengths)
+    tow_v_N = np.ascontiguousarray(tow_v_N, dtype=float)
+    th, ps = march(lengths, hp, rho, nu, tow_v_N, wind_fn)
+    ang = np.concatenate([th, ps])
+    packed = H.pack(lengths, hp)
+    xd = np.zeros(H.n_state(n))
+    diag = np.zeros(H.n_diag(n))
+
+    def res(a: np.ndarray) -> np.ndarray:
+        return _residual(a, lengths, hp, rho, nu, tow_v_N, wind_fn, packed, xd, diag)
+
+    r = res(ang)
+    for _ in range(newton_iters):
+        if np.max(np.abs(r)) < tol:
+            break
+        h = 1e-7
+        J = np.empty((2 * n, 2 * n))
+        for j in range(2 * n):
+            a1 = ang.copy()
+            a1[j] += h
+            a2 = ang.copy()
+            a2[j] -= h
+            J[:, j] = (res(a1) - res(a2)) / (2 * h)
+        step = np.linalg.lstsq(J, -r, rcond=None)[0]
+        # damped step: never move a link by more than 0.2 rad at once
+        sc = min(1.0, 0.2 / max(np.max(np.abs(step)), 1e-30))
+        ang = ang + sc * step
+        r = res(ang)
+    xh = _state(lengths, ang[:n], ang[n:])
+    res(ang)  # fills diag with the final tensions
+    return Equilibrium(
+        xh=xh,
+        p_T_m=_positions(lengths, ang[:n], ang[n:]),
+        tension_n=diag[H.DG_T : H.DG_T + n].copy(),
+        residual=float(np.max(np.abs(r))),
+    )
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Lowest modes of the linearised hose-drogue: natural frequency (rad/s), damping ratio,
+    and the plane each one moves in ('lateral' if the azimuth angles dominate, else
+    'vertical'); A is the full (4N x 4N) matrix of [th, psi, th', psi']."""
+
+    omega_rad_s: np.ndarray
+    damping: np.ndarray
+    plane: tuple[str, ...]
+    A: np.ndarray
+
+
+def linearise(
+    eq: Equilibrium,
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    rho: float,
+    nu: float,
+    tow_v_N: np.ndarray,
+    wind_fn: WindFn | None = None,
+    n_modes: int = 4,
+) -> Modes:
+    """Central finite differences of hose_deriv about ``eq`` (tow point at constant
+    velocity, reel locked, air field frozen at the equilibrium positions)."""
+    lengths = np.ascontiguousarray(lengths, dtype=float)
+    hp = hp.copy()
+    hp[H.HP_REEL_ON] = 0.0
+    n = len(lengths)
+    tow_v_N = np.ascontiguousarray(tow_v_N, dtype=float)
+    w_mid, w_dr = _winds(eq.p_T_m, wind_fn)
+    packed = H.pack(lengths, hp)
+    xd = np.zeros(H.n_state(n))
+    diag = np.zeros(H.n_diag(n))
+    nx = 4 * n
+
+    def f(x: np.ndarray) -> np.ndarray:
+        xh = eq.xh.copy()
+        xh[:nx] = x
+        H.hose_deriv(
+            xh, np.zeros(3), tow_v_N, np.zeros(3), w_mid, w_dr, np.zeros(3), rho, nu, xd, diag,
+            *packed,
+        )
+        return xd[:nx].copy()
+
+    x0 = eq.xh[:nx].copy()
+    A = np.empty((nx, nx))
+    for j in range(nx):
+        h = 1e-6
+        xp = x0.copy()
+        xp[j] += h
+        xm = x0.copy()
+        xm[j] -= h
+        A[:, j] = (f(xp) - f(xm)) / (2 * h)
+    lam, vec = np.linalg.eig(A)
+    keep = lam.imag > 1e-6
+    lam = lam[keep]
+    vec = vec[:, keep]
+    wn = np.abs(lam)
+    order = np.argsort(wn)[:n_modes]
+    zeta = -lam.real / np.abs(lam)
+    planes = []
+    for k in order:
+        v = vec[:, k]
+        e_th = float(np.sum(np.abs(v[:n]) ** 2))
+        e_ps = float(np.sum(np.abs(v[n : 2 * n]) ** 2))
+        planes.append("lateral" if e_ps > e_th else "vertical")
+    return Modes(omega_rad_s=wn[order], damping=zeta[order], plane=tuple(planes), A=A)
