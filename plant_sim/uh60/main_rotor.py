@@ -1,0 +1,547 @@
+"""UH-60A main rotor: individual-blade blade element, rigid flap, Pitt-Peters inflow.
+
+References: uh60.md sections 1, 2.3, 3.1, 3.2 (GenHel, Howlett NASA CR-166309, through
+J-GenHel [JGH], Saetti & Horn AIAA 2022-2354); Pitt & Peters, Vertica 5 (1981); Peters &
+HaQuang, JAHS 33(4) (1988); Chen, NASA TM-102219. Data: ``rotor_data.load_rotor``.
+
+Frames and conventions (SI):
+
+- Shaft axes S: origin at the hub, x forward, y right, z down along the shaft. The rotor
+  turns counter-clockwise seen from above, i.e. its angular velocity is -Omega z_S.
+- Azimuth psi of a blade: 0 pointing aft (-x_S), 90 deg pointing right (advancing side).
+  Blade i (0..3): psi_i = psi1 + i pi/2; radial unit vector e_r = (-cos psi, sin psi, 0),
+  direction of motion e_t = (sin psi, cos psi, 0).
+- Flap beta positive up (tip towards -z_S), about a hinge at e from the shaft:
+  e_b = cos(beta) e_r - sin(beta) z_S (span), e_n = -sin(beta) e_r - cos(beta) z_S (blade
+  normal, up). MBC: beta_i = beta0 + beta1c cos psi_i + beta1s sin psi_i + betad (-1)^i.
+  beta1c > 0: disc tilted forward (blade high over the tail); a1f = -beta1c.
+- Blade pitch: theta_i(r) = theta0 + theta1c cos(psi_i + dsp) + theta1s sin(psi_i + dsp)
+  - tan(delta3) beta_i + twist(r). theta1s < 0 tilts the disc forward.
+- Inflow lambda = lambda0 + (lambda1c cos psi + lambda1s sin psi) x/R, x the in-plane
+  distance of the element from the shaft; lambda positive down through the disc, normalised
+  by Omega R. lambda1c > 0: more downwash over the tail (Glauert, forward flight).
+
+Inputs of ``main_rotor_kernel`` (float64, arrays 1-D):
+
+=========  =====  ===================================================================
+name       shape  meaning
+=========  =====  ===================================================================
+beta       (4,)   flap MBC [beta0, beta1c, beta1s, betad] (rad)
+beta_dot   (4,)   their rates (rad/s)
+lam        (3,)   Pitt-Peters [lambda0, lambda1s, lambda1c] (shaft axes, of Omega R)
+psi1              azimuth of blade 1 (rad)
+omega             rotor speed relative to the airframe (rad/s); omega_dot (rad/s^2)
+v_S        (3,)   hub velocity relative to the air, S axes (m/s)
+w_S        (3,)   airframe angular velocity, S axes (rad/s); wdot_S its derivative
+acc_S      (3,)   inertial acceleration of the hub minus gravity, S axes (m/s^2)
+theta0..   -      swashplate blade pitch before the phase angle (rad)
+rho, a_sound      air density (kg/m^3), speed of sound (m/s)
+out        (24,)  filled, see below
+packed...         ``RotorData.packed`` (geom, seg_r, seg_dr, seg_twist, cl_s, cd_s, cl_f, cd_f)
+=========  =====  ===================================================================
+
+``out``: 0-2 F_S force of the rotor on the airframe at the hub (N, S axes; aerodynamic and
+blade inertial/gravity shears; in hover about (0, 0, -T)); 3-5 M_S moment on the airframe
+about the hub (N m, S axes; hinge-offset shear moments, the in-plane (lag) moments the rigid
+lag hinge carries, so M_S[2] is the rotor-torque reaction, > 0 = nose right, including
+the blades' Omega_dot inertia); 6 Q_aero aerodynamic torque the drive must supply (N m);
+7-10 MBC flap accelerations (rad/s^2); 11-13 [lambda0, lambda1s, lambda1c] rates (1/s);
+14 CT, 15 CL = L_aero/(rho pi Omega^2 R^5), 16 CM = M_aero/(rho pi Omega^2 R^5) (aerodynamic
+hub roll and pitch moments, S axes; the inflow forcing is [CT, -CL, -CM]); 17 wake skew chi
+(rad); 18 mu; 19 mu_z (= v_S[2]/(Omega R)); 20 aerodynamic thrust T (N, along -z_S);
+21 aerodynamic power Q_aero Omega (W); 22 a1f = -beta1c (rad, disc tilted aft > 0); 23 0.
+
+Blade element (per blade, per segment, uh60.md 3.1): the element velocity relative to the
+air, V = v_S + w_S x p + (e + rho cos beta) Omega e_t + rho beta_dot e_n, and the induced
+velocity lambda Omega R z_S give U_T (along e_t, > 0 for forward flow onto the leading
+edge), U_P (along e_n, > 0 for up-flow) and U_R (along e_b, outward). The yawed-flow angle of
+attack and the GenHel alpha transformation with ACL1..4 (stall delay in yawed flow) select
+CL from the small-alpha table (|alpha| <= 32 deg, bilinear in alpha and Mach) or the +-180
+deg table; CD likewise on the yawed-flow alpha, plus delta CD. Segment loads follow GenHel's
+yawed-flow form (normal, in-plane drag, radial).
+
+Flap (rigid blade, offset hinge, no spring or damper): I_beta beta_ddot = M_aero -
+int rho e_n . (acc_S + wdot x p + w x (w x p) + 2 w x v_rel + a_rel) dm, the relative terms
+holding the centrifugal, Coriolis and Omega_dot terms; the blade mass is the two-point
+model of ``rotor_data`` (exact for these integrands). Blade loads on the hub: aerodynamic
+plus -int (a - g) dm, with the moment of both about the hub.
+
+Pitt-Peters (uh60.md 3.2): in wind axes (rotated from S by the hub sideslip atan2(v_y,
+v_x)), lambda_dot = Omega M^-1 ([CT, -CL, -CM] - V Lt^-1 lambda) with M = diag(128/(75 pi),
+16/(45 pi), 16/(45 pi)), V = diag(V_T, V_m, V_m), X = tan(chi/2) clamped to [0, 1] and
+Lt = [[1/2, 0, -15 pi X/64], [0, 2 (1 + X^2), 0], [15 pi X/64, 0, 2 (1 - X^2)]]. In these
+axes the forcing [CT, -CL, -CM] is the work conjugate of [lambda0, lambda1s, lambda1c];
+Lt31 > 0 gives Glauert's lambda1c = (15 pi/32) tan(chi/2) lambda0 at zero pitch moment,
+Lt13 < 0 keeps det(Lt) > 0 (J-GenHel's signs). The rate of the wind-axes rotation is
+omitted (the kernel has no dv/dt; it is zero in steady flight).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from plant_sim.uh60.interp import interp1_uniform, interp2_uniform
+from plant_sim.uh60.rotor_data import (
+    G_ACL1,
+    G_ACL2,
+    G_ACL3,
+    G_ACL4,
+    G_AF0,
+    G_AFD,
+    G_AMAX,
+    G_AS0,
+    G_ASD,
+    G_C,
+    G_DCD,
+    G_DSP,
+    G_E,
+    G_IB,
+    G_M1,
+    G_M2,
+    G_MS0,
+    G_MSD,
+    G_R,
+    G_RHO1,
+    G_RHO2,
+    G_TD3,
+    RotorData,
+)
+
+N_OUT = 24
+O_F, O_M, O_Q, O_BDD, O_LDOT = 0, 3, 6, 7, 11
+O_CT, O_CL, O_CM, O_CHI, O_MU, O_MUZ, O_T, O_P, O_A1F = 14, 15, 16, 17, 18, 19, 20, 21, 22
+
+_K_PP = 15.0 * math.pi / 64.0
+_MINV0 = 75.0 * math.pi / 128.0
+_MINV1 = 45.0 * math.pi / 16.0
+_D2R = math.pi / 180.0
+_R2D = 180.0 / math.pi
+
+
+@njit(cache=True, fastmath=False)
+def yawed_alpha_transform(alpha_deg: float, cg: float, a1: float, a2: float, a3: float,
+                          a4: float) -> float:
+    """GenHel's yawed-flow alpha transformation (deg) for the lift lookup.
+
+    ``alpha_deg`` is the yawed-flow angle of attack in (-180, 180], ``cg`` = cos of the
+    yaw angle of the flow to the blade-normal plane. Inside [a3, a1] the linear range is
+    scaled by cg; outside, the stalled range is stretched so that +-90 and +-180 deg map
+    to themselves (uh60.md 2.3, ACL1..4 = 11, 172, -5, -172 deg).
+    """
+    if alpha_deg >= 90.0:
+        ah = 180.0 + (alpha_deg - 180.0) * cg
+        if ah < a2:
+            return ((1.0 - a2 / 90.0) * ah + a2 * (1.0 - cg)) / (2.0 - a2 / 90.0 - cg)
+        return ah
+    if alpha_deg < -90.0:
+        al = (alpha_deg + 180.0) * cg - 180.0
+        if al > a4:
+            return ((1.0 + a4 / 90.0) * al + a4 * (1.0 - cg)) / (2.0 + a4 / 90.0 - cg)
+        return al
+    a0 = cg * alpha_deg
+    if a0 > a1:
+        return ((1.0 - a1 / 90.0) * a0 - a1 * (1.0 - cg)) / (cg - a1 / 90.0)
+    if a0 < a3:
+        return ((1.0 + a3 / 90.0) * a0 - a3 * (1.0 - cg)) / (cg + a3 / 90.0)
+    return a0
+
+
+@njit(cache=True, fastmath=False)
+def section_coeffs(alpha_y_deg: float, cg: float, mach: float, geom: np.ndarray,
+                   cl_s: np.ndarray, cd_s: np.ndarray, cl_f: np.ndarray,
+                   cd_f: np.ndarray) -> tuple[float, float]:
+    """(CL, CD) of the main-rotor section at yawed-flow alpha (deg), cos(yaw) and Mach."""
+    amax = geom[G_AMAX]
+    at = yawed_alpha_transform(alpha_y_deg, cg, geom[G_ACL1], geom[G_ACL2], geom[G_ACL3],
+                               geom[G_ACL4])
+    m = min(max(mach, 0.0), 1.0)
+    if abs(at) <= amax:
+        cl = interp2_uniform(geom[G_MS0], geom[G_MSD], geom[G_AS0], geom[G_ASD], cl_s, m, at)
+    else:
+        cl = interp1_uniform(geom[G_AF0], geom[G_AFD], cl_f, at)
+    if abs(alpha_y_deg) <= amax:
+        cd = interp2_uniform(geom[G_MS0], geom[G_MSD], geom[G_AS0], geom[G_ASD], cd_s, m,
+                             alpha_y_deg)
+    else:
+        cd = interp1_uniform(geom[G_AF0], geom[G_AFD], cd_f, alpha_y_deg)
+    return cl, cd + geom[G_DCD]
+
+
+@njit(cache=True, fastmath=False)
+def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
+                      v_S, w_S, wdot_S, acc_S, theta0, theta1c, theta1s,
+                      rho, a_sound, out,
+                      geom, seg_r, seg_dr, seg_twist, cl_s, cd_s, cl_f, cd_f):  # fmt: skip
+    """Main-rotor loads, flap accelerations and inflow rates (module docstring)."""
+    R = geom[G_R]
+    chord = geom[G_C]
+    e = geom[G_E]
+    i_beta = geom[G_IB]
+    rho1 = geom[G_RHO1]
+    rho2 = geom[G_RHO2]
+    m1 = geom[G_M1]
+    m2 = geom[G_M2]
+    dsp = geom[G_DSP]
+    td3 = geom[G_TD3]
+    a1 = geom[G_ACL1]
+    a2 = geom[G_ACL2]
+    a3 = geom[G_ACL3]
+    a4 = geom[G_ACL4]
+    amax = geom[G_AMAX]
+    ms0 = geom[G_MS0]
+    msd = geom[G_MSD]
+    as0 = geom[G_AS0]
+    asd = geom[G_ASD]
+    af0 = geom[G_AF0]
+    afd = geom[G_AFD]
+    dcd = geom[G_DCD]
+    nseg = seg_r.shape[0]
+
+    OR = omega * R
+    if OR < 1e-3:
+        OR = 1e-3
+    inv_or = 1.0 / OR
+    vx = v_S[0]
+    vy = v_S[1]
+    vz = v_S[2]
+    wx = w_S[0]
+    wy = w_S[1]
+    wz = w_S[2]
+    dwx = wdot_S[0]
+    dwy = wdot_S[1]
+    dwz = wdot_S[2]
+    ax = acc_S[0]
+    ay = acc_S[1]
+    az = acc_S[2]
+    b0 = beta[0]
+    b1c = beta[1]
+    b1s = beta[2]
+    bd = beta[3]
+    db0 = beta_dot[0]
+    db1c = beta_dot[1]
+    db1s = beta_dot[2]
+    dbd = beta_dot[3]
+    l0 = lam[0]
+    l1s = lam[1]
+    l1c = lam[2]
+    om2 = omega * omega
+
+    # totals: aerodynamic (FA, MA) and all (F, M) loads on the airframe, about the hub
+    FAx = 0.0
+    FAy = 0.0
+    FAz = 0.0
+    MAx = 0.0
+    MAy = 0.0
+    MAz = 0.0
+    Fx = 0.0
+    Fy = 0.0
+    Fz = 0.0
+    Mx = 0.0
+    My = 0.0
+    Mz = 0.0
+    # MBC flap accelerations
+    q0 = 0.0
+    q1c = 0.0
+    q1s = 0.0
+    qd = 0.0
+    half_rho_c = 0.5 * rho * chord * OR * OR * R  # x (nondim velocity)^2 x d(r/R) -> N
+
+    for ib in range(4):
+        psi = psi1 + 0.5 * math.pi * ib
+        cps = math.cos(psi)
+        sps = math.sin(psi)
+        sgn = 1.0 if ib % 2 == 0 else -1.0
+        bet = b0 + b1c * cps + b1s * sps + bd * sgn
+        dbet = db0 + db1c * cps + db1s * sps + dbd * sgn + omega * (-b1c * sps + b1s * cps)
+        cb = math.cos(bet)
+        sb = math.sin(bet)
+        # unit vectors in S
+        erx = -cps
+        ery = sps
+        etx = sps
+        ety = cps
+        ebx = cb * erx
+        eby = cb * ery
+        ebz = -sb
+        enx = -sb * erx
+        eny = -sb * ery
+        enz = -cb
+        theta_b = (theta0 + theta1c * math.cos(psi + dsp) + theta1s * math.sin(psi + dsp)
+                   - td3 * bet)
+        lam_h = l1c * cps + l1s * sps  # harmonic inflow per unit in-plane radius (of R)
+
+        # --- aerodynamics over the segments ---
+        m_flap_a = 0.0
+        for j in range(nseg):
+            rr = seg_r[j] * R  # span position from the shaft (m), unflapped
+            rh = rr - e  # distance from the hinge along the blade
+            xin = e + rh * cb  # in-plane distance from the shaft
+            px = e * erx + rh * ebx
+            py = e * ery + rh * eby
+            pz = rh * ebz
+            # element velocity relative to the air
+            Vx = vx + (wy * pz - wz * py) + xin * omega * etx + rh * dbet * enx
+            Vy = vy + (wz * px - wx * pz) + xin * omega * ety + rh * dbet * eny
+            Vz = vz + (wx * py - wy * px) + rh * dbet * enz
+            lam_loc = (l0 + lam_h * xin / R) * OR
+            # air relative to the element W = lam_loc z - V, in blade components (of Omega R)
+            Wx = -Vx
+            Wy = -Vy
+            Wz = lam_loc - Vz
+            ut = -(Wx * etx + Wy * ety) * inv_or
+            up = (Wx * enx + Wy * eny + Wz * enz) * inv_or
+            ur = (Wx * ebx + Wy * eby + Wz * ebz) * inv_or
+            utr2 = ut * ut + ur * ur
+            utr = math.sqrt(utr2)
+            if utr < 1e-9:
+                utr = 1e-9
+            cg = abs(ut) / utr
+            utot = math.sqrt(utr2 + up * up)
+            th = theta_b + seg_twist[j]
+            tth = math.tan(th)
+            alpha_y = _R2D * math.atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
+            mach = math.sqrt(ut * ut + up * up) * OR / a_sound
+            # section coefficients (inlined section_coeffs)
+            at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
+            mc = min(max(mach, 0.0), 1.0)
+            if abs(at) <= amax:
+                cl = interp2_uniform(ms0, msd, as0, asd, cl_s, mc, at)
+            else:
+                cl = interp1_uniform(af0, afd, cl_f, at)
+            if abs(alpha_y) <= amax:
+                cd = interp2_uniform(ms0, msd, as0, asd, cd_s, mc, alpha_y)
+            else:
+                cd = interp1_uniform(af0, afd, cd_f, alpha_y)
+            cd += dcd
+            k = half_rho_c * seg_dr[j] * utot
+            sgn_ut = 1.0 if ut >= 0.0 else -1.0
+            f_n = k * (cl * sgn_ut * utr + cd * up)  # along e_n (up)
+            f_d = k * (cd * ut - cl * up * cg)  # in-plane drag, along -e_t
+            f_r = k * (cd - cl * up * sgn_ut / utr) * ur  # along e_b
+            dFx = f_n * enx - f_d * etx + f_r * ebx
+            dFy = f_n * eny - f_d * ety + f_r * eby
+            dFz = f_n * enz + f_r * ebz
+            FAx += dFx
+            FAy += dFy
+            FAz += dFz
+            MAx += py * dFz - pz * dFy
+            MAy += pz * dFx - px * dFz
+            MAz += px * dFy - py * dFx
+            m_flap_a += rh * f_n
+
+        # --- inertia: two lumped masses (exact for the moments m_b, S_beta, I_beta) ---
+        m_flap_i = 0.0
+        # accelerations without the beta_ddot term, per mass (a' = acc_S + ...)
+        a1x = 0.0
+        a1y = 0.0
+        a1z = 0.0
+        a2x = 0.0
+        a2y = 0.0
+        a2z = 0.0
+        for kk in range(2):
+            rk = rho1 if kk == 0 else rho2
+            mk = m1 if kk == 0 else m2
+            xin = e + rk * cb
+            px = e * erx + rk * ebx
+            py = e * ery + rk * eby
+            pz = rk * ebz
+            # relative velocity (rotating with the airframe)
+            vrx = xin * omega * etx + rk * dbet * enx
+            vry = xin * omega * ety + rk * dbet * eny
+            vrz = rk * dbet * enz
+            # relative acceleration without beta_ddot
+            c_t = xin * omega_dot - 2.0 * rk * sb * dbet * omega
+            arx = -xin * om2 * erx + c_t * etx - rk * dbet * dbet * ebx
+            ary = -xin * om2 * ery + c_t * ety - rk * dbet * dbet * eby
+            arz = -rk * dbet * dbet * ebz
+            # w x p, w x (w x p), wdot x p, 2 w x v_rel
+            wpx = wy * pz - wz * py
+            wpy = wz * px - wx * pz
+            wpz = wx * py - wy * px
+            cx = ax + (dwy * pz - dwz * py) + (wy * wpz - wz * wpy) \
+                + 2.0 * (wy * vrz - wz * vry) + arx
+            cy = ay + (dwz * px - dwx * pz) + (wz * wpx - wx * wpz) \
+                + 2.0 * (wz * vrx - wx * vrz) + ary
+            cz = az + (dwx * py - dwy * px) + (wx * wpy - wy * wpx) \
+                + 2.0 * (wx * vry - wy * vrx) + arz
+            m_flap_i -= mk * rk * (cx * enx + cy * eny + cz * enz)
+            if kk == 0:
+                a1x = cx
+                a1y = cy
+                a1z = cz
+            else:
+                a2x = cx
+                a2y = cy
+                a2z = cz
+        bdd = (m_flap_a + m_flap_i) / i_beta
+
+        # inertial loads on the hub: -m (a' + rho beta_ddot e_n), moments about the hub
+        for kk in range(2):
+            rk = rho1 if kk == 0 else rho2
+            mk = m1 if kk == 0 else m2
+            px = e * erx + rk * ebx
+            py = e * ery + rk * eby
+            pz = rk * ebz
+            if kk == 0:
+                cx = a1x
+                cy = a1y
+                cz = a1z
+            else:
+                cx = a2x
+                cy = a2y
+                cz = a2z
+            dFx = -mk * (cx + rk * bdd * enx)
+            dFy = -mk * (cy + rk * bdd * eny)
+            dFz = -mk * (cz + rk * bdd * enz)
+            Fx += dFx
+            Fy += dFy
+            Fz += dFz
+            Mx += py * dFz - pz * dFy
+            My += pz * dFx - px * dFz
+            Mz += px * dFy - py * dFx
+
+        # MBC: remove the azimuth-derivative terms, then the 4-blade inverse transform
+        bdd_c = (bdd
+                 - 2.0 * omega * (-db1c * sps + db1s * cps)
+                 + om2 * (b1c * cps + b1s * sps)
+                 - omega_dot * (-b1c * sps + b1s * cps))
+        q0 += 0.25 * bdd_c
+        q1c += 0.5 * bdd_c * cps
+        q1s += 0.5 * bdd_c * sps
+        qd += 0.25 * bdd_c * sgn
+
+    Fx += FAx
+    Fy += FAy
+    Fz += FAz
+    Mx += MAx
+    My += MAy
+    Mz += MAz
+
+    # --- rotor coefficients (aerodynamic loads only) ---
+    area_q = rho * math.pi * R * R * OR * OR
+    if area_q < 1e-12:
+        area_q = 1e-12
+    thrust = -FAz
+    ct = thrust / area_q
+    c_l = MAx / (area_q * R)
+    c_m = MAy / (area_q * R)
+    q_aero = MAz
+
+    # --- Pitt-Peters in wind axes ---
+    mux = vx * inv_or
+    muy = vy * inv_or
+    muz = vz * inv_or
+    mu = math.sqrt(mux * mux + muy * muy)
+    if mu > 1e-9:
+        cw = mux / mu
+        sw = muy / mu
+    else:
+        cw = 1.0
+        sw = 0.0
+    ln = l0 - muz
+    vt = math.sqrt(mu * mu + ln * ln)
+    if vt < 1e-6:
+        vt = 1e-6
+    vm = (mu * mu + ln * (ln + l0)) / vt
+    if vm < 1e-6:
+        vm = 1e-6
+    chi = math.atan2(mu, ln)
+    X = math.tan(0.5 * min(chi, 0.5 * math.pi))
+    # shaft -> wind: [l0, l1s, l1c] and the forcing [CT, -CL, -CM]
+    l1s_w = l1s * cw + l1c * sw
+    l1c_w = l1c * cw - l1s * sw
+    fs = -c_l
+    fc = -c_m
+    fs_w = fs * cw + fc * sw
+    fc_w = fc * cw - fs * sw
+    # Lt^-1 for the (0, 2) block [[1/2, -kX], [kX, 2(1-X^2)]] and the (1, 1) entry
+    kx = _K_PP * X
+    det = (1.0 - X * X) + kx * kx
+    i00 = 2.0 * (1.0 - X * X) / det
+    i02 = kx / det
+    i20 = -kx / det
+    i22 = 0.5 / det
+    i11 = 1.0 / (2.0 * (1.0 + X * X))
+    g0 = vt * (i00 * l0 + i02 * l1c_w)
+    g1 = vm * i11 * l1s_w
+    g2 = vm * (i20 * l0 + i22 * l1c_w)
+    ld0 = omega * _MINV0 * (ct - g0)
+    ld1s_w = omega * _MINV1 * (fs_w - g1)
+    ld1c_w = omega * _MINV1 * (fc_w - g2)
+    # wind -> shaft
+    ld1s = ld1s_w * cw - ld1c_w * sw
+    ld1c = ld1c_w * cw + ld1s_w * sw
+
+    out[0] = Fx
+    out[1] = Fy
+    out[2] = Fz
+    out[3] = Mx
+    out[4] = My
+    out[5] = Mz
+    out[6] = q_aero
+    out[7] = q0
+    out[8] = q1c
+    out[9] = q1s
+    out[10] = qd
+    out[11] = ld0
+    out[12] = ld1s
+    out[13] = ld1c
+    out[14] = ct
+    out[15] = c_l
+    out[16] = c_m
+    out[17] = chi
+    out[18] = mu
+    out[19] = muz
+    out[20] = thrust
+    out[21] = q_aero * omega
+    out[22] = -b1c
+    out[23] = 0.0
+
+
+def rotor_loads(
+    rotor: RotorData,
+    beta: np.ndarray,
+    beta_dot: np.ndarray,
+    lam: np.ndarray,
+    psi1: float,
+    omega: float,
+    v_S: np.ndarray,
+    theta: tuple[float, float, float],
+    *,
+    omega_dot: float = 0.0,
+    w_S: np.ndarray | None = None,
+    wdot_S: np.ndarray | None = None,
+    acc_S: np.ndarray | None = None,
+    rho: float = 1.225,
+    a_sound: float = 340.294,
+) -> np.ndarray:
+    """Thin wrapper for tests and tools: returns the kernel's ``out`` (24,).
+
+    ``theta`` = (theta0, theta1c, theta1s) in rad; ``acc_S`` defaults to (0, 0, -g0)
+    (hub at rest in a level shaft frame).
+    """
+    z3 = np.zeros(3)
+    out = np.zeros(N_OUT)
+    main_rotor_kernel(
+        np.asarray(beta, dtype=np.float64),
+        np.asarray(beta_dot, dtype=np.float64),
+        np.asarray(lam, dtype=np.float64),
+        float(psi1),
+        float(omega),
+        float(omega_dot),
+        np.asarray(v_S, dtype=np.float64),
+        z3 if w_S is None else np.asarray(w_S, dtype=np.float64),
+        z3 if wdot_S is None else np.asarray(wdot_S, dtype=np.float64),
+        np.array([0.0, 0.0, -9.80665]) if acc_S is None else np.asarray(acc_S, np.float64),
+        float(theta[0]),
+        float(theta[1]),
+        float(theta[2]),
+        float(rho),
+        float(a_sound),
+        out,
+        *rotor.packed,
+    )
+    return out
