@@ -456,6 +456,13 @@ def collect(out: Path, cfg: CampaignConfig) -> list[dict[str, Any]]:
     return recs
 
 
+def _cores() -> int:
+    """Cores this process may run on (the affinity mask where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1
+
+
 def run_campaign(cfg: CampaignConfig, *, progress: bool = True) -> dict[str, Any]:
     """Fly the campaign ``cfg`` (skipping complete runs when ``cfg.resume``), write its files
     and return the summary. On KeyboardInterrupt, a failed run or a dead worker the finished
@@ -474,7 +481,7 @@ def run_campaign(cfg: CampaignConfig, *, progress: bool = True) -> dict[str, Any
     done = {(r["controller"], r["index"]) for r in collect(out, cfg)} if cfg.resume else set()
     # Interleave controllers so both results of run i arrive together.
     todo = [(c, i) for i in range(cfg.runs) for c in cfg.controllers if (c, i) not in done]
-    workers = cfg.workers or os.cpu_count() or 1
+    workers = cfg.workers or _cores()
     workers = max(1, min(workers, len(todo)))
     manifest = build_manifest(cfg, draws, workers)
     if cfg.resume and (out / "manifest.json").exists():  # validate() has read it once

@@ -9,9 +9,10 @@
     fig8_error_norm_bound.png    ||e(t)|| of every run against the bound (dashed), one panel
                                  per controller
 
-The sample run is the lowest run index that every controller has finished (run 0 for a
-complete campaign). Figures go through matplotlib's Agg canvas (no display, no pyplot state)
-and are written atomically into ``DIR/figures/``.
+The sample run of Figs. 5 and 6 is the lowest run index that every controller has finished
+(run 0 for a complete campaign) unless one is named (``aar plots DIR --run I``). Figures go
+through matplotlib's Agg canvas (no display, no pyplot state) and are written atomically into
+``DIR/figures/``.
 """
 
 from __future__ import annotations
@@ -105,11 +106,10 @@ def _no_data(ax: Any, what: str) -> None:
 
 
 def fig5_error_trajectories(
-    out: Path, records: list[dict[str, Any]], controllers: list[str]
+    out: Path, records: list[dict[str, Any]], controllers: list[str], idx: int | None
 ) -> Figure:
     fig = Figure(figsize=(7.0, 5.0), layout="constrained")
     ax_y, ax_z = fig.subplots(2, 1, sharex=True)
-    idx = _sample_index(records, controllers)
     drawn = False
     for c in controllers:
         h = _history(out, c, idx) if idx is not None else None
@@ -132,10 +132,11 @@ def fig5_error_trajectories(
     return fig
 
 
-def fig6_docking_error(out: Path, records: list[dict[str, Any]], controllers: list[str]) -> Figure:
+def fig6_docking_error(
+    out: Path, records: list[dict[str, Any]], controllers: list[str], idx: int | None
+) -> Figure:
     fig = Figure(figsize=(7.0, 4.0), layout="constrained")
     ax = fig.subplots()
-    idx = _sample_index(records, controllers)
     by_key = {(r["controller"], r["index"]): r for r in records}
     drawn = False
     for c in controllers:
@@ -212,14 +213,22 @@ def fig8_error_norm_bound(
     return fig
 
 
-def draw_figures(out: str | Path) -> list[Path]:
-    """Redraw Figs. 5-8 of the campaign in ``out`` into ``out/figures/``; return the paths."""
+def draw_figures(out: str | Path, sample_run: int | None = None) -> list[Path]:
+    """Redraw Figs. 5-8 of the campaign in ``out`` into ``out/figures/``; return the paths.
+    ``sample_run`` is the run of Figs. 5 and 6 (default: the lowest index every controller
+    finished); a run that is not in the results raises :class:`PlotError`."""
     out = Path(out)
     records, summary, controllers = load_results(out)
+    idx = _sample_index(records, controllers)
+    if sample_run is not None:
+        have = {r["index"] for r in records if r["controller"] in controllers}
+        if sample_run not in have:
+            raise PlotError(f"run {sample_run} is not in the results of {out}")
+        idx = sample_run
     figdir = out / "figures"
     figs = (
-        fig5_error_trajectories(out, records, controllers),
-        fig6_docking_error(out, records, controllers),
+        fig5_error_trajectories(out, records, controllers, idx),
+        fig6_docking_error(out, records, controllers, idx),
         fig7_error_histograms(out, records, controllers),
         fig8_error_norm_bound(out, records, controllers, summary),
     )

@@ -14,6 +14,10 @@ HELP = "redraw a campaign's figures from its result files"
 
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("dir", type=Path, metavar="DIR", help="a campaign's output directory")
+    p.add_argument(
+        "--run", type=int, default=None, metavar="I",
+        help="the sample run of Figs. 5 and 6 (default: the lowest index every controller has)",
+    )  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the figure paths as JSON")
 
 
@@ -24,9 +28,10 @@ def run(args: argparse.Namespace) -> int:
     from tools.plots import PlotError, draw_figures
 
     try:
-        paths = draw_figures(args.dir)
+        paths = draw_figures(args.dir, sample_run=args.run)
     except PlotError as exc:
-        print(f"aar plots: error: DIR: {exc}", file=sys.stderr)
+        field = "run" if args.run is not None and "run " in str(exc) else "DIR"
+        print(f"aar plots: error: {field}: {exc}", file=sys.stderr)
         return 2
     if args.json:
         print_json({"figures": [str(p) for p in paths]})

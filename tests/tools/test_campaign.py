@@ -226,6 +226,26 @@ def only_damaged_runner(draw, controller: str, **options) -> RunResult:  # noqa:
     return fake_runner(draw, controller, **options)
 
 
+def failing_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
+    """fake_runner, but run STOP_AT of the probe controller raises an ordinary error."""
+    if draw.index == STOP_AT and controller == "probe":
+        raise ValueError("trim did not converge")
+    return fake_runner(draw, controller, **options)
+
+
+def test_failed_run_stops_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "c"
+    argv = ["campaign", "--runs", "4", "--seed", "11", "--workers", "1", "--out", str(out),
+            "--runner", f"{HERE}:failing_runner"]  # fmt: skip
+    assert main(argv) == 1
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines[-1] == (
+        "aar campaign: error: run probe #2 failed: ValueError: trim did not converge"
+    )
+    done = {(r["controller"], r["index"]) for r in read_runs_csv(out / "runs.csv")}
+    assert ("standard", STOP_AT) in done and ("probe", STOP_AT) not in done
+
+
 def test_existing_campaign_needs_resume(reference: tuple[Path, dict]) -> None:
     out, _ = reference
     with pytest.raises(ValueError, match="^out: .*--resume"):

@@ -79,6 +79,18 @@ def test_plots_from_result_files_alone(tmp_path: Path) -> None:
     _figures_ok(dst / "figures")
 
 
+def test_plots_named_sample_run(tmp_path: Path) -> None:
+    from tools.plots import PlotError, draw_figures
+
+    out = tmp_path / "c"
+    cfg = CampaignConfig(runs=2, seed=5, controllers=("probe",), out=out, workers=1,
+                         runner=f"{__name__}:tiny_runner", plots=False)  # fmt: skip
+    run_campaign(cfg, progress=False)
+    assert [p.name for p in draw_figures(out, sample_run=1)] == list(FIGURES)
+    with pytest.raises(PlotError, match="run 2 "):
+        draw_figures(out, sample_run=2)
+
+
 @pytest.mark.parametrize("what", ["missing", "empty"])
 def test_plots_bad_dir_exits_2_with_one_line(what: str, tmp_path: Path) -> None:
     d = tmp_path / "d"
