@@ -491,6 +491,8 @@ def run_campaign(cfg: CampaignConfig, *, progress: bool = True) -> dict[str, Any
         manifest["resumed_utc"] = resumed
     atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=1) + "\n")
     if todo:
+        # A summary of an earlier, smaller campaign in DIR would outlive an interruption.
+        (out / "summary.json").unlink(missing_ok=True)
         _fly(cfg, out, draws, todo, workers, progress, tqdm)
     records = collect(out, cfg)
     write_runs_csv(out, records)
