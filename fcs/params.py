@@ -169,7 +169,7 @@ class PlannerParams:
         metadata=_p("PL_ALIGN_S", "s", 0.5, 60.0, "min-jerk time to null a measured y/z offset"),
     )
     seat_depth_m: float = field(
-        default=1.0,
+        default=2.0,
         metadata=_p("PL_SEAT_M", "m", 0.0, 5.0, "probe travel past the drogue plane after contact"),
     )
 

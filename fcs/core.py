@@ -1,0 +1,449 @@
+"""The FCS step: planner -> outer loop -> inner loop, with the refuelling modes.
+
+``FcsCore(params, schedule).step(own, drogue, dt_s) -> (ActuatorCommand, FcsTelemetry)``.
+The core holds its whole state in one ``FcsState`` (``core.state``) and reads time only from
+the messages (``own.time_us``), so the same object runs in-process, in lockstep SIL and in
+real-time SIL: no clocks, sockets or globals. Commands ``arm()``, ``approach()`` and
+``breakaway()`` are latched and act on the next step.
+
+Phases (``link.messages.RefuelPhase``) and what the loops do:
+
+===============  ======================================================================
+STANDBY          not armed: attitude hold at the trim attitude, vertical speed damped to
+                 zero (Zddot_c = -K_dZ Zdot), yaw rate 0. Arm -> STATION_KEEP.
+STATION_KEEP     outer loop on a constant closure c_hold (the nominal start, 5 m behind,
+                 or the measured offset: ``planner.closure_from_measured``).
+APPROACH         outer loop on the approach profile (``fcs.planner``); the probe reaching
+                 the drogue plane (along-track closure >= 0) -> CONTACT, the docking error
+                 estimate ||x_P - x_D|| is latched at that instant.
+CONTACT          the profile continues to the seat depth and holds.
+BREAKAWAY        minimum-jerk back-off to c_hold, then STATION_KEEP. Forced when the drogue
+                 telemetry is older than ``modes.drogue_timeout_s``; with no drogue at all the
+                 loops fall back to the STANDBY hold.
+===============  ======================================================================
+
+Autonomous default (``modes.auto_arm``, ``modes.auto_approach``): arm on the first step with
+drogue telemetry and approach after ``modes.approach_delay_s`` (0: from t = 0); each happens
+once per core.
+
+Drogue telemetry arrives at its own rate (DESIGN.md: 50 Hz against 100 Hz): between samples
+the last one is extrapolated at constant acceleration to the own-ship time.
+
+Trim attitude theta_bar, phi_bar of eq. 2: captured as the attitude at engagement and, with
+``outer.trim_adapt``, refined by a first-order filter (``outer.trim_tau_s``) of the value that
+makes eq. 2 hold for the measured acceleration: theta_bar = theta + atan(a_fwd / g),
+phi_bar = phi - atan(a_lat cos(theta - theta_bar) / g).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from fcs.inner_loop import (
+    InnerCommand,
+    InnerState,
+    airspeed_kt,
+    inner_reset,
+    inner_step,
+)
+from fcs.outer_loop import G_M_S2, OuterCommand, closure_error, outer_command
+from fcs.params import FcsParams, load_params
+from fcs.planner import (
+    ApproachSegment,
+    BackoffSegment,
+    DroguePlan,
+    HoldSegment,
+    Segment,
+    backoff_duration_s,
+    reference,
+)
+from fcs.probe import probe_position, probe_velocity, rot_body_to_ned, rot_ddot
+from fcs.schedule import Schedule
+from link.messages import ActuatorCommand, DrogueState, OwnShipState, RefuelPhase
+
+Vec3 = tuple[float, float, float]
+_ZERO3: Vec3 = (0.0, 0.0, 0.0)
+
+
+def _t3(a: object) -> Vec3:
+    v = np.asarray(a, dtype=float)
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+@dataclass(frozen=True, slots=True)
+class FcsTelemetry:
+    """What the FCS reports each step (ground station, logs, campaign histories).
+
+    e_N_m / e_dot_N_m_s: the paper's error e = (x_P* - x_D*) - (x_P - x_D) (eq. 10) and its
+    rate, for either controller; e_law_N_m: the error the active law feeds back (the CG's
+    for the standard law). p_PD_N_m: probe tip minus drogue (NED, the FCS's estimate);
+    closure_rate_m_s: its along-track rate (+ = closing). rdd_xbar_N_m_s2: R'' xbar from the
+    measured rates and a backward-difference omegadot (for delta_R).
+    """
+
+    time_us: int
+    phase: RefuelPhase
+    controller: str
+    docking_error_m: float  # ||x_P - x_D|| now (0 when no drogue)
+    contact_error_m: float | None  # latched at the CONTACT transition
+    p_PD_N_m: Vec3
+    closure_rate_m_s: float
+    e_N_m: Vec3
+    e_dot_N_m_s: Vec3
+    e_law_N_m: Vec3
+    c_ref_N_m: Vec3
+    phi_c_rad: float
+    theta_c_rad: float
+    zddot_c_m_s2: float
+    psidot_c_rad_s: float
+    a_c_N_m_s2: Vec3
+    theta_bar_rad: float
+    phi_bar_rad: float
+    rdd_xbar_N_m_s2: Vec3
+    airspeed_kt: float
+    stick_saturated: bool
+    drogue_age_s: float | None
+    t_dock_planned_s: float | None
+
+
+@dataclass(frozen=True, slots=True)
+class FcsState:
+    """Everything the FCS remembers between steps."""
+
+    phase: RefuelPhase = RefuelPhase.STANDBY
+    engaged: bool = False  # inner loop initialised
+    inner: InnerState = field(default_factory=InnerState)
+    theta_bar_rad: float = 0.0
+    phi_bar_rad: float = 0.0
+    euler_ref_rad: Vec3 = _ZERO3  # planned attitude Psi* (captured at arm)
+    segment: Segment | None = None
+    drogue_plan: DroguePlan | None = None
+    c_hold_N_m: Vec3 = _ZERO3
+    drogue: DrogueState | None = None
+    t_arm_s: float | None = None
+    auto_armed: bool = False
+    auto_approached: bool = False
+    contact_error_m: float | None = None
+    last_omega_B_rad_s: Vec3 | None = None
+    last_time_us: int | None = None
+    pending: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class _Drogue:
+    p: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    age_s: float
+
+
+class FcsCore:
+    """The FCS as a pure step function over an explicit ``FcsState`` (see module doc)."""
+
+    def __init__(
+        self,
+        params: FcsParams | None = None,
+        schedule: Schedule | None = None,
+        state: FcsState | None = None,
+    ) -> None:
+        self.params = load_params() if params is None else params
+        self.schedule = Schedule.load() if schedule is None else schedule
+        self.state = FcsState() if state is None else state
+
+    # ------------------------------------------------------------------ commands
+    def arm(self) -> bool:
+        """Request STATION_KEEP (from STANDBY). Returns False when not applicable."""
+        if self.state.phase != RefuelPhase.STANDBY:
+            return False
+        self._latch("arm")
+        return True
+
+    def approach(self) -> bool:
+        """Request APPROACH (from STATION_KEEP, or together with a pending arm)."""
+        if self.state.phase != RefuelPhase.STATION_KEEP and "arm" not in self.state.pending:
+            return False
+        self._latch("approach")
+        return True
+
+    def breakaway(self) -> bool:
+        """Request BREAKAWAY (from STATION_KEEP, APPROACH or CONTACT)."""
+        if self.state.phase not in (
+            RefuelPhase.STATION_KEEP, RefuelPhase.APPROACH, RefuelPhase.CONTACT
+        ):  # fmt: skip
+            return False
+        self._latch("breakaway")
+        return True
+
+    def set_param(self, param_id: str, value: float) -> float:
+        """Ground-station PARAM_SET: bounds enforced (ParamError); returns the stored value."""
+        self.params = self.params.set(param_id, value)
+        return self.params.get(param_id)
+
+    def _latch(self, cmd: str) -> None:
+        self.state = replace(self.state, pending=(*self.state.pending, cmd))
+
+    # ------------------------------------------------------------------ the step
+    def step(
+        self, own: OwnShipState, drogue: DrogueState | None, dt_s: float
+    ) -> tuple[ActuatorCommand, FcsTelemetry]:
+        """One FCS cycle at ``own.time_us`` (see module doc)."""
+        st = self.state
+        prm = self.params
+        t_s = own.time_us * 1e-6
+        euler = np.array(own.euler_rad, dtype=float)
+        omega = np.array(own.omega_B_rad_s, dtype=float)
+        p_N = np.array(own.p_N_m, dtype=float)
+        v_N = np.array(own.v_N_m_s, dtype=float)
+        a_N = np.array(own.a_N_m_s2, dtype=float)
+        xbar = np.array(prm.probe.xbar_B_m, dtype=float)
+
+        if not st.engaged:
+            st = replace(
+                st,
+                engaged=True,
+                inner=inner_reset(euler, omega, v_N),
+                theta_bar_rad=float(euler[1]),
+                phi_bar_rad=float(euler[0]),
+                euler_ref_rad=_t3(euler),
+            )
+
+        # ---- drogue estimate
+        if drogue is not None:
+            st = replace(st, drogue=drogue)
+        dr = self._drogue_at(st.drogue, own.time_us)
+        drogue_ok = dr is not None and dr.age_s <= prm.modes.drogue_timeout_s
+
+        # ---- probe geometry (eq. 7)
+        p_P = probe_position(p_N, euler, xbar)
+        v_P = probe_velocity(v_N, euler, omega, xbar)
+
+        # ---- modes
+        st = self._modes(st, t_s, euler, p_P, v_P, dr if drogue_ok else None)
+
+        # ---- trim-attitude estimate for eq. 2
+        st = self._trim_estimate(st, euler, a_N, dt_s)
+
+        # ---- planner + outer loop
+        kp = np.array(prm.outer.kp)
+        kd = np.array(prm.outer.kd)
+        tilt = math.radians(prm.outer.max_tilt_deg)
+        e_probe = np.zeros(3)
+        e_probe_dot = np.zeros(3)
+        e_law = np.zeros(3)
+        c_ref = np.zeros(3)
+        tracking = (
+            st.phase != RefuelPhase.STANDBY
+            and st.segment is not None
+            and st.drogue_plan is not None
+            and dr is not None
+            and drogue_ok
+        )
+        oc: OuterCommand
+        if tracking:
+            assert st.segment is not None and st.drogue_plan is not None and dr is not None
+            ref = reference(t_s, st.segment, st.drogue_plan, st.euler_ref_rad[2])
+            c_ref = ref.c_N_m
+            e_probe, e_probe_dot = closure_error(ref.c_N_m, ref.c_dot_N_m_s, p_P, v_P, dr.p, dr.v)
+            a_ref = ref.c_ddot_N_m_s2 + ref.a_D_N_m_s2  # - Rddot* xbar = 0 (constant Psi*)
+            if prm.outer.controller == "probe":
+                e, e_dot = e_probe, e_probe_dot
+            else:
+                # standard law (eq. 3): the CG's planned closure, probe at the planned attitude
+                c_cg = ref.c_N_m - rot_body_to_ned(st.euler_ref_rad) @ xbar
+                e, e_dot = closure_error(c_cg, ref.c_dot_N_m_s, p_N, v_N, dr.p, dr.v)
+            e_law = e
+            oc = outer_command(
+                a_ref, e, e_dot, kp, kd, ref.psi_rad, ref.psidot_rad_s,
+                st.theta_bar_rad, st.phi_bar_rad, tilt, prm.outer.max_zddot_m_s2, G_M_S2,
+            )  # fmt: skip
+        else:
+            zdd = min(max(-float(kd[2]) * float(v_N[2]), -prm.outer.max_zddot_m_s2),
+                      prm.outer.max_zddot_m_s2)  # fmt: skip
+            oc = OuterCommand(st.phi_bar_rad, st.theta_bar_rad, zdd, 0.0, (0.0, 0.0, zdd))
+
+        # ---- inner loop
+        v_air = np.array(own.v_air_B_m_s, dtype=float)
+        V_kt = airspeed_kt(v_air)
+        model = self.schedule.at(V_kt)
+        icmd = InnerCommand(oc.phi_c_rad, oc.theta_c_rad, oc.zddot_c_m_s2, oc.psidot_c_rad_s)
+        iout, inner = inner_step(st.inner, icmd, euler, omega, v_air, v_N, model, prm.inner, dt_s)
+
+        # ---- telemetry
+        if st.last_omega_B_rad_s is not None and st.last_time_us is not None:
+            h = (own.time_us - st.last_time_us) * 1e-6
+            omega_dot = (omega - np.array(st.last_omega_B_rad_s)) / h if h > 0 else np.zeros(3)
+        else:
+            omega_dot = np.zeros(3)
+        rdd = rot_ddot(euler, omega, omega_dot) @ xbar
+        if dr is not None:
+            p_PD = p_P - dr.p
+            v_PD = v_P - dr.v
+        else:
+            p_PD = np.zeros(3)
+            v_PD = np.zeros(3)
+        seg = st.segment
+        t_dock = seg.t_dock_s if isinstance(seg, ApproachSegment) else None
+        self.state = replace(
+            st,
+            inner=inner,
+            last_omega_B_rad_s=_t3(omega),
+            last_time_us=own.time_us,
+        )
+        u = iout.u_pct
+        cmd = ActuatorCommand(
+            time_us=own.time_us, step=own.step, lat_pct=float(u[0]), lon_pct=float(u[1]),
+            col_pct=float(u[2]), ped_pct=float(u[3]), throttle_pct=100.0,
+        )  # fmt: skip
+        tel = FcsTelemetry(
+            time_us=own.time_us,
+            phase=st.phase,
+            controller=prm.outer.controller,
+            docking_error_m=float(np.linalg.norm(p_PD)),
+            contact_error_m=st.contact_error_m,
+            p_PD_N_m=_t3(p_PD),
+            closure_rate_m_s=float(v_PD[0]),
+            e_N_m=_t3(e_probe),
+            e_dot_N_m_s=_t3(e_probe_dot),
+            e_law_N_m=_t3(e_law),
+            c_ref_N_m=_t3(c_ref),
+            phi_c_rad=oc.phi_c_rad,
+            theta_c_rad=oc.theta_c_rad,
+            zddot_c_m_s2=oc.zddot_c_m_s2,
+            psidot_c_rad_s=oc.psidot_c_rad_s,
+            a_c_N_m_s2=oc.a_c_N_m_s2,
+            theta_bar_rad=st.theta_bar_rad,
+            phi_bar_rad=st.phi_bar_rad,
+            rdd_xbar_N_m_s2=_t3(rdd),
+            airspeed_kt=V_kt,
+            stick_saturated=iout.saturated,
+            drogue_age_s=None if dr is None else dr.age_s,
+            t_dock_planned_s=t_dock,
+        )
+        return cmd, tel
+
+    # ------------------------------------------------------------------ helpers
+    @staticmethod
+    def _drogue_at(d: DrogueState | None, time_us: int) -> _Drogue | None:
+        if d is None:
+            return None
+        age = (time_us - d.time_us) * 1e-6
+        p = np.array(d.p_N_m, dtype=float)
+        v = np.array(d.v_N_m_s, dtype=float)
+        a = np.array(d.a_N_m_s2, dtype=float)
+        if age > 0.0:
+            p = p + v * age + 0.5 * a * age * age
+            v = v + a * age
+        return _Drogue(p, v, a, age)
+
+    def _trim_estimate(self, st: FcsState, euler: np.ndarray, a_N: np.ndarray, dt_s: float) -> FcsState:
+        if not self.params.outer.trim_adapt:
+            return st
+        phi, theta, psi = float(euler[0]), float(euler[1]), float(euler[2])
+        c, s = math.cos(psi), math.sin(psi)
+        a_fwd = float(a_N[0]) * c + float(a_N[1]) * s
+        a_lat = -float(a_N[0]) * s + float(a_N[1]) * c
+        th_obs = theta + math.atan(a_fwd / G_M_S2)
+        ph_obs = phi - math.atan(a_lat * math.cos(theta - th_obs) / G_M_S2)
+        k = 1.0 - math.exp(-dt_s / self.params.outer.trim_tau_s)
+        return replace(
+            st,
+            theta_bar_rad=st.theta_bar_rad + k * (th_obs - st.theta_bar_rad),
+            phi_bar_rad=st.phi_bar_rad + k * (ph_obs - st.phi_bar_rad),
+        )
+
+    def _modes(
+        self,
+        st: FcsState,
+        t_s: float,
+        euler: np.ndarray,
+        p_P: np.ndarray,
+        v_P: np.ndarray,
+        dr: _Drogue | None,
+    ) -> FcsState:
+        prm = self.params
+        pending = list(st.pending)
+        if prm.modes.auto_arm and not st.auto_armed and st.phase == RefuelPhase.STANDBY and dr:
+            pending.insert(0, "arm")
+            st = replace(st, auto_armed=True)
+        measured_c = (p_P - dr.p) if dr is not None else None
+        for cmd in pending:
+            if cmd == "arm" and st.phase == RefuelPhase.STANDBY and dr is not None:
+                assert measured_c is not None
+                if prm.planner.closure_from_measured:
+                    c_hold = _t3(measured_c)
+                else:
+                    c_hold = prm.planner.initial_closure_N_m
+                st = replace(
+                    st,
+                    phase=RefuelPhase.STATION_KEEP,
+                    t_arm_s=t_s,
+                    euler_ref_rad=_t3(euler),
+                    drogue_plan=DroguePlan(t_s, _t3(dr.p), prm.planner.tanker_speed_m_s),
+                    c_hold_N_m=c_hold,
+                    segment=HoldSegment(c_hold),
+                )
+            elif cmd == "approach" and st.phase == RefuelPhase.STATION_KEEP:
+                st = self._start_approach(st, t_s)
+            elif cmd == "breakaway" and st.phase in (
+                RefuelPhase.STATION_KEEP, RefuelPhase.APPROACH, RefuelPhase.CONTACT
+            ):  # fmt: skip
+                st = self._start_backoff(st, t_s, measured_c, v_P - dr.v if dr else None)
+        st = replace(st, pending=())
+
+        if (
+            prm.modes.auto_approach
+            and not st.auto_approached
+            and st.phase == RefuelPhase.STATION_KEEP
+            and st.t_arm_s is not None
+            and t_s - st.t_arm_s >= prm.modes.approach_delay_s - 1e-9
+        ):
+            st = replace(self._start_approach(st, t_s), auto_approached=True)
+
+        # stale or missing drogue telemetry while tracking: break away
+        if dr is None and st.phase in (
+            RefuelPhase.STATION_KEEP, RefuelPhase.APPROACH, RefuelPhase.CONTACT
+        ):  # fmt: skip
+            st = replace(st, phase=RefuelPhase.BREAKAWAY, segment=None)
+
+        if st.phase == RefuelPhase.APPROACH and measured_c is not None and measured_c[0] >= 0.0:
+            st = replace(
+                st, phase=RefuelPhase.CONTACT, contact_error_m=float(np.linalg.norm(measured_c))
+            )
+        if st.phase == RefuelPhase.BREAKAWAY:
+            if st.segment is None and dr is not None and measured_c is not None:
+                st = self._start_backoff(st, t_s, measured_c, v_P - dr.v)
+            seg = st.segment
+            if isinstance(seg, BackoffSegment) and seg.done(t_s):
+                st = replace(st, phase=RefuelPhase.STATION_KEEP, segment=HoldSegment(st.c_hold_N_m))
+        return st
+
+    def _start_approach(self, st: FcsState, t_s: float) -> FcsState:
+        pl = self.params.planner
+        assert st.segment is not None and st.drogue_plan is not None
+        c0 = _t3(st.segment.at(t_s)[0])
+        seg = ApproachSegment(
+            t_s, c0, pl.closure_rate_m_s, pl.closure_ramp_s, pl.align_s, pl.seat_depth_m
+        )
+        return replace(st, phase=RefuelPhase.APPROACH, segment=seg)
+
+    def _start_backoff(
+        self,
+        st: FcsState,
+        t_s: float,
+        measured_c: np.ndarray | None,
+        measured_c_dot: np.ndarray | None,
+    ) -> FcsState:
+        if st.segment is not None:
+            c, cd, cdd = st.segment.at(t_s)
+        elif measured_c is not None and measured_c_dot is not None:
+            c, cd, cdd = measured_c, measured_c_dot, np.zeros(3)
+        else:
+            return replace(st, phase=RefuelPhase.BREAKAWAY, segment=None)
+        T = backoff_duration_s(
+            float(c[0]), st.c_hold_N_m[0], self.params.planner.closure_rate_m_s
+        )
+        seg = BackoffSegment(t_s, _t3(c), _t3(cd), _t3(cdd), st.c_hold_N_m, T)
+        return replace(st, phase=RefuelPhase.BREAKAWAY, segment=seg)
