@@ -25,14 +25,16 @@ Files written into the output directory ``DIR``::
 Statistics (:func:`summarize`): mean and sample standard deviation (ddof = 1, 0 for a single
 run) of the docking error over all runs of a controller; success rate as a fraction in [0, 1];
 delta_D, delta_R the maxima over runs of the per-run maxima; ``bound_m`` the paper's bound
-(eq. 16) (delta_D + delta_R) / sigma_min(K_P); ``bound_violations`` the runs whose max_t
-||e(t)|| exceeds it.
+(eq. 16) (delta_D + delta_R) / sigma_min(K_P) from ``fcs.bound``, with the FCS's K_P
+(``fcs/data/fcs.toml``) unless the runner's options name ``kp``; ``bound_violations`` the runs
+whose max_t ||e(t)|| exceeds it.
 """
 
 from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
 import hashlib
 import importlib
 import importlib.metadata
@@ -177,26 +179,28 @@ def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
     return buf.getvalue()
 
 
-def sigma_min(kp_diag: Sequence[float] | np.ndarray) -> float:
-    """Smallest singular value of K_P (a diagonal given by its 3 entries, or a 3x3 matrix)."""
-    K = np.asarray(kp_diag, dtype=float)
-    if K.ndim == 1:
-        K = np.diag(K)
-    return float(np.linalg.svd(K, compute_uv=False).min())
+@functools.cache
+def _fcs_gains() -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    from fcs.params import load_params
 
-
-def error_bound_m(delta_D: float, delta_R: float, kp_diag: Sequence[float]) -> float:
-    """The paper's ultimate bound on ||e|| (eq. 16 / Corollary 1): (δ_D + δ_R)/σ_min(K_P).
-    Kept here as one small function until ``fcs.bound`` provides it (same formula)."""
-    return (float(delta_D) + float(delta_R)) / sigma_min(kp_diag)
+    outer = load_params().outer
+    return tuple(map(float, outer.kp)), tuple(map(float, outer.kd))  # type: ignore[return-value]
 
 
 def default_kp_diag() -> tuple[float, float, float]:
     """K_P diagonal the FCS ships with (``fcs/data/fcs.toml``, outer.kp; DESIGN.md "Gains")."""
-    from fcs.params import load_params
+    return _fcs_gains()[0]
 
-    kp = load_params().outer.kp
-    return (float(kp[0]), float(kp[1]), float(kp[2]))
+
+def error_bound_m(delta_D: float, delta_R: float, kp_diag: Sequence[float]) -> float:
+    """The paper's ultimate bound on ||e|| (eq. 16, Corollary 1), (δ_D + δ_R)/σ_min(K_P), as
+    ``fcs.bound`` computes it (its K_D, which this bound does not use, is the FCS default).
+    NaN when a δ is not finite."""
+    from fcs.bound import docking_bound
+
+    if not (math.isfinite(delta_D) and math.isfinite(delta_R)):
+        return math.nan
+    return docking_bound(kp_diag, _fcs_gains()[1], delta_D, delta_R).e_norm_bound_m
 
 
 def _finite_or_none(x: float) -> float | None:
