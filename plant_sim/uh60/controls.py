@@ -1,0 +1,77 @@
+"""Controls chain of the UH-60: stick percent -> inches -> linkage -> mixer -> swashplate
+-> blade angles (uh60.md §2.7, [JGH] ``control_mixing.jl``).
+
+Inputs (percent of travel, stick convention of the reference chain; collective 0 = full
+down): ``u[0] lat, u[1] lon, u[2] col, u[3] ped`` (``u[4]`` throttle is not used here).
+Outputs (rad, before the swashplate phase, which the rotor kernel applies):
+``theta0`` collective at the root (the twist table is zero inboard of 0.15 R),
+``theta1c``, ``theta1s`` (blade pitch = theta0 + theta1c cos(psi + dsp) + theta1s sin(psi + dsp)
++ twist, psi = 0 aft), and ``theta_tr`` the tail-rotor collective command (before the
+tail rotor's delta3 and bias). The chain is linear:
+
+    servo = MIX @ (k * u[:4]),  k = in/% * linkage gain
+    [theta1c, theta1s, theta0] = SWASH @ servo[:3] + bias,  cyclic rows times ``cyclic_sign``
+    theta_tr = TRGAIN * servo[3] + TRBIAS
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from plant_sim.uh60.airframe_data import Airframe, p_index, pack_airframe
+
+_TRGAIN = p_index("CT_TRGAIN")
+_TRBIAS = p_index("CT_TRBIAS")
+_CYCSIGN = p_index("CT_CYCSIGN")
+_D2R = math.pi / 180.0
+
+
+@njit(cache=True)
+def blade_angles(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias, out):
+    """Fill ``out[0:4]`` = theta0, theta1c, theta1s, theta_tr (rad) from stick ``u`` (%)."""
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    for j in range(4):
+        v = ctrl_k[j] * u[j]
+        s0 += ctrl_mix[0, j] * v
+        s1 += ctrl_mix[1, j] * v
+        s2 += ctrl_mix[2, j] * v
+        s3 += ctrl_mix[3, j] * v
+    th1c = ctrl_swash[0, 0] * s0 + ctrl_swash[0, 1] * s1 + ctrl_swash[0, 2] * s2 + ctrl_bias[0]
+    th1s = ctrl_swash[1, 0] * s0 + ctrl_swash[1, 1] * s1 + ctrl_swash[1, 2] * s2 + ctrl_bias[1]
+    th0 = ctrl_swash[2, 0] * s0 + ctrl_swash[2, 1] * s1 + ctrl_swash[2, 2] * s2 + ctrl_bias[2]
+    sg = P[_CYCSIGN]
+    out[0] = th0 * _D2R
+    out[1] = sg * th1c * _D2R
+    out[2] = sg * th1s * _D2R
+    out[3] = (P[_TRGAIN] * s3 + P[_TRBIAS]) * _D2R
+
+
+def blade_angles_deg(af: Airframe, u_pct) -> dict[str, float]:
+    """Python helper: blade angles in degrees for stick percent ``u_pct`` (4 or 5 values)."""
+    pk = pack_airframe(af)
+    out = np.zeros(4)
+    blade_angles(np.asarray(u_pct, dtype=np.float64), pk[0], pk[1], pk[2], pk[3], pk[4], out)
+    d = np.degrees(out)
+    return {"theta0": d[0], "theta1c": d[1], "theta1s": d[2], "tail": d[3]}
+
+
+def stick_for_blade_angles(af: Airframe, theta_rad) -> np.ndarray:
+    """Inverse of the (linear) chain: stick % (lat, lon, col, ped) giving the blade angles
+    ``theta_rad`` = (theta0, theta1c, theta1s, theta_tr)."""
+    pk = pack_airframe(af)
+    out = np.zeros(4)
+    base = np.zeros(4)
+    blade_angles(np.zeros(5), *pk[:5], base)
+    jac = np.zeros((4, 4))
+    for j in range(4):
+        uj = np.zeros(5)
+        uj[j] = 1.0
+        blade_angles(uj, *pk[:5], out)
+        jac[:, j] = out - base
+    return np.linalg.solve(jac, np.asarray(theta_rad, dtype=np.float64) - base)

@@ -1,0 +1,100 @@
+"""UH-60 fuselage aerodynamics from the GenHel tables, with rotor-wake interference
+(uh60.md §2.5, §2.6, §3.4; J-GenHel ``GenHel.jl`` "ROTOR INTERFERENCE" and "FUSELAGE";
+tables in ``genhel_tables.json`` "fuselage" and "rotor_interference", converted to SI
+by ``airframe_data``).
+
+Conventions of the source, kept: alpha = atan(w / |u|) of the local fuselage flow,
+beta = atan(v / |V_xz|), the sideslip tables are indexed by psi = -beta; wind-axis
+forces -q [CD, CY, CL] and moments q [CR, -CM, CN] are rotated to body axes; the moment
+of the force about the CG is added.
+
+Interference (``wake_interference``): the velocity increments at the fuselage and at
+the tail are K * lambda0 * Omega R with K(chi, a1f) from the GenHel "EK" tables, where
+chi = atan2(mu_x, |lambda0 - mu_z|) + a1f is the wake skew shifted by the longitudinal
+flapping a1f (+ = disc tilted aft), both in shaft axes. Increments (body axes, m/s,
+added to the air-relative velocity): fuselage (+kx_f, 0, -kz_f) lambda0 Omega R, tail
+(+kx_t, 0, -kz_t) lambda0 Omega R (the flow at the fuselage gets a downward component
+relative to the air, i.e. the body moves up relative to the wash).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from plant_sim.uh60.airframe_data import interp1_row, interp2_k, p_index
+
+_FX = p_index("FUS_X")
+N_OUT_FUS = 9
+
+
+@njit(cache=True)
+def wake_interference(mu_x, mu_z, lam0, a1f, v_tip, if_chi, if_a1f, if_k, out):
+    """Fill ``out[0:4]`` = (dvx_fus, dvz_fus, dvx_tail, dvz_tail) in m/s."""
+    chi = math.atan2(mu_x, abs(lam0 - mu_z)) + a1f
+    kxf = interp2_k(if_a1f, if_chi, if_k, 0, a1f, chi)
+    kzf = interp2_k(if_a1f, if_chi, if_k, 1, a1f, chi)
+    kxt = interp2_k(if_a1f, if_chi, if_k, 2, a1f, chi)
+    kzt = interp2_k(if_a1f, if_chi, if_k, 3, a1f, chi)
+    s = lam0 * v_tip
+    out[0] = kxf * s
+    out[1] = -kzf * s
+    out[2] = kxt * s
+    out[3] = -kzt * s
+
+
+@njit(cache=True)
+def fuselage_loads(
+    v_B, rho, P, fus_alpha, fus_beta, fus_abs_beta, fus_tab_alpha, fus_tab_abs_beta,
+    fus_tab_beta, out,
+):  # fmt: skip
+    """Loads of the fuselage for local air-relative velocity ``v_B`` (m/s, body axes, at
+    the fuselage reference, interference included). ``out``: 0-2 force (N, body),
+    3-5 moment about the CG (N m), 6 alpha (rad), 7 beta (rad), 8 dynamic pressure (Pa)."""
+    vx, vy, vz = v_B[0], v_B[1], v_B[2]
+    avx = abs(vx)
+    if avx < 1e-6:
+        avx = 1e-6
+    alf = math.atan(vz / avx)
+    fv = vx * vx + vz * vz
+    if fv < 1e-6:
+        fv = 1e-6
+    rv = 1.0 / math.sqrt(fv)
+    ca = vx * rv
+    sa = vz * rv
+    bet = math.atan(vy * rv)
+    sb = math.sin(bet)
+    cb = math.cos(bet)
+    psi = -bet
+    q = 0.5 * rho * (vy * vy + fv)
+    cd = interp1_row(fus_alpha, fus_tab_alpha, 0, alf) + interp1_row(
+        fus_abs_beta, fus_tab_abs_beta, 0, abs(psi)
+    )
+    cl = interp1_row(fus_alpha, fus_tab_alpha, 1, alf) + interp1_row(fus_beta, fus_tab_beta, 0, psi)
+    cm = interp1_row(fus_alpha, fus_tab_alpha, 2, alf) + interp1_row(
+        fus_abs_beta, fus_tab_abs_beta, 1, abs(psi)
+    )
+    cy = interp1_row(fus_beta, fus_tab_beta, 1, psi)
+    cr = interp1_row(fus_beta, fus_tab_beta, 2, psi)
+    cn = interp1_row(fus_beta, fus_tab_beta, 3, psi)
+    # wind -> body: Tbw = [[ca cb, ca sb, -sa], [sb, -cb, 0], [sa cb, sa sb, ca]]
+    a, b, c = -q * cd, -q * cy, -q * cl
+    fx = ca * cb * a + ca * sb * b - sa * c
+    fy = sb * a - cb * b
+    fz = sa * cb * a + sa * sb * b + ca * c
+    a, b, c = q * cr, -q * cm, q * cn
+    mx = ca * cb * a + ca * sb * b - sa * c
+    my = sb * a - cb * b
+    mz = sa * cb * a + sa * sb * b + ca * c
+    x, y, z = P[_FX], P[_FX + 1], P[_FX + 2]
+    out[0] = fx
+    out[1] = fy
+    out[2] = fz
+    out[3] = mx + y * fz - z * fy
+    out[4] = my + z * fx - x * fz
+    out[5] = mz + x * fy - y * fx
+    out[6] = alf
+    out[7] = bet
+    out[8] = q
+
