@@ -122,8 +122,9 @@ _R2D = 180.0 / math.pi
 
 
 @njit(cache=True, fastmath=False)
-def yawed_alpha_transform(alpha_deg: float, cg: float, a1: float, a2: float, a3: float,
-                          a4: float) -> float:
+def yawed_alpha_transform(
+    alpha_deg: float, cg: float, a1: float, a2: float, a3: float, a4: float
+) -> float:
     """GenHel's yawed-flow alpha transformation (deg) for the lift lookup.
 
     ``alpha_deg`` is the yawed-flow angle of attack in (-180, 180], ``cg`` = cos of the
@@ -150,21 +151,30 @@ def yawed_alpha_transform(alpha_deg: float, cg: float, a1: float, a2: float, a3:
 
 
 @njit(cache=True, fastmath=False)
-def section_coeffs(alpha_y_deg: float, cg: float, mach: float, geom: np.ndarray,
-                   cl_s: np.ndarray, cd_s: np.ndarray, cl_f: np.ndarray,
-                   cd_f: np.ndarray) -> tuple[float, float]:
+def section_coeffs(
+    alpha_y_deg: float,
+    cg: float,
+    mach: float,
+    geom: np.ndarray,
+    cl_s: np.ndarray,
+    cd_s: np.ndarray,
+    cl_f: np.ndarray,
+    cd_f: np.ndarray,
+) -> tuple[float, float]:
     """(CL, CD) of the main-rotor section at yawed-flow alpha (deg), cos(yaw) and Mach."""
     amax = geom[G_AMAX]
-    at = yawed_alpha_transform(alpha_y_deg, cg, geom[G_ACL1], geom[G_ACL2], geom[G_ACL3],
-                               geom[G_ACL4])
+    at = yawed_alpha_transform(
+        alpha_y_deg, cg, geom[G_ACL1], geom[G_ACL2], geom[G_ACL3], geom[G_ACL4]
+    )
     m = min(max(mach, 0.0), 1.0)
     if abs(at) <= amax:
         cl = interp2_uniform(geom[G_MS0], geom[G_MSD], geom[G_AS0], geom[G_ASD], cl_s, m, at)
     else:
         cl = interp1_uniform(geom[G_AF0], geom[G_AFD], cl_f, at)
     if abs(alpha_y_deg) <= amax:
-        cd = interp2_uniform(geom[G_MS0], geom[G_MSD], geom[G_AS0], geom[G_ASD], cd_s, m,
-                             alpha_y_deg)
+        cd = interp2_uniform(
+            geom[G_MS0], geom[G_MSD], geom[G_AS0], geom[G_ASD], cd_s, m, alpha_y_deg
+        )
     else:
         cd = interp1_uniform(geom[G_AF0], geom[G_AFD], cd_f, alpha_y_deg)
     return cl, cd + geom[G_DCD]
@@ -269,8 +279,7 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
         enx = -sb * erx
         eny = -sb * ery
         enz = -cb
-        theta_b = (theta0 + theta1c * math.cos(psi + dsp) + theta1s * math.sin(psi + dsp)
-                   - td3 * bet)
+        theta_b = theta0 + theta1c * math.cos(psi + dsp) + theta1s * math.sin(psi + dsp) - td3 * bet
         lam_h = l1c * cps + l1s * sps  # harmonic inflow per unit in-plane radius (of R)
 
         # --- aerodynamics over the segments ---
@@ -361,12 +370,27 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
             wpx = wy * pz - wz * py
             wpy = wz * px - wx * pz
             wpz = wx * py - wy * px
-            cx = ax + (dwy * pz - dwz * py) + (wy * wpz - wz * wpy) \
-                + 2.0 * (wy * vrz - wz * vry) + arx
-            cy = ay + (dwz * px - dwx * pz) + (wz * wpx - wx * wpz) \
-                + 2.0 * (wz * vrx - wx * vrz) + ary
-            cz = az + (dwx * py - dwy * px) + (wx * wpy - wy * wpx) \
-                + 2.0 * (wx * vry - wy * vrx) + arz
+            cx = (
+                ax
+                + (dwy * pz - dwz * py)
+                + (wy * wpz - wz * wpy)
+                + 2.0 * (wy * vrz - wz * vry)
+                + arx
+            )
+            cy = (
+                ay
+                + (dwz * px - dwx * pz)
+                + (wz * wpx - wx * wpz)
+                + 2.0 * (wz * vrx - wx * vrz)
+                + ary
+            )
+            cz = (
+                az
+                + (dwx * py - dwy * px)
+                + (wx * wpy - wy * wpx)
+                + 2.0 * (wx * vry - wy * vrx)
+                + arz
+            )
             m_flap_i -= mk * rk * (cx * enx + cy * eny + cz * enz)
             if kk == 0:
                 a1x = cx
@@ -404,10 +428,12 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
             Mz += px * dFy - py * dFx
 
         # MBC: remove the azimuth-derivative terms, then the 4-blade inverse transform
-        bdd_c = (bdd
-                 - 2.0 * omega * (-db1c * sps + db1s * cps)
-                 + om2 * (b1c * cps + b1s * sps)
-                 - omega_dot * (-b1c * sps + b1s * cps))
+        bdd_c = (
+            bdd
+            - 2.0 * omega * (-db1c * sps + db1s * cps)
+            + om2 * (b1c * cps + b1s * sps)
+            - omega_dot * (-b1c * sps + b1s * cps)
+        )
         q0 += 0.25 * bdd_c
         q1c += 0.5 * bdd_c * cps
         q1s += 0.5 * bdd_c * sps

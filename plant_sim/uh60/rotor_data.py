@@ -189,7 +189,10 @@ class RotorData:
         """gamma = rho0 a c R^4 / I_beta (sea level, nominal lift slope)."""
         p = self.params
         return (
-            RHO0_KG_M3 * p.lift_slope_nominal_per_rad * self.chord_m * self.radius_m**4
+            RHO0_KG_M3
+            * p.lift_slope_nominal_per_rad
+            * self.chord_m
+            * self.radius_m**4
             / self.blade_flap_inertia
         )
 

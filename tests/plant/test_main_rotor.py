@@ -1,0 +1,445 @@
+"""Physical checks of the UH-60A main-rotor kernel (blade element, rigid flap, Pitt-Peters).
+
+Sources of the expected values: uh60.md section 4.4 (flap frequency about 1.035/rev, Lock
+number about 8.1-8.2, hover inflow against momentum theory), section 2.3 (the [JGH] blade
+data and the derived nu_beta, polar inertia), section 3.2 (Glauert's
+lambda1c/lambda0 = (15 pi/32) tan(chi/2), Pitt & Peters 1981, Peters & HaQuang 1988), and the
+closed forms of rigid-blade flapping (Johnson, Helicopter Theory, ch. 5 and 9): vacuum
+flap frequencies nu Omega and Omega (nu -+ 1) in multiblade coordinates, hub moment
+(NB/2) e Omega^2 S_beta beta_1 of an articulated rotor with hinge offset.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import fsolve
+
+from link.params import ParamError
+from plant_sim.atmosphere import isa
+from plant_sim.uh60.main_rotor import (
+    N_OUT,
+    O_A1F,
+    O_BDD,
+    O_CHI,
+    O_CT,
+    O_F,
+    O_LDOT,
+    O_M,
+    O_Q,
+    O_T,
+    main_rotor_kernel,
+    rotor_loads,
+    section_coeffs,
+    yawed_alpha_transform,
+)
+from plant_sim.uh60.rotor_data import load_rotor
+
+G0 = 9.80665
+W_16K_N = 16000.0 * 0.45359237 * G0  # design gross weight, uh60.md 2.1 [JGH]
+KT = 0.514444
+
+
+@pytest.fixture(scope="module")
+def rotor():
+    return load_rotor()
+
+
+def _hover_trim(rotor, rho, a_sound=340.294, thrust=W_16K_N):
+    """theta0, beta0, lambda0 with beta0_ddot = 0, lambda0_dot = 0, T_aero = thrust."""
+    om = rotor.omega_nominal_rad_s
+
+    def res(x):
+        o = rotor_loads(
+            rotor,
+            [x[1], 0, 0, 0],
+            np.zeros(4),
+            [x[2], 0, 0],
+            0.0,
+            om,
+            np.zeros(3),
+            (x[0], 0.0, 0.0),
+            rho=rho,
+            a_sound=a_sound,
+        )
+        return [o[O_BDD] / om**2, o[O_LDOT] / om, (o[O_T] - thrust) / thrust]
+
+    x, _, ier, msg = fsolve(res, [0.3, 0.05, 0.05], full_output=True, xtol=1e-12)
+    assert ier == 1, msg
+    return x
+
+
+def _settle(rotor, v_S, theta, *, w_S=(0.0, 0.0, 0.0), rho=1.225, t_end=2.5, dt=0.0025):
+    """Fly the flap and inflow states (RK4, hub conditions held) to their periodic steady
+    state; return the mean over the last revolution of [beta(4), beta_dot(4), lam(3), out]."""
+    om = rotor.omega_nominal_rad_s
+    y = np.zeros(11)
+    y[0] = 0.06
+    y[8] = 0.04
+    out = np.zeros(N_OUT)
+    v = np.asarray(v_S, float)
+    w = np.asarray(w_S, float)
+    z3 = np.zeros(3)
+    acc = np.array([0.0, 0.0, -G0])
+    dy = np.zeros(11)
+
+    def f(yy, psi):
+        main_rotor_kernel(
+            yy[0:4],
+            yy[4:8],
+            yy[8:11],
+            psi,
+            om,
+            0.0,
+            v,
+            w,
+            z3,
+            acc,
+            theta[0],
+            theta[1],
+            theta[2],
+            rho,
+            340.294,
+            out,
+            *rotor.packed,
+        )
+        dy[0:4] = yy[4:8]
+        dy[4:8] = out[O_BDD : O_BDD + 4]
+        dy[8:11] = out[O_LDOT : O_LDOT + 3]
+        return dy.copy()
+
+    n = int(round(t_end / dt))
+    n_rev = int(round(2.0 * math.pi / om / dt))
+    psi = 0.0
+    acc_mean = np.zeros(11 + N_OUT)
+    for i in range(n):
+        k1 = f(y, psi)
+        k2 = f(y + 0.5 * dt * k1, psi + 0.5 * dt * om)
+        k3 = f(y + 0.5 * dt * k2, psi + 0.5 * dt * om)
+        k4 = f(y + dt * k3, psi + dt * om)
+        y = y + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        psi += dt * om
+        if i >= n - n_rev:
+            f(y, psi)
+            acc_mean[:11] += y
+            acc_mean[11:] += out
+    return acc_mean / n_rev
+
+
+# --- parameters -------------------------------------------------------------------------
+
+
+def test_derived_parameters(rotor):
+    # nu_beta = sqrt(1 + e S_beta / I_beta) = 1.0352 from the [JGH] blade (uh60.md 2.3);
+    # 0.002 is the rounding of the quoted 1.035.
+    assert rotor.flap_frequency_per_rev == pytest.approx(1.035, abs=0.002)
+    # rho0 a c R^4 / I_beta = 8.07 with a = 5.73 (uh60.md 2.3); TM-85890 quotes 8.19 with its
+    # own inertia, so the band is 8.0-8.25 (uh60.md 4.4: "about 8.1-8.2").
+    assert 8.0 <= rotor.lock_number <= 8.25
+    # sigma = 4c/(pi R) = 0.0821 (TM-85890), to the quoted digits
+    assert rotor.solidity == pytest.approx(0.0821, abs=5e-5)
+    # NB (I_beta + 2 e S_beta + e^2 m_b) = 9,446 kg m^2 (uh60.md 2.8, [EST] from [JGH]);
+    # 0.1 % covers the unit-conversion digits of the quoted value
+    assert rotor.polar_inertia_blades == pytest.approx(9446.0, rel=1e-3)
+    assert rotor.radius_m == pytest.approx(8.178, abs=1e-3)
+
+
+def test_lumped_blade_mass_reproduces_the_moments(rotor):
+    from plant_sim.uh60.rotor_data import G_M1, G_M2, G_RHO1, G_RHO2
+
+    g = rotor.geom
+    m = np.array([g[G_M1], g[G_M2]])
+    r = np.array([g[G_RHO1], g[G_RHO2]])
+    # exact by construction: only floating-point rounding is allowed
+    assert m.sum() == pytest.approx(rotor.blade_mass_kg, rel=1e-12)
+    assert (m * r).sum() == pytest.approx(rotor.s_beta_kg_m, rel=1e-12)
+    assert (m * r * r).sum() == pytest.approx(rotor.blade_flap_inertia, rel=1e-12)
+
+
+def test_segments_have_equal_annulus_area(rotor):
+    seg_r, seg_dr = rotor.packed[1], rotor.packed[2]
+    p = rotor.params
+    assert seg_r.size >= 10
+    r_root = (p.hinge_offset_ft + p.spar_ft) / p.radius_ft  # 0.13 R (uh60.md 2.3)
+    edges = np.concatenate([[r_root], r_root + np.cumsum(seg_dr)])
+    areas = np.diff(edges**2)
+    # equal areas, a span ending at the tip, mid points inside their segments: rounding only
+    assert np.allclose(areas, areas[0], rtol=1e-9)
+    assert edges[-1] == pytest.approx(1.0, abs=1e-12)
+    assert np.all((seg_r > edges[:-1]) & (seg_r < edges[1:]))
+
+
+def test_unknown_key_is_a_param_error(tmp_path: Path):
+    bad = tmp_path / "rotor.toml"
+    bad.write_text("[main_rotor]\nradius_ft = 26.83\nblade_colour = 'red'\n")
+    with pytest.raises(ParamError) as ei:
+        load_rotor(bad)
+    assert ei.value.field == "main_rotor.blade_colour"
+    neg = tmp_path / "neg.toml"
+    neg.write_text("[main_rotor]\nblade_weight_lb = -3.0\n")
+    with pytest.raises(ParamError) as ei:
+        load_rotor(neg)
+    assert ei.value.field == "main_rotor.blade_weight_lb"
+
+
+# --- aerofoil ---------------------------------------------------------------------------
+
+
+def test_yawed_flow_transform_is_identity_unyawed_and_continuous():
+    a1, a2, a3, a4 = 11.0, 172.0, -5.0, -172.0
+    alphas = np.linspace(-179.0, 179.0, 359)
+    # cos(yaw) = 1: no correction anywhere (to rounding)
+    for a in alphas:
+        assert yawed_alpha_transform(a, 1.0, a1, a2, a3, a4) == pytest.approx(a, abs=1e-9)
+    # for moderate yaw the map is continuous at its breaks and keeps +-90 fixed
+    for cg in (0.5, 0.8, 0.95):
+        for b in (a1 / cg, a3 / cg):
+            lo = yawed_alpha_transform(b - 1e-7, cg, a1, a2, a3, a4)
+            hi = yawed_alpha_transform(b + 1e-7, cg, a1, a2, a3, a4)
+            assert lo == pytest.approx(hi, abs=1e-5)
+        assert yawed_alpha_transform(89.999999, cg, a1, a2, a3, a4) == pytest.approx(90.0, abs=1e-4)
+
+
+def test_section_coefficients_follow_the_tables(rotor):
+    geom, *_rest = rotor.packed
+    cl_s, cd_s, cl_f, cd_f = rotor.packed[4:8]
+    # a table node (alpha 4 deg = column 18, Mach 0.3 = row 3): exact, plus delta CD on CD
+    cl, cd = section_coeffs(4.0, 1.0, 0.3, geom, cl_s, cd_s, cl_f, cd_f)
+    assert cl == pytest.approx(cl_s[3, 18], abs=1e-12)
+    assert cd == pytest.approx(cd_s[3, 18] + 0.002, abs=1e-12)
+    # beyond 32 deg the +-180 deg table (alpha 40 deg = entry 110)
+    cl, cd = section_coeffs(40.0, 1.0, 0.3, geom, cl_s, cd_s, cl_f, cd_f)
+    assert cl == pytest.approx(cl_f[110], abs=1e-12)
+
+
+# --- flap dynamics ----------------------------------------------------------------------
+
+
+def _mbc_jacobian_vacuum(rotor, psi1=0.37):
+    """8x8 Jacobian of [beta, beta_dot] -> rates, no air (rho = 0), free fall (acc = 0)."""
+    om = rotor.omega_nominal_rad_s
+    h = 1e-6
+
+    def f(x):
+        o = rotor_loads(
+            rotor,
+            x[:4],
+            x[4:],
+            np.zeros(3),
+            psi1,
+            om,
+            np.zeros(3),
+            (0.0, 0.0, 0.0),
+            rho=0.0,
+            acc_S=np.zeros(3),
+        )
+        return np.concatenate([x[4:], o[O_BDD : O_BDD + 4]])
+
+    J = np.zeros((8, 8))
+    for k in range(8):
+        dx = np.zeros(8)
+        dx[k] = h
+        J[:, k] = (f(dx) - f(-dx)) / (2 * h)
+    return J
+
+
+def test_flap_frequency_measured_from_the_kernel(rotor):
+    om = rotor.omega_nominal_rad_s
+    nu = rotor.flap_frequency_per_rev
+    # small coning perturbation in vacuum: beta_ddot0 = -nu^2 Omega^2 beta0 (1 + O(beta^2));
+    # with beta0 = 1e-4 the sin/cos non-linearity is below 1e-8
+    o = rotor_loads(
+        rotor,
+        [1e-4, 0, 0, 0],
+        np.zeros(4),
+        np.zeros(3),
+        0.2,
+        om,
+        np.zeros(3),
+        (0.0, 0.0, 0.0),
+        rho=0.0,
+        acc_S=np.zeros(3),
+    )
+    nu_meas = math.sqrt(-o[O_BDD] / 1e-4) / om
+    assert nu_meas == pytest.approx(1.035, abs=0.002)  # uh60.md 4.4, quoted to 3 digits
+    assert nu_meas == pytest.approx(nu, rel=1e-6)  # the kernel agrees with the closed form
+    # the MBC system in vacuum is time invariant; its frequencies are nu Omega (collective,
+    # differential) and Omega (nu -+ 1) (cyclic, regressing and progressing in the fixed
+    # frame). Central differences with h = 1e-6 rad give ~1e-9 relative error.
+    w = np.sort(np.abs(np.linalg.eigvals(_mbc_jacobian_vacuum(rotor)).imag)) / om
+    expected = np.sort(np.array([nu, nu, nu, nu, nu - 1, nu - 1, nu + 1, nu + 1]))
+    assert np.allclose(w, expected, atol=1e-6)
+
+
+def test_spin_up_reaction_is_the_blade_polar_inertia(rotor):
+    # vacuum, beta = 0: dH/dt of the blades about the shaft is J Omega_dot (J = NB (I_beta +
+    # 2 e S_beta + e^2 m_b)); the reaction on the airframe is +J Omega_dot about +z_S for a
+    # rotor turning about -z_S. Exact for the two-point blade: rounding only.
+    om_dot = 3.0
+    o = rotor_loads(
+        rotor,
+        np.zeros(4),
+        np.zeros(4),
+        np.zeros(3),
+        0.1,
+        27.0,
+        np.zeros(3),
+        (0.0, 0.0, 0.0),
+        omega_dot=om_dot,
+        rho=0.0,
+        acc_S=np.zeros(3),
+    )
+    assert o[O_M + 2] == pytest.approx(rotor.polar_inertia_blades * om_dot, rel=1e-9)
+    assert np.allclose(o[O_F : O_F + 3], 0.0, atol=1e-6)  # the four blades balance
+    assert o[O_Q] == 0.0  # no air, no aerodynamic torque
+
+
+# --- hover ------------------------------------------------------------------------------
+
+
+def test_hover_inflow_against_momentum_theory(rotor):
+    for alt_m, lam_ref in ((0.0, None), (1000.0, 0.056)):
+        rho, _, _, a, _ = isa(alt_m)
+        th0, b0, l0 = _hover_trim(rotor, rho, a)
+        o = rotor_loads(
+            rotor,
+            [b0, 0, 0, 0],
+            np.zeros(4),
+            [l0, 0, 0],
+            0.0,
+            27.0,
+            np.zeros(3),
+            (th0, 0.0, 0.0),
+            rho=rho,
+            a_sound=a,
+        )
+        ct = o[O_CT]
+        # uh60.md 4.4 / issue 2: within 10 % of momentum theory sqrt(CT/2). Pitt-Peters'
+        # steady state in hover is exactly the momentum result, so the real margin is
+        # rounding; 10 % is the issue's tolerance.
+        assert l0 == pytest.approx(math.sqrt(ct / 2.0), rel=0.10)
+        if lam_ref is not None:
+            # uh60.md 4.4: hover lambda0 about 0.056 at 1000 m, 16 klb (2 digits quoted)
+            assert l0 == pytest.approx(lam_ref, rel=0.05)
+        # collective near 17-19 deg at the root (uh60.md 4.1, the [JGH] chain gives 19.0
+        # deg at hover with fuselage download and 16.4 klb, which this isolated rotor lacks);
+        # 15.5-20 deg allows for that
+        assert 15.5 <= math.degrees(th0) <= 20.0
+        # coning of a few degrees: Lock-number estimate gamma/8 (theta_75 - 4/3 lambda)
+        # - weight term, about 3 deg
+        assert 2.0 <= math.degrees(b0) <= 4.5
+
+
+def test_hover_signs_and_magnitudes(rotor):
+    th0, b0, l0 = _hover_trim(rotor, 1.225)
+    o = rotor_loads(
+        rotor, [b0, 0, 0, 0], np.zeros(4), [l0, 0, 0], 0.0, 27.0, np.zeros(3), (th0, 0.0, 0.0)
+    )
+    # force on the airframe: up (-z) by the thrust less the blade weight, no in-plane force
+    t = o[O_T]
+    assert o[O_F + 2] == pytest.approx(-t + 4 * rotor.blade_mass_kg * G0, rel=1e-6)
+    assert np.allclose(o[O_F : O_F + 2], 0.0, atol=1e-6 * t)
+    # torque: aerodynamic torque > 0, and its reaction yaws the nose right (+z_S) for a
+    # rotor turning counter-clockwise seen from above (uh60.md 3.5)
+    assert o[O_Q] > 0.0
+    assert o[O_M + 2] == pytest.approx(o[O_Q], rel=1e-9)
+    # power about 1.1 MW: FM = T^1.5 / sqrt(2 rho A) / P in 0.6-0.8 (typical of a hovering
+    # rotor; uh60.md gives 1.1-1.6 kshp for the aircraft)
+    fm = t**1.5 / math.sqrt(2 * 1.225 * rotor.disc_area_m2) / (o[O_Q] * 27.0)
+    assert 0.6 <= fm <= 0.8
+
+
+def test_thrust_increases_with_collective(rotor):
+    th0, b0, l0 = _hover_trim(rotor, 1.225)
+    thrusts = []
+    for dth in (-2.0, -1.0, 0.0, 1.0, 2.0):
+        o = rotor_loads(
+            rotor,
+            [b0, 0, 0, 0],
+            np.zeros(4),
+            [l0, 0, 0],
+            0.0,
+            27.0,
+            np.zeros(3),
+            (th0 + math.radians(dth), 0.0, 0.0),
+        )
+        thrusts.append(o[O_T])
+    assert np.all(np.diff(thrusts) > 0.0)
+    # blade-element slope at fixed inflow: dT/dtheta ~ (sigma a / 6) rho A (Omega R)^2,
+    # about 1.1e4 N/deg with a = 5.7-6.5; a factor 0.7-1.4 allows the table's lift slope
+    dtdth = (thrusts[-1] - thrusts[0]) / 4.0
+    sigma_a6 = rotor.solidity * 6.1 / 6.0
+    ref = sigma_a6 * 1.225 * rotor.disc_area_m2 * (27.0 * rotor.radius_m) ** 2 * math.radians(1)
+    assert 0.7 * ref <= dtdth <= 1.4 * ref
+
+
+def test_cyclic_tilts_the_disc_and_the_hub_moment(rotor):
+    th0, b0, l0 = _hover_trim(rotor, 1.225)
+    nb, e, om, sb = 4, rotor.hinge_offset_m, 27.0, rotor.s_beta_kg_m
+    # forward cyclic (theta1s < 0): disc forward (beta1c > 0), force forward, nose down
+    m = _settle(rotor, np.zeros(3), (th0, 0.0, math.radians(-2.0)), t_end=1.5)
+    beta, out = m[0:4], m[11:]
+    assert beta[1] > math.radians(1.5)
+    assert out[O_F + 0] > 0.0
+    assert out[O_M + 1] < 0.0
+    # hub moment of the hinge offset: (NB/2) e Omega^2 S_beta beta_1 (Johnson 9.3); the
+    # aerodynamic moment of the offset lift and the weight change it by ~1 %, so 5 %
+    m_ref = 0.5 * nb * e * om**2 * sb * beta[1]
+    assert -out[O_M + 1] == pytest.approx(m_ref, rel=0.05)
+    # a1f (GenHel's longitudinal tilt, aft positive) is -beta1c
+    assert out[O_A1F] == pytest.approx(-beta[1], abs=1e-12)
+    # right cyclic (theta1c < 0 before the phase): disc right (beta1s < 0), roll right
+    m = _settle(rotor, np.zeros(3), (th0, math.radians(-2.0), 0.0), t_end=1.5)
+    assert m[2] < -math.radians(1.5)
+    assert m[11 + O_M + 0] > 0.0
+
+
+def test_pitch_rate_disc_lags_and_damps(rotor):
+    th0, _, _ = _hover_trim(rotor, 1.225)
+    m = _settle(rotor, np.zeros(3), (th0, 0.0, 0.0), w_S=(0.0, 0.1, 0.0), t_end=1.5)
+    # nose-up pitch rate: the disc lags (tilts forward relative to the shaft) and the hub
+    # moment opposes the rate (pitch damping)
+    assert m[1] > 0.0
+    assert m[11 + O_M + 1] < 0.0
+
+
+# --- forward flight ---------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def forward_flight(rotor):
+    th0, _, _ = _hover_trim(rotor, 1.225)
+    res = {}
+    tilt = math.radians(-5.0)  # disc tilted 5 deg forward: air comes down through it
+    for kt in (0.0, 40.0, 80.0, 110.0):
+        v = kt * KT
+        res[kt] = _settle(rotor, [v * math.cos(tilt), 0.0, v * math.sin(tilt)], (th0, 0.0, 0.0))
+    return res
+
+
+def test_flap_back_with_forward_speed(forward_flight):
+    # fixed controls: the advancing-side lift excess, lagged ~90 deg, tilts the disc aft,
+    # more so with speed: beta1c < 0 (blade high over the nose) and decreasing
+    b1c = [forward_flight[kt][1] for kt in (0.0, 40.0, 80.0, 110.0)]
+    assert abs(b1c[0]) < 1e-6
+    assert np.all(np.diff(b1c) < 0.0)
+    assert b1c[-1] < math.radians(-2.0)
+    # coning of a CCW rotor in forward flight tilts the disc right: beta1s < 0
+    assert forward_flight[110.0][2] < 0.0
+
+
+def test_glauert_limit_of_the_inflow(forward_flight):
+    for kt in (80.0, 110.0):
+        m = forward_flight[kt]
+        l0, l1c = m[8], m[10]
+        chi = m[11 + O_CHI]
+        ratio = l1c / l0
+        glauert = 15.0 * math.pi / 32.0 * math.tan(0.5 * chi)
+        # exact at zero aerodynamic pitching moment; the hub pitching moment of the flapped
+        # disc (CM/CT ~ 1e-2) shifts the ratio by a few per cent: 10 %
+        assert ratio == pytest.approx(glauert, rel=0.10)
+        assert l1c > 0.0  # more downwash over the tail (psi = 0 aft)
+        assert math.radians(70.0) < chi < math.radians(90.0)  # wake skew in cruise
