@@ -4,6 +4,7 @@ atomic file writes."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -14,6 +15,9 @@ from typing import Any
 import numpy as np
 
 from link.params import check_range
+
+_UMASK = os.umask(0)
+os.umask(_UMASK)
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -80,12 +84,11 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file normal permissions
         os.replace(tmp, p)
     except BaseException:
-        try:
+        with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
-        except FileNotFoundError:
-            pass
         raise
 
 
