@@ -58,7 +58,7 @@ def _avg_deriv(model, x, u, xdot, wind_N, alt_m, azimuths) -> np.ndarray:
     for az in azimuths:
         xa = x.copy()
         xa[S.IAZ] = az
-        acc += model.deriv(xa, u, wind_N=wind_N, xdot_prev=xdot, alt_m=alt_m)
+        acc += model.deriv(xa, u, wind_N=wind_N, xdot_prev=xdot, alt_m=alt_m)[0]
     return acc / len(azimuths)
 
 
