@@ -320,3 +320,61 @@ def linearise(
         e_ps = float(np.sum(np.abs(v[n : 2 * n]) ** 2))
         planes.append("lateral" if e_ps > e_th else "vertical")
     return Modes(omega_rad_s=wn[order], damping=zeta[order], plane=tuple(planes), A=A)
+
+
+@dataclass(frozen=True)
+class ScenarioEquilibrium:
+    """Equilibrium of a scenario in the tanker-carried frame plus its lowest modes.
+    drogue_track_m: drogue from the tow point as [aft, right, down] of the ground track (m)."""
+
+    eq: Equilibrium
+    modes: Modes
+    drogue_track_m: np.ndarray
+    heading_rad: float
+    wake: bool
+
+
+def solve_scenario(scenario, wake: bool | None = None, n_modes: int = 4) -> ScenarioEquilibrium:  # noqa: ANN001
+    """Static equilibrium and modes of ``scenario``'s hose-drogue in its steady air: the
+    crosswind (the tanker crabs and holds its track) and, if ``wake`` (default: the
+    scenario's switch), the tanker wake. Turbulence and bow wave are not steady: left out."""
+    import dataclasses
+
+    from plant_sim import tanker as TK
+    from plant_sim.wind import no_helicopter, pack_wind, wind_at
+
+    use_wake = scenario.wind.wake.enabled if wake is None else wake
+    w = scenario.wind
+    steady = dataclasses.replace(
+        scenario,
+        wind=dataclasses.replace(
+            w,
+            turbulence=dataclasses.replace(w.turbulence, enabled=False),
+            wake=dataclasses.replace(w.wake, enabled=use_wake),
+            bow_wave=dataclasses.replace(w.bow_wave, enabled=False),
+        ),
+    )
+    rho, nu = steady.air()
+    tp = TK.tanker_params(steady)
+    wind = TK.steady_wind_N(steady)
+    p0, v0, _a0 = TK.tow_point(0.0, tp, wind)
+    psi, _vg = TK.heading_and_ground_speed(tp, wind)
+    axis = np.array([np.cos(psi), np.sin(psi), 0.0])
+    lengths = steady.hose.lengths()
+    hp = steady.hose_hp(axis)
+    wp, grid, sc = pack_wind(steady)
+    hs = no_helicopter()
+
+    def wind_fn(pts: np.ndarray) -> np.ndarray:
+        out = np.zeros_like(pts)
+        wind_at(np.ascontiguousarray(pts + p0), 0.0, out, hs, wp, grid, sc)
+        return out
+
+    eq = static_equilibrium(lengths, hp, rho, nu, v0, wind_fn)
+    modes = linearise(eq, lengths, hp, rho, nu, v0, wind_fn, n_modes=n_modes)
+    chi = tp[TK.TP_TRACK]
+    t_hat = np.array([np.cos(chi), np.sin(chi), 0.0])
+    r_hat = np.array([-np.sin(chi), np.cos(chi), 0.0])
+    d = eq.drogue_T_m
+    track = np.array([-float(d @ t_hat), float(d @ r_hat), float(d[2])])
+    return ScenarioEquilibrium(eq, modes, track, float(psi), bool(use_wake))

@@ -141,6 +141,9 @@ class WakeParams:
     core_frac: float = field(
         default=0.05, metadata=spec("", 0.001, 1.0, "core radius / vortex spacing b0")
     )
+    bound_core_m: float = field(
+        default=4.0, metadata=spec("m", 0.01, 20.0, "bound-vortex core (about the mean chord)")
+    )
     scale: float = field(default=1.0, metadata=spec("", 0.0, 2.0, "multiplier on the wake"))
 
 

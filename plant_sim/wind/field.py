@@ -1,0 +1,193 @@
+"""The air: one njit entry point summing the switched-on wind components at any points.
+
+Components (each switchable in the scenario, ``[wind.*]`` tables):
+  steady crosswind (DESIGN.md; drogue.md §5.4), Dryden frozen turbulence (dryden.py,
+  drogue.md §5.1), tanker wake (wake.py, §5.5), helicopter bow wave (bow_wave.py, §5.6).
+
+    wind_at(points_N (M, 3), t, out (M, 3), heli_state (N_HELI,), wp, grid, scratch)
+
+writes the inertial air velocity (NED, m/s) at each point into ``out``; ``packed`` =
+``(wp, grid, scratch)`` from :func:`pack_wind`. ``heli_state`` is the layout of
+``plant_sim.wind.bow_wave`` (valid flag 0 switches the bow wave off for that call, as for the
+helicopter's own sample points). No allocation.
+
+Frozen turbulence: air-mass coordinate xi = (p - W t) . h_hat, with W the steady wind and
+h_hat the tanker heading (the flight direction through the air); gusts u along h_hat, v to
+its right, w down. The tanker's reference point sits at xi = V t.
+
+``wp`` layout:
+
+=====  ================================================================
+idx    meaning
+=====  ================================================================
+0-2    steady wind NED (m/s)
+3      turbulence on (1/0)
+4      xi of grid row 0 (m)
+5      grid spacing dx (m)
+6-7    heading cos, sin (tanker; also the frozen-field direction)
+8      wake on (1/0)
+9-11   tanker reference point at t = 0, NED (m)
+12-14  tanker ground velocity NED (m/s)
+15     wake circulation Gamma_0 x scale (m^2/s)
+16     vortex spacing b_0 (m)
+17     core radius r_c (m)
+18     pair descent rate (m/s)
+19     tanker TAS (m/s)
+20     bow wave on (1/0)
+21     forebody R_eq (m)
+22     nose ahead of the CG (m)
+23-25  rotor hub from the CG, FRD (m)
+26     rotor radius (m)
+27     rotor horseshoe core (m)
+28     bow-wave scale
+29     air density (kg/m^3)
+30     bound-vortex core (m)
+=====  ================================================================
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from plant_sim.wind.bow_wave import bow_wave_velocity
+from plant_sim.wind.dryden import gust_at
+from plant_sim.wind.wake import horseshoe_velocity
+
+W_STEADY, W_TURB_ON, W_XI0, W_DX, W_HC = 0, 3, 4, 5, 6
+W_WAKE_ON, W_TP0, W_TV, W_GAM, W_B0, W_RC, W_DESC, W_TAS = 8, 9, 12, 15, 16, 17, 18, 19
+W_BOW_ON, W_REQ, W_NOSE, W_HUB, W_RR, W_RCORE, W_BSCALE, W_RHO = 20, 21, 22, 23, 26, 27, 28, 29
+W_RCB = 30
+N_WP = 31
+N_SCRATCH = 12
+
+
+@njit(cache=True)
+def wind_at(points_N, t, out, heli_state, wp, grid, scratch) -> None:
+    """Air velocity (NED, m/s) at each row of ``points_N`` into ``out`` (see module doc)."""
+    m = points_N.shape[0]
+    ch, sh = wp[W_HC], wp[W_HC + 1]
+    g = scratch[0:3]
+    acc = scratch[3:6]
+    tmp = scratch[6:9]
+    # tanker reference point now
+    trx = wp[W_TP0] + wp[W_TV] * t
+    try_ = wp[W_TP0 + 1] + wp[W_TV + 1] * t
+    trz = wp[W_TP0 + 2] + wp[W_TV + 2] * t
+    vd = wp[W_DESC]
+    vt = wp[W_TAS]
+    dn = math.sqrt(vt * vt + vd * vd) if vt > 0.0 else 1.0
+    for j in range(m):
+        px, py, pz = points_N[j, 0], points_N[j, 1], points_N[j, 2]
+        ox = wp[W_STEADY]
+        oy = wp[W_STEADY + 1]
+        oz = wp[W_STEADY + 2]
+        if wp[W_TURB_ON] > 0.5:
+            xi = (px - wp[W_STEADY] * t) * ch + (py - wp[W_STEADY + 1] * t) * sh
+            gust_at(xi, grid, wp[W_XI0], wp[W_DX], g)
+            ox += ch * g[0] - sh * g[1]
+            oy += sh * g[0] + ch * g[1]
+            oz += g[2]
+        if wp[W_WAKE_ON] > 0.5:
+            dx = px - trx
+            dy = py - try_
+            dz = pz - trz
+            bx = ch * dx + sh * dy
+            by = -sh * dx + ch * dy
+            acc[0] = 0.0
+            acc[1] = 0.0
+            acc[2] = 0.0
+            horseshoe_velocity(bx, by, dz, wp[W_GAM], wp[W_B0], wp[W_RC], wp[W_RCB],
+                               -vt / dn, 0.0,
+                               vd / dn, acc)
+            ox += ch * acc[0] - sh * acc[1]
+            oy += sh * acc[0] + ch * acc[1]
+            oz += acc[2]
+        if wp[W_BOW_ON] > 0.5 and heli_state[9] > 0.5:
+            acc[0] = 0.0
+            acc[1] = 0.0
+            acc[2] = 0.0
+            tmp[0] = px
+            tmp[1] = py
+            tmp[2] = pz
+            bow_wave_velocity(tmp, heli_state, wp[W_STEADY : W_STEADY + 3], wp[W_RHO],
+                              wp[W_REQ], wp[W_NOSE], wp[W_HUB : W_HUB + 3], wp[W_RR],
+                              wp[W_RCORE], wp[W_BSCALE], scratch[9:12], acc)
+            ox += acc[0]
+            oy += acc[1]
+            oz += acc[2]
+        out[j, 0] = ox
+        out[j, 1] = oy
+        out[j, 2] = oz
+
+
+def pack_wind(
+    scenario,  # noqa: ANN001
+    rng: np.random.Generator | None = None,
+    duration_s: float | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(wp, grid, scratch)`` for :func:`wind_at` from a Scenario. The Dryden field (if on)
+    is drawn from ``rng`` (required then) over the scenario's ``turbulence.length_m`` (or
+    ``duration_s`` of flight plus margins, whichever is longer)."""
+    from plant_sim import tanker as TK
+    from plant_sim.wind.dryden import frozen_field, sigma_and_scale
+    from plant_sim.wind.wake import wake_strength
+
+    w = scenario.wind
+    rho, _nu = scenario.air()
+    tp = TK.tanker_params(scenario)
+    wind = TK.steady_wind_N(scenario)
+    psi, vg = TK.heading_and_ground_speed(tp, wind)
+    chi = tp[TK.TP_TRACK]
+    v = scenario.tanker.tas_m_s
+    wp = np.zeros(N_WP)
+    wp[W_STEADY : W_STEADY + 3] = wind
+    wp[W_HC : W_HC + 2] = (math.cos(psi), math.sin(psi))
+    grid = np.zeros((2, 3))
+    wp[W_DX] = 1.0
+    if w.turbulence.enabled:
+        if rng is None:
+            raise ValueError("turbulence is on: pass a seeded numpy.random.Generator")
+        sigma, L = sigma_and_scale(scenario.tanker.alt_m, w.turbulence.severity)
+        length = w.turbulence.length_m
+        if duration_s is not None:
+            length = max(length, v * duration_s + 2000.0)
+        dx = w.turbulence.dx_m
+        margin = 500.0  # m behind the tanker at t = 0 (hose, helicopter: < 100 m)
+        n = int(math.ceil((length + margin) / dx)) + 2
+        grid = frozen_field(rng, sigma, L, dx, n)
+        p0 = tp[TK.TP_P0 : TK.TP_P0 + 3]
+        wp[W_TURB_ON] = 1.0
+        wp[W_XI0] = p0[0] * math.cos(psi) + p0[1] * math.sin(psi) - margin
+        wp[W_DX] = dx
+    if w.wake.enabled:
+        gam, b0 = wake_strength(scenario.tanker.mass_kg, rho, v, scenario.tanker.span_m)
+        wp[W_WAKE_ON] = 1.0
+        wp[W_TP0 : W_TP0 + 3] = tp[TK.TP_P0 : TK.TP_P0 + 3]
+        wp[W_TV : W_TV + 3] = (vg * math.cos(chi), vg * math.sin(chi), 0.0)
+        wp[W_GAM] = gam * w.wake.scale
+        wp[W_B0] = b0
+        wp[W_RC] = w.wake.core_frac * b0
+        wp[W_DESC] = gam / (2.0 * math.pi * b0)
+        wp[W_RCB] = w.wake.bound_core_m
+    wp[W_TAS] = v
+    b = w.bow_wave
+    if b.enabled:
+        wp[W_BOW_ON] = 1.0
+        wp[W_REQ] = b.r_eq_m
+        wp[W_NOSE] = b.nose_B_m
+        wp[W_HUB : W_HUB + 3] = b.hub_B_m
+        wp[W_RR] = b.rotor_radius_m
+        wp[W_RCORE] = b.rotor_core_m
+        wp[W_BSCALE] = b.scale
+    wp[W_RHO] = rho
+    return wp, np.ascontiguousarray(grid), np.zeros(N_SCRATCH)
+
+
+def no_helicopter() -> np.ndarray:
+    """A heli_state with the valid flag off (no bow wave)."""
+    from plant_sim.wind.bow_wave import N_HELI
+
+    return np.zeros(N_HELI)
