@@ -297,6 +297,79 @@ def test_spin_up_reaction_is_the_blade_polar_inertia(rotor):
     assert o[O_Q] == 0.0  # no air, no aerodynamic torque
 
 
+def test_gyroscopic_moment_of_the_precessing_disc(rotor):
+    # vacuum, free fall, steady nose-up pitch rate q: with the flap at its steady state the
+    # disc precesses with the shaft and the airframe feels dH/dt reacted, +J Omega q about
+    # +x_S (right roll) for a rotor whose angular momentum points up (-z_S). The disc tilt
+    # (~0.6 deg at q = 0.01 rad/s) makes the error O(beta^2) ~ 1e-4: 0.1 %.
+    om, q = rotor.omega_nominal_rad_s, 0.01
+    kw = dict(rho=0.0, acc_S=np.zeros(3), w_S=np.array([0.0, q, 0.0]))
+
+    def res(b):
+        o = rotor_loads(
+            rotor, b, np.zeros(4), np.zeros(3), 0.3, om, np.zeros(3), (0.0, 0.0, 0.0), **kw
+        )
+        return o[O_BDD : O_BDD + 4]
+
+    b = fsolve(res, np.zeros(4), xtol=1e-14)
+    o = rotor_loads(rotor, b, np.zeros(4), np.zeros(3), 0.3, om, np.zeros(3), (0.0, 0.0, 0.0), **kw)
+    assert o[O_M + 0] == pytest.approx(rotor.polar_inertia_blades * om * q, rel=1e-3)
+    # the disc tilts right relative to the shaft (beta1s < 0) to carry it through the hinge
+    # offset: M_x = -(NB/2) e Omega^2 S_beta beta1s, to the same O(beta^2)
+    m_ref = -0.5 * 4 * rotor.hinge_offset_m * om**2 * rotor.s_beta_kg_m * b[2]
+    assert o[O_M + 0] == pytest.approx(m_ref, rel=0.1)  # 10 %: first-order in e/R as well
+
+
+def test_vertical_acceleration_sees_the_hinged_blade_mass(rotor):
+    # vacuum, beta = 0: a hinged blade under vertical acceleration pivots, so the hub feels
+    # the reduced mass m_b - S_beta^2 / I_beta per blade (the implicit mass-matrix term the
+    # linearizer needs). Central difference of a linear function: rounding only.
+    def fz(az):
+        o = rotor_loads(
+            rotor,
+            np.zeros(4),
+            np.zeros(4),
+            np.zeros(3),
+            0.3,
+            27.0,
+            np.zeros(3),
+            (0.0, 0.0, 0.0),
+            rho=0.0,
+            acc_S=np.array([0.0, 0.0, az]),
+        )
+        return o[O_F + 2]
+
+    h = 0.01
+    slope = (fz(h) - fz(-h)) / (2 * h)
+    m_eff = 4 * (rotor.blade_mass_kg - rotor.s_beta_kg_m**2 / rotor.blade_flap_inertia)
+    assert slope == pytest.approx(-m_eff, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "v_S",
+    [(120.0, 0.0, 0.0), (0.0, 0.0, 30.0), (0.0, 0.0, -30.0), (-20.0, 15.0, 3.0)],
+    ids=["fast-reverse-flow", "climb", "descent-windmill", "rearward-sideward"],
+)
+def test_finite_outputs_far_from_trim(rotor, v_S):
+    # reverse flow, the +-180 deg table, windmill-brake inflow, large collective: no NaN
+    for th0 in (0.0, 0.7):
+        o = rotor_loads(
+            rotor,
+            [0.1, 0.05, -0.05, 0.01],
+            [0.5, 0.2, -0.3, 0.1],
+            [0.02, 0.01, -0.01],
+            0.77,
+            27.0,
+            np.array(v_S),
+            (th0, 0.1, -0.1),
+        )
+        assert np.all(np.isfinite(o))
+    o = rotor_loads(
+        rotor, [0.1, 0, 0, 0], np.zeros(4), np.zeros(3), 0.0, 0.0, np.zeros(3), (0.3, 0.0, 0.0)
+    )
+    assert np.all(np.isfinite(o))  # rotor stopped, no inflow
+
+
 # --- hover ------------------------------------------------------------------------------
 
 
