@@ -350,13 +350,14 @@ def hose_deriv(
                 mx += c_b * (rx - rp * mdx)
                 my += c_b * (ry - rp * mdy)
                 mz += c_b * (rz - rp * mdz)
-            # force on node j-1: (M x e_j)/l_j ; on node j+1: (-M x e_j+1)/l_j+1 ... see §3.5
+            # link j carries moment M, link j+1 carries -M: force on node j-1 = (M x e_j)/l_j and
+            # on node j+1 = (M x e_j+1)/l_j+1 (both toward straight); node j balances them
             fa0 = (my * a_[2] - mz * a_[1]) / L[j - 1]
             fa1 = (mz * a_[0] - mx * a_[2]) / L[j - 1]
             fa2 = (mx * a_[1] - my * a_[0]) / L[j - 1]
-            fb0 = -(my * b_[2] - mz * b_[1]) / L[j]
-            fb1 = -(mz * b_[0] - mx * b_[2]) / L[j]
-            fb2 = -(mx * b_[1] - my * b_[0]) / L[j]
+            fb0 = (my * b_[2] - mz * b_[1]) / L[j]
+            fb1 = (mz * b_[0] - mx * b_[2]) / L[j]
+            fb2 = (mx * b_[1] - my * b_[0]) / L[j]
             if j - 1 > 0:
                 Q[j - 1, 0] += fa0
                 Q[j - 1, 1] += fa1

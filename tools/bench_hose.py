@@ -1,0 +1,146 @@
+"""``aar bench hose``: the hose-drogue alone (kc130j-110kt, 20 links) in light Dryden
+turbulence plus the tanker wake, tow point on the tanker's straight track, fixed-step RK4 at
+200 Hz, started from the static equilibrium. Prints sim_s, wall_s, real_time_factor,
+step_hz (and the drogue's RMS excursion as a sanity figure). Compilation (numba cache) is
+done before the clock starts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from numba import njit
+
+from plant_sim import hose as H
+from plant_sim import tanker as TK
+from plant_sim.wind.field import wind_at
+from tools.common import float_in, print_json
+
+HELP = "hose-drogue alone"
+
+
+@njit(cache=True)
+def run_hose(x, t0, dt, n_steps, tp, wind_steady, rho, nu, heli, wp, grid, sc, lengths, hp,
+             work3, work1, log_dr):  # noqa: ANN001, ANN201
+    """Integrate the hose alone from state ``x`` (modified in place) with RK4; the drogue
+    position (NED) after each step goes into log_dr (n_steps, 3)."""
+    n = lengths.shape[0]
+    nx = x.shape[0]
+    k1 = np.zeros(nx)
+    k2 = np.zeros(nx)
+    k3 = np.zeros(nx)
+    k4 = np.zeros(nx)
+    xs = np.zeros(nx)
+    P = np.zeros((n + 1, 3))
+    V = np.zeros((n + 1, 3))
+    pts = np.zeros((n + 1, 3))
+    W = np.zeros((n + 1, 3))
+    wmid = np.zeros((n, 3))
+    wdr = np.zeros(3)
+    fc = np.zeros(3)
+    pt = np.zeros(3)
+    vt = np.zeros(3)
+    at = np.zeros(3)
+    diag = np.zeros(H.N_DIAG_BASE + n)
+    t = t0
+    for step in range(n_steps):
+        for stage in range(4):
+            if stage == 0:
+                ts = t
+                for i in range(nx):
+                    xs[i] = x[i]
+                kout = k1
+            elif stage == 1:
+                ts = t + 0.5 * dt
+                for i in range(nx):
+                    xs[i] = x[i] + 0.5 * dt * k1[i]
+                kout = k2
+            elif stage == 2:
+                ts = t + 0.5 * dt
+                for i in range(nx):
+                    xs[i] = x[i] + 0.5 * dt * k2[i]
+                kout = k3
+            else:
+                ts = t + dt
+                for i in range(nx):
+                    xs[i] = x[i] + dt * k3[i]
+                kout = k4
+            TK.tow_point_into(ts, tp, wind_steady, pt, vt, at)
+            H.hose_nodes(xs, pt, vt, P, V, lengths, hp, work3, work1)
+            for i in range(n):
+                for k in range(3):
+                    pts[i, k] = 0.5 * (P[i, k] + P[i + 1, k])
+            for k in range(3):
+                pts[n, k] = P[n, k]
+            wind_at(pts, ts, W, heli, wp, grid, sc)
+            for i in range(n):
+                for k in range(3):
+                    wmid[i, k] = W[i, k]
+            for k in range(3):
+                wdr[k] = W[n, k]
+            H.hose_deriv(xs, pt, vt, at, wmid, wdr, fc, rho, nu, kout, diag, lengths, hp,
+                         work3, work1)
+        for i in range(nx):
+            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        t += dt
+        TK.tow_point_into(t, tp, wind_steady, pt, vt, at)
+        H.hose_nodes(x, pt, vt, P, V, lengths, hp, work3, work1)
+        for k in range(3):
+            log_dr[step, k] = P[n, k] - pt[k]
+    return t
+
+
+def setup(scenario_name: str = "kc130j-110kt", seed: int = 1, duration_s: float = 60.0):  # noqa: ANN201
+    """Everything ``run_hose`` needs for a scenario, started at its static equilibrium."""
+    from plant_sim.equilibrium import solve_scenario
+    from plant_sim.scenario import load_scenario
+    from plant_sim.wind import no_helicopter, pack_wind
+
+    sc = load_scenario(scenario_name)
+    res = solve_scenario(sc, n_modes=2)
+    rho, nu = sc.air()
+    tp = TK.tanker_params(sc)
+    wind = TK.steady_wind_N(sc)
+    axis = np.array([np.cos(res.heading_rad), np.sin(res.heading_rad), 0.0])
+    lengths, hp, w3, w1 = H.pack(sc.hose.lengths(), sc.hose_hp(axis))
+    wp, grid, scratch = pack_wind(sc, np.random.default_rng(seed), duration_s)
+    return dict(
+        x=res.eq.xh.copy(), tp=tp, wind_steady=wind, rho=rho, nu=nu, heli=no_helicopter(),
+        wp=wp, grid=grid, sc=scratch, lengths=lengths, hp=hp, work3=w3, work1=w1,
+    )
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seconds", type=float_in("seconds", 0.1, 36000.0), default=60.0)
+    p.add_argument("--json", action="store_true")
+
+
+def run(args: argparse.Namespace) -> int:
+    dt = 1.0 / 200.0
+    n = int(round(args.seconds / dt))
+    s = setup(duration_s=args.seconds)
+    log = np.zeros((max(n, 1), 3))
+    warm = s["x"].copy()
+    run_hose(warm, 0.0, dt, 2, s["tp"], s["wind_steady"], s["rho"], s["nu"], s["heli"],
+             s["wp"], s["grid"], s["sc"], s["lengths"], s["hp"], s["work3"], s["work1"], log)
+    t0 = time.perf_counter()
+    run_hose(s["x"], 0.0, dt, n, s["tp"], s["wind_steady"], s["rho"], s["nu"], s["heli"],
+             s["wp"], s["grid"], s["sc"], s["lengths"], s["hp"], s["work3"], s["work1"], log)
+    wall = time.perf_counter() - t0
+    sim = n * dt
+    out = {
+        "sim_s": sim,
+        "wall_s": wall,
+        "real_time_factor": sim / wall if wall > 0 else float("inf"),
+        "step_hz": n / wall if wall > 0 else float("inf"),
+        "links": int(s["lengths"].shape[0]),
+        "drogue_rms_m": [float(v) for v in np.std(log, axis=0)],
+    }
+    if args.json:
+        print_json(out)
+    else:
+        print(f"hose alone: {sim:.1f} s simulated in {wall:.3f} s = {out['real_time_factor']:.0f}x "
+              f"real time ({out['step_hz']:.0f} steps/s)")
+    return 0
