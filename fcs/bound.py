@@ -73,11 +73,14 @@ def docking_bound(
     smin_p, smax_p, smin_d = float(s_kp.min()), float(s_kp.max()), float(s_kd.min())
     d = float(delta_D_m_s2) + float(delta_R_m_s2)
     level = 0.5 * d * d * (smax_p / smin_p**2 + 1.0 / smin_d**2)
-    return Bound(d / smin_p, level, smin_p, smax_p, smin_d, float(delta_D_m_s2), float(delta_R_m_s2))
+    return Bound(
+        d / smin_p, level, smin_p, smax_p, smin_d, float(delta_D_m_s2), float(delta_R_m_s2)
+    )
 
 
-def lyapunov_value(e: npt.ArrayLike, e_dot: npt.ArrayLike, kp: npt.ArrayLike, kd: npt.ArrayLike,
-                   eps: float = 0.0) -> float:
+def lyapunov_value(
+    e: npt.ArrayLike, e_dot: npt.ArrayLike, kp: npt.ArrayLike, kd: npt.ArrayLike, eps: float = 0.0
+) -> float:
     """V(E) of eq. 14 with the proof's choice Q1 = K_P + eps K_D, Q3 = eps I, Q4 = I."""
     KP = gain_matrix("kp", kp)
     KD = gain_matrix("kd", kd)

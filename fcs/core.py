@@ -338,7 +338,9 @@ class FcsCore:
             v = v + a * age
         return _Drogue(p, v, a, age)
 
-    def _trim_estimate(self, st: FcsState, euler: np.ndarray, a_N: np.ndarray, dt_s: float) -> FcsState:
+    def _trim_estimate(
+        self, st: FcsState, euler: np.ndarray, a_N: np.ndarray, dt_s: float
+    ) -> FcsState:
         if not self.params.outer.trim_adapt:
             return st
         phi, theta, psi = float(euler[0]), float(euler[1]), float(euler[2])
@@ -442,8 +444,6 @@ class FcsCore:
             c, cd, cdd = measured_c, measured_c_dot, np.zeros(3)
         else:
             return replace(st, phase=RefuelPhase.BREAKAWAY, segment=None)
-        T = backoff_duration_s(
-            float(c[0]), st.c_hold_N_m[0], self.params.planner.closure_rate_m_s
-        )
+        T = backoff_duration_s(float(c[0]), st.c_hold_N_m[0], self.params.planner.closure_rate_m_s)
         seg = BackoffSegment(t_s, _t3(c), _t3(cd), _t3(cdd), st.c_hold_N_m, T)
         return replace(st, phase=RefuelPhase.BREAKAWAY, segment=seg)

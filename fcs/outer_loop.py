@@ -51,21 +51,28 @@ class OuterCommand:
 
 
 def commanded_acceleration(
-    a_ref_N_m_s2: npt.ArrayLike, e_m: npt.ArrayLike, e_dot_m_s: npt.ArrayLike,
-    kp: npt.ArrayLike, kd: npt.ArrayLike,
+    a_ref_N_m_s2: npt.ArrayLike,
+    e_m: npt.ArrayLike,
+    e_dot_m_s: npt.ArrayLike,
+    kp: npt.ArrayLike,
+    kd: npt.ArrayLike,
 ) -> Vec:
     """xddot_c = xddot* + K_D edot + K_P e (eqs. 3, 8); kp, kd the diagonals (3,)."""
-    return (
+    out: Vec = (
         np.asarray(a_ref_N_m_s2, dtype=float)
         + np.asarray(kd, dtype=float) * np.asarray(e_dot_m_s, dtype=float)
         + np.asarray(kp, dtype=float) * np.asarray(e_m, dtype=float)
-    )  # fmt: skip
+    )
+    return out
 
 
 def closure_error(
-    c_ref_N_m: npt.ArrayLike, c_ref_dot_N_m_s: npt.ArrayLike,
-    p_N_m: npt.ArrayLike, v_N_m_s: npt.ArrayLike,
-    p_D_N_m: npt.ArrayLike, v_D_N_m_s: npt.ArrayLike,
+    c_ref_N_m: npt.ArrayLike,
+    c_ref_dot_N_m_s: npt.ArrayLike,
+    p_N_m: npt.ArrayLike,
+    v_N_m_s: npt.ArrayLike,
+    p_D_N_m: npt.ArrayLike,
+    v_D_N_m_s: npt.ArrayLike,
 ) -> tuple[Vec, Vec]:
     """(e, edot): desired closure minus actual closure (eq. 10) and its rate.
 
@@ -82,8 +89,12 @@ def closure_error(
 
 
 def attitude_from_acceleration(
-    ax_N_m_s2: float, ay_N_m_s2: float, psi_rad: float,
-    theta_bar_rad: float = 0.0, phi_bar_rad: float = 0.0, g: float = G_M_S2,
+    ax_N_m_s2: float,
+    ay_N_m_s2: float,
+    psi_rad: float,
+    theta_bar_rad: float = 0.0,
+    phi_bar_rad: float = 0.0,
+    g: float = G_M_S2,
 ) -> tuple[float, float]:
     """(theta_c, phi_c) realising horizontal NED acceleration (ax, ay) per eq. 2 (eq. 4)."""
     c, s = math.cos(psi_rad), math.sin(psi_rad)
@@ -95,8 +106,12 @@ def attitude_from_acceleration(
 
 
 def acceleration_from_attitude(
-    theta_rad: float, phi_rad: float, psi_rad: float,
-    theta_bar_rad: float = 0.0, phi_bar_rad: float = 0.0, g: float = G_M_S2,
+    theta_rad: float,
+    phi_rad: float,
+    psi_rad: float,
+    theta_bar_rad: float = 0.0,
+    phi_bar_rad: float = 0.0,
+    g: float = G_M_S2,
 ) -> tuple[float, float]:
     """The outer-loop model (eq. 2): horizontal NED acceleration (Xddot, Yddot)."""
     th = theta_rad - theta_bar_rad
@@ -108,10 +123,18 @@ def acceleration_from_attitude(
 
 
 def outer_command(
-    a_ref_N_m_s2: npt.ArrayLike, e_m: npt.ArrayLike, e_dot_m_s: npt.ArrayLike,
-    kp: npt.ArrayLike, kd: npt.ArrayLike, psi_c_rad: float, psidot_ref_rad_s: float,
-    theta_bar_rad: float, phi_bar_rad: float,
-    max_tilt_rad: float = math.radians(20.0), max_zddot_m_s2: float = 5.0, g: float = G_M_S2,
+    a_ref_N_m_s2: npt.ArrayLike,
+    e_m: npt.ArrayLike,
+    e_dot_m_s: npt.ArrayLike,
+    kp: npt.ArrayLike,
+    kd: npt.ArrayLike,
+    psi_c_rad: float,
+    psidot_ref_rad_s: float,
+    theta_bar_rad: float,
+    phi_bar_rad: float,
+    max_tilt_rad: float = math.radians(20.0),
+    max_zddot_m_s2: float = 5.0,
+    g: float = G_M_S2,
 ) -> OuterCommand:
     """The whole outer loop for one step: eqs. 3/8 -> 4, with authority limits.
 

@@ -51,7 +51,9 @@ class OuterLoopParams:
     )
     kp: tuple[float, float, float] = field(
         default=(0.41, 0.37, 35.0),
-        metadata=_p(("OL_KP_X", "OL_KP_Y", "OL_KP_Z"), "1/s^2", 0.0, 400.0, "K_P diagonal (N, E, D)"),
+        metadata=_p(
+            ("OL_KP_X", "OL_KP_Y", "OL_KP_Z"), "1/s^2", 0.0, 400.0, "K_P diagonal (N, E, D)"
+        ),
     )
     kd: tuple[float, float, float] = field(
         default=(0.75, 0.75, 8.8),
@@ -237,9 +239,9 @@ class FcsParams:
             if v not in (0.0, 1.0):
                 raise ParamError(param_id, f"expected 0 (standard) or 1 (probe), got {v!r}")
             new = CONTROLLERS[int(v)]
-        elif ref.index is not None:
+        elif ref.idx is not None:
             lst = list(cur)
-            lst[ref.index] = v
+            lst[ref.idx] = v
             new = tuple(lst)
         else:
             new = v
@@ -249,8 +251,8 @@ class FcsParams:
         val = getattr(getattr(self, ref.group), ref.name)
         if ref.kind == "controller":
             return float(CONTROLLERS.index(val))
-        if ref.index is not None:
-            return float(val[ref.index])
+        if ref.idx is not None:
+            return float(val[ref.idx])
         return float(val)
 
 
@@ -265,7 +267,7 @@ class _Ref(NamedTuple):
     param_id: str
     group: str
     name: str
-    index: int | None
+    idx: int | None
     kind: str  # "float", "bool", "controller"
     lo: float
     hi: float
@@ -278,20 +280,27 @@ def _param_refs() -> list[_Ref]:
     global _REFS  # a lazily built constant table, not state
     if _REFS is None:
         refs: list[_Ref] = []
-        for gf in dataclasses.fields(FcsParams):
-            gcls = gf.default_factory  # type: ignore[misc]
+        groups: dict[str, type[Any]] = {
+            "outer": OuterLoopParams,
+            "probe": ProbeParams,
+            "inner": InnerLoopParams,
+            "planner": PlannerParams,
+            "modes": ModeParams,
+        }
+        assert set(groups) == {f.name for f in dataclasses.fields(FcsParams)}
+        for gname, gcls in groups.items():
             for f in dataclasses.fields(gcls):
                 md = f.metadata
                 pid = md["param_id"]
                 if f.name == "controller":
-                    refs.append(_Ref(pid, gf.name, f.name, None, "controller", 0.0, 1.0))
+                    refs.append(_Ref(pid, gname, f.name, None, "controller", 0.0, 1.0))
                 elif isinstance(pid, tuple):
                     for i, p in enumerate(pid):
-                        refs.append(_Ref(p, gf.name, f.name, i, "float", md["min"], md["max"]))
+                        refs.append(_Ref(p, gname, f.name, i, "float", md["min"], md["max"]))
                 elif f.type in ("bool", bool):
-                    refs.append(_Ref(pid, gf.name, f.name, None, "bool", 0.0, 1.0))
+                    refs.append(_Ref(pid, gname, f.name, None, "bool", 0.0, 1.0))
                 else:
-                    refs.append(_Ref(pid, gf.name, f.name, None, "float", md["min"], md["max"]))
+                    refs.append(_Ref(pid, gname, f.name, None, "float", md["min"], md["max"]))
         ids = [r.param_id for r in refs]
         assert len(ids) == len(set(ids)), "duplicate param_id"
         _REFS = refs

@@ -51,7 +51,13 @@ def smoothstep5(s: float) -> tuple[float, float, float, float]:
 
 
 def quintic(
-    t: float, T: float, x0: float, v0: float, a0: float, x1: float, v1: float = 0.0,
+    t: float,
+    T: float,
+    x0: float,
+    v0: float,
+    a0: float,
+    x1: float,
+    v1: float = 0.0,
     a1: float = 0.0,
 ) -> tuple[float, float, float]:
     """Minimum-jerk quintic through (x0, v0, a0) at 0 and (x1, v1, a1) at T; held after T."""

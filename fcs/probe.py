@@ -61,7 +61,8 @@ def rot_ddot(
 def probe_position(p_N_m: npt.ArrayLike, euler_rad: npt.ArrayLike, xbar_B_m: npt.ArrayLike) -> Vec:
     """Probe-tip position NED (3,): x + R xbar."""
     xbar = np.asarray(xbar_B_m, dtype=float)
-    return np.asarray(p_N_m, dtype=float) + rot_body_to_ned(euler_rad) @ xbar
+    out: Vec = np.asarray(p_N_m, dtype=float) + rot_body_to_ned(euler_rad) @ xbar
+    return out
 
 
 def probe_velocity(
@@ -73,7 +74,8 @@ def probe_velocity(
     """Probe-tip velocity NED (3,): xdot + R [omega]x xbar (paper eq. 7)."""
     xbar = np.asarray(xbar_B_m, dtype=float)
     w_x_xbar = np.cross(np.asarray(omega_B_rad_s, dtype=float), xbar)
-    return np.asarray(v_N_m_s, dtype=float) + rot_body_to_ned(euler_rad) @ w_x_xbar
+    out: Vec = np.asarray(v_N_m_s, dtype=float) + rot_body_to_ned(euler_rad) @ w_x_xbar
+    return out
 
 
 def probe_rotational_acceleration(
@@ -84,7 +86,8 @@ def probe_rotational_acceleration(
 ) -> Vec:
     """Rddot xbar (3,), NED m/s^2: the probe acceleration caused by attitude motion."""
     xbar = np.asarray(xbar_B_m, dtype=float)
-    return rot_ddot(euler_rad, omega_B_rad_s, omega_dot_B_rad_s2) @ xbar
+    out: Vec = rot_ddot(euler_rad, omega_B_rad_s, omega_dot_B_rad_s2) @ xbar
+    return out
 
 
 def probe_acceleration(
@@ -95,18 +98,20 @@ def probe_acceleration(
     xbar_B_m: npt.ArrayLike,
 ) -> Vec:
     """Probe-tip acceleration NED (3,): xddot + Rddot xbar."""
-    return np.asarray(a_N_m_s2, dtype=float) + probe_rotational_acceleration(
+    out: Vec = np.asarray(a_N_m_s2, dtype=float) + probe_rotational_acceleration(
         euler_rad, omega_B_rad_s, omega_dot_B_rad_s2, xbar_B_m
     )
+    return out
 
 
 def euler_rates(euler_rad: npt.ArrayLike, omega_B_rad_s: npt.ArrayLike) -> Vec:
     """(phidot, thetadot, psidot) (3,) from body rates: W(phi, theta) omega (3-2-1)."""
-    return euler_rate_matrix(euler_rad) @ np.asarray(omega_B_rad_s, dtype=float)
+    out: Vec = euler_rate_matrix(euler_rad) @ np.asarray(omega_B_rad_s, dtype=float)
+    return out
 
 
 def euler_rate_matrix(euler_rad: npt.ArrayLike) -> Mat:
-    """W (3, 3) with eta_dot = W omega, eta = (phi, theta, psi), 3-2-1; singular at |theta| = 90 deg."""
+    """W (3, 3) with eta_dot = W omega, eta = (phi, theta, psi), 3-2-1 (singular at 90 deg)."""
     e = np.asarray(euler_rad, dtype=float).reshape(3)
     phi, theta = float(e[0]), float(e[1])
     cf, sf = math.cos(phi), math.sin(phi)

@@ -163,7 +163,9 @@ class Schedule:
             Bs.append(_matrix(f"{pw}.B", pt["B"], (NX, NU)))
             xs.append(_matrix(f"{pw}.x_trim", pt["x_trim"], (NX,)))
             us.append(_matrix(f"{pw}.u_trim_pct", pt["u_trim_pct"], (NU,)))
-        return cls(sp, As, Bs, xs, us, alt_m=alt, weight_lb=weight, generated_by=doc["generated_by"])
+        return cls(
+            sp, As, Bs, xs, us, alt_m=alt, weight_lb=weight, generated_by=doc["generated_by"]
+        )
 
     def to_dict(self) -> dict[str, Any]:
         return {

@@ -11,14 +11,30 @@ HELP = "the paper's docking-error bound (eq. 16)"
 
 
 def register(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--kp", type=float_list("kp", 3), default=list(PAPER_KP),
-                   help="K_P diagonal a,b,c (1/s^2); default the paper's 0.41,0.37,35")
-    p.add_argument("--kd", type=float_list("kd", 3), default=list(PAPER_KD),
-                   help="K_D diagonal a,b,c (1/s); default the paper's 0.75,0.75,8.8")
-    p.add_argument("--delta-d", type=float_in("delta_d", 0.0, None), default=PAPER_DELTA_D_M_S2,
-                   help="bound on ||xdd_D - xdd_D*|| (m/s^2); default 0.18")
-    p.add_argument("--delta-r", type=float_in("delta_r", 0.0, None), default=PAPER_DELTA_R_M_S2,
-                   help="bound on ||(Rdd* - Rdd) xbar|| (m/s^2); default 0.51")
+    p.add_argument(
+        "--kp",
+        type=float_list("kp", 3),
+        default=list(PAPER_KP),
+        help="K_P diagonal a,b,c (1/s^2); default the paper's 0.41,0.37,35",
+    )
+    p.add_argument(
+        "--kd",
+        type=float_list("kd", 3),
+        default=list(PAPER_KD),
+        help="K_D diagonal a,b,c (1/s); default the paper's 0.75,0.75,8.8",
+    )
+    p.add_argument(
+        "--delta-d",
+        type=float_in("delta_d", 0.0, None),
+        default=PAPER_DELTA_D_M_S2,
+        help="bound on ||xdd_D - xdd_D*|| (m/s^2); default 0.18",
+    )
+    p.add_argument(
+        "--delta-r",
+        type=float_in("delta_r", 0.0, None),
+        default=PAPER_DELTA_R_M_S2,
+        help="bound on ||(Rdd* - Rdd) xbar|| (m/s^2); default 0.51",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 

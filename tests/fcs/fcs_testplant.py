@@ -21,7 +21,9 @@ U0 = 56.58  # m/s, the scenario's 110 kt
 THETA0 = 0.03  # rad, a plausible 110 kt trim pitch (uh60.md section 4.1 order of magnitude)
 
 
-def helicopter_like_model(speed_m_s: float = U0, theta0: float = THETA0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def helicopter_like_model(
+    speed_m_s: float = U0, theta0: float = THETA0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """A, B, x_trim, u_trim of a stable-ish 8-state model with the right kinematic and
     gravity couplings (so that eq. 2 holds to first order) and a diagonal-dominant B."""
     u0 = speed_m_s
@@ -63,8 +65,15 @@ def constant_schedule(speeds_kt: tuple[float, ...] = (0.0, 160.0)) -> Schedule:
 
 
 class LinearPlant:
-    def __init__(self, A: np.ndarray, B: np.ndarray, x_trim: np.ndarray, u_trim: np.ndarray,
-                 p_N: np.ndarray, psi: float = 0.0) -> None:
+    def __init__(
+        self,
+        A: np.ndarray,
+        B: np.ndarray,
+        x_trim: np.ndarray,
+        u_trim: np.ndarray,
+        p_N: np.ndarray,
+        psi: float = 0.0,
+    ) -> None:
         self.A, self.B, self.x_trim, self.u_trim = A, B, x_trim, u_trim
         self.x = np.zeros(12)
         self.x[0:3] = p_N
