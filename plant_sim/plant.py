@@ -1,0 +1,494 @@
+"""The whole plant, wired in one place: UH-60 + KC-130J tanker + hose-drogue + the air.
+
+Order of evaluation inside one derivative call (:func:`full_deriv`); subsystems return
+loads or derivatives, only the integrator (:func:`full_rk4_steps`) advances the state:
+
+1. tanker: tow-point position, velocity, acceleration at time t (``tanker.tow_point_into``);
+2. atmosphere: ISA density and speed of sound at the helicopter's altitude; the hose uses
+   the scenario's air (the same ISA at the tanker altitude unless overridden);
+3. wind at the helicopter's sample points (hub, fuselage reference, tail), in the body
+   offsets of the airframe data: steady crosswind + Dryden frozen field + tanker wake
+   (``wind.wind_at``; the helicopter's own bow wave is not applied to itself);
+4. the UH-60 (``uh60.model.uh60_deriv``: controls, main rotor, tail rotor, engine,
+   fuselage, empennage, rigid body);
+5. wind at the hose link midpoints and the drogue, now including the helicopter's bow wave
+   (its position, velocity, heading and rotor thrust from step 4);
+6. hose and drogue (``hose.hose_deriv``, tensions solved in the call).
+
+Contact (``contact.detect_docking``) is judged after every integration step from the probe
+tip and the drogue positions at the step ends (interpolated inside the step). The run ends
+at contact: no probe-drogue coupling is modelled.
+
+Integration: fixed-step RK4 at ``plant_rate_hz`` (200 Hz) on the joint state (helicopter 28,
+hose 4N+2), with the first stage of each step evaluated at the end of the previous one
+(first-same-as-last bookkeeping: no extra evaluations), so the accelerations at every step
+end (own-ship and drogue telemetry) are exact derivative values, not differences.
+The acceleration-dependent rotor loads take the previous stage's derivative
+(``uh60.model`` docstring).
+
+Start (DESIGN.md, "The paper's scenario"): the hose at its static equilibrium in the run's
+steady air; the helicopter trimmed at the tanker's true airspeed, its air-relative velocity
+along the tanker's (both crab into the crosswind and hold the northbound track), its probe
+tip ``start_gap_m`` behind the drogue along the track, then offset by the run's delta0 on
+each axis.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
+from link.params import ParamError, load_dataclass, read_toml, spec
+from plant_sim import hose as H
+from plant_sim import tanker as TK
+from plant_sim.atmosphere import isa
+from plant_sim.contact import detect_docking, track_unit
+from plant_sim.runs import RunDraw
+from plant_sim.scenario import Scenario, load_scenario
+from plant_sim.uh60 import states as S
+from plant_sim.uh60.model import D_THRUST, N_DIAG, UH60Model, uh60_deriv
+from plant_sim.wind.bow_wave import N_HELI
+from plant_sim.wind.field import pack_wind, wind_at
+
+_TWO_PI = 2.0 * math.pi
+KT = 1852.0 / 3600.0
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """The plant process's own parameters (``plant_sim/data/plant.toml``)."""
+
+    scenario: str = field(default="paper", metadata=spec(doc="scenario name (aar drogue)"))
+    weight_lb: float = field(
+        default=16000.0, metadata=spec("lb", 12000.0, 22000.0, "gross weight (uh60.md §2.1)")
+    )
+    probe_B_m: tuple[float, float, float] = field(
+        default=(9.4, 0.8, -0.1),
+        metadata=spec("m", -20.0, 20.0, "probe tip from the CG, body FRD (uh60.md §6.4, EST)"),
+    )
+    start_gap_m: float = field(
+        default=5.0, metadata=spec("m", 0.5, 100.0, "probe tip behind the drogue at t = 0")
+    )
+    plant_rate_hz: int = field(default=200, metadata=spec("Hz", 50, 2000, "RK4 step rate"))
+    fcs_rate_hz: int = field(default=100, metadata=spec("Hz", 10, 1000, "FCS / state rate"))
+    drogue_rate_hz: int = field(default=50, metadata=spec("Hz", 1, 1000, "drogue telemetry"))
+    max_time_s: float = field(
+        default=60.0, metadata=spec("s", 1.0, 3600.0, "end of a run without contact")
+    )
+
+    def __post_init__(self) -> None:
+        if self.plant_rate_hz % self.fcs_rate_hz:
+            raise ParamError("plant.plant_rate_hz", "must be an integer multiple of fcs_rate_hz")
+        if self.fcs_rate_hz % self.drogue_rate_hz:
+            raise ParamError("plant.fcs_rate_hz", "must be an integer multiple of drogue_rate_hz")
+        if 1_000_000 % self.plant_rate_hz:
+            raise ParamError("plant.plant_rate_hz", "must divide 1 000 000 (integer-us steps)")
+
+    @property
+    def substeps(self) -> int:
+        return self.plant_rate_hz // self.fcs_rate_hz
+
+    @property
+    def dt_s(self) -> float:
+        return 1.0 / self.plant_rate_hz
+
+    @property
+    def fcs_period_us(self) -> int:
+        return 1_000_000 // self.fcs_rate_hz
+
+    @property
+    def drogue_every(self) -> int:
+        """Drogue telemetry every this many FCS periods."""
+        return self.fcs_rate_hz // self.drogue_rate_hz
+
+
+def load_plant_config(path: str | None = None, **overrides: object) -> PlantConfig:
+    """PlantConfig from a TOML file (``[plant]`` table) or defaults, then ``overrides``."""
+    table: dict[str, object] = {}
+    if path is not None:
+        table = dict(read_toml(path).get("plant", {}))
+    table.update({k: v for k, v in overrides.items() if v is not None})
+    return load_dataclass(PlantConfig, table, "plant")
+
+
+# ---------------------------------------------------------------------------------------
+# numba kernels
+# ---------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _rot(phi, theta, psi, c):
+    """C_NB (v_N = C v_B), 3-2-1 Euler angles, into ``c`` (3, 3)."""
+    sf, cf = math.sin(phi), math.cos(phi)
+    st, ct = math.sin(theta), math.cos(theta)
+    sp, cp = math.sin(psi), math.cos(psi)
+    c[0, 0] = ct * cp
+    c[0, 1] = sf * st * cp - cf * sp
+    c[0, 2] = cf * st * cp + sf * sp
+    c[1, 0] = ct * sp
+    c[1, 1] = sf * st * sp + cf * cp
+    c[1, 2] = cf * st * sp - sf * cp
+    c[2, 0] = -st
+    c[2, 1] = sf * ct
+    c[2, 2] = cf * ct
+
+
+@njit(cache=True)
+def full_deriv(t, x, xh, u, xdot_prev, cfg, tp, wind_steady, r_pts_B, xd_out, xhd_out, dg,
+               hdg, ws, heli_packed, hose_packed, wind_packed):
+    """Joint derivative (module docstring for the order). ``cfg`` = [rho_hose, nu_hose];
+    ``r_pts_B`` (3, 3): hub, fuselage reference, tail from the CG (body FRD); ``ws``: the
+    workspace tuple of :func:`make_workspace`. Fills xd_out (28), xhd_out (4N+2), dg, hdg."""
+    (tow_p, tow_v, tow_a, c, pts_h, w_h, bw, bw_off, p_nodes, v_nodes, pts_hose, w_hose,
+     f_contact) = ws
+    n = p_nodes.shape[0] - 1
+    TK.tow_point_into(t, tp, wind_steady, tow_p, tow_v, tow_a)
+    rho, _p, _T, a_sound, _nu = isa(-x[S.IZ])
+    _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], c)
+    for k in range(3):
+        for i in range(3):
+            pts_h[k, i] = x[S.IX + i] + (c[i, 0] * r_pts_B[k, 0] + c[i, 1] * r_pts_B[k, 1]
+                                         + c[i, 2] * r_pts_B[k, 2])
+    wind_at(pts_h, t, w_h, bw_off, *wind_packed)
+    uh60_deriv(x, u, w_h, xdot_prev, rho, a_sound, xd_out, dg, *heli_packed)
+    # helicopter as seen by the bow-wave model (plant_sim.wind.bow_wave layout)
+    for i in range(3):
+        bw[i] = x[S.IX + i]
+        bw[3 + i] = c[i, 0] * x[S.IU] + c[i, 1] * x[S.IV] + c[i, 2] * x[S.IW]
+    bw[6] = x[S.IPSI]
+    bw[7] = dg[D_THRUST]
+    bw[8] = 0.0
+    bw[9] = 1.0
+    H.hose_nodes(xh, tow_p, tow_v, p_nodes, v_nodes, *hose_packed)
+    for j in range(n):
+        for i in range(3):
+            pts_hose[j, i] = 0.5 * (p_nodes[j, i] + p_nodes[j + 1, i])
+    for i in range(3):
+        pts_hose[n, i] = p_nodes[n, i]
+    wind_at(pts_hose, t, w_hose, bw, *wind_packed)
+    H.hose_deriv(xh, tow_p, tow_v, tow_a, w_hose[:n], w_hose[n], f_contact, cfg[0], cfg[1],
+                 xhd_out, hdg, *hose_packed)
+
+
+@njit(cache=True)
+def full_rk4_steps(t0, dt, n_steps, x, xh, k1x, k1h, u, cfg, tp, wind_steady, r_pts_B,
+                   probe_B, rec, dg, hdg, ws, heli_packed, hose_packed, wind_packed):
+    """Advance (x, xh) ``n_steps`` RK4 steps of ``dt`` in place. ``k1x``/``k1h`` hold the
+    derivative at the current state (in) and at the new state (out); ``dg``/``hdg`` the
+    diagnostics there. ``rec`` (n_steps, 16) gets, at each step end: t, probe tip p (3) and
+    v (3) NED, drogue p (3), v (3), a (3)."""
+    nx = x.shape[0]
+    nh = xh.shape[0]
+    xs = np.empty(nx)
+    hs = np.empty(nh)
+    k2x = np.empty(nx)
+    k3x = np.empty(nx)
+    k4x = np.empty(nx)
+    k2h = np.empty(nh)
+    k3h = np.empty(nh)
+    k4h = np.empty(nh)
+    p_nodes = ws[8]
+    v_nodes = ws[9]
+    c = ws[3]
+    n = p_nodes.shape[0] - 1
+    h2 = 0.5 * dt
+    t = t0
+    for s in range(n_steps):
+        for i in range(nx):
+            xs[i] = x[i] + h2 * k1x[i]
+        for i in range(nh):
+            hs[i] = xh[i] + h2 * k1h[i]
+        full_deriv(t + h2, xs, hs, u, k1x, cfg, tp, wind_steady, r_pts_B, k2x, k2h, dg, hdg,
+                   ws, heli_packed, hose_packed, wind_packed)
+        for i in range(nx):
+            xs[i] = x[i] + h2 * k2x[i]
+        for i in range(nh):
+            hs[i] = xh[i] + h2 * k2h[i]
+        full_deriv(t + h2, xs, hs, u, k2x, cfg, tp, wind_steady, r_pts_B, k3x, k3h, dg, hdg,
+                   ws, heli_packed, hose_packed, wind_packed)
+        for i in range(nx):
+            xs[i] = x[i] + dt * k3x[i]
+        for i in range(nh):
+            hs[i] = xh[i] + dt * k3h[i]
+        full_deriv(t + dt, xs, hs, u, k3x, cfg, tp, wind_steady, r_pts_B, k4x, k4h, dg, hdg,
+                   ws, heli_packed, hose_packed, wind_packed)
+        for i in range(nx):
+            x[i] += dt / 6.0 * (k1x[i] + 2.0 * k2x[i] + 2.0 * k3x[i] + k4x[i])
+        for i in range(nh):
+            xh[i] += dt / 6.0 * (k1h[i] + 2.0 * k2h[i] + 2.0 * k3h[i] + k4h[i])
+        az = x[S.IAZ] % _TWO_PI
+        x[S.IAZ] = az if az >= 0.0 else az + _TWO_PI
+        t = t0 + (s + 1) * dt
+        # first stage of the next step = derivative at the new state (k4 as the previous)
+        full_deriv(t, x, xh, u, k4x, cfg, tp, wind_steady, r_pts_B, k1x, k1h, dg, hdg,
+                   ws, heli_packed, hose_packed, wind_packed)
+        # record: probe tip (c holds C_NB at the new state after full_deriv)
+        rec[s, 0] = t
+        om0, om1, om2 = x[S.IP], x[S.IQ], x[S.IR]
+        wx = om1 * probe_B[2] - om2 * probe_B[1]
+        wy = om2 * probe_B[0] - om0 * probe_B[2]
+        wz = om0 * probe_B[1] - om1 * probe_B[0]
+        for i in range(3):
+            rp = c[i, 0] * probe_B[0] + c[i, 1] * probe_B[1] + c[i, 2] * probe_B[2]
+            rec[s, 1 + i] = x[S.IX + i] + rp
+            vb = (c[i, 0] * (x[S.IU] + wx) + c[i, 1] * (x[S.IV] + wy)
+                  + c[i, 2] * (x[S.IW] + wz))
+            rec[s, 4 + i] = vb
+            rec[s, 7 + i] = p_nodes[n, i]
+            rec[s, 10 + i] = v_nodes[n, i]
+            rec[s, 13 + i] = hdg[H.DG_A_DR + i]
+
+
+def make_workspace(n_links: int) -> tuple[np.ndarray, ...]:
+    """Scratch arrays of :func:`full_deriv` (a tuple, so numba sees fixed types)."""
+    return (
+        np.zeros(3), np.zeros(3), np.zeros(3), np.zeros((3, 3)),
+        np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(N_HELI), np.zeros(N_HELI),
+        np.zeros((n_links + 1, 3)), np.zeros((n_links + 1, 3)),
+        np.zeros((n_links + 1, 3)), np.zeros((n_links + 1, 3)), np.zeros(3),
+    )  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------
+# trim cache (a trim costs seconds; the start state depends only on speed, altitude, weight)
+# ---------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=8)
+def _trim_cached(speed_kt: float, alt_m: float, weight_lb: float) -> tuple[np.ndarray, np.ndarray]:
+    from plant_sim.uh60.trim import trim
+
+    model = _model_cached(weight_lb)
+    tr = trim(model, speed_kt, alt_m)
+    return tr.x.copy(), tr.u.copy()
+
+
+@functools.lru_cache(maxsize=4)
+def _model_cached(weight_lb: float) -> UH60Model:
+    return UH60Model.load(weight_lb=weight_lb)
+
+
+def scenario_for(name: str, draw: RunDraw | None) -> Scenario:
+    sc = load_scenario(name)
+    if draw is not None:
+        sc = sc.with_overrides(crosswind_kt=draw.crosswind_kt)
+    return sc
+
+
+# ---------------------------------------------------------------------------------------
+# the plant core (pure step function; the process shell owns time and I/O)
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass
+class PlantStepInfo:
+    """Truth the plant knows after a step (for logs, histories and the harness)."""
+
+    t_s: float
+    p_probe_N: np.ndarray
+    v_probe_N: np.ndarray
+    p_drogue_N: np.ndarray
+    v_drogue_N: np.ndarray
+    a_drogue_N: np.ndarray
+    slack: bool
+
+
+class PlantCore:
+    """The whole plant as a step function at the FCS rate.
+
+    ``reset(draw)`` -> (OwnShipState, DrogueState); ``step(cmd)`` advances one FCS period
+    (``substeps`` RK4 steps with the command held) and returns (OwnShipState,
+    DrogueState or None when no telemetry is due, DockingEvent or None). ``step`` counts
+    FCS periods; time is integer microseconds (``time_us`` = step * period).
+    """
+
+    def __init__(self, config: PlantConfig | None = None, scenario: Scenario | None = None):
+        self.config = config or PlantConfig()
+        self._scenario_override = scenario
+        self.model = _model_cached(self.config.weight_lb)
+        self.done = False
+        self.event: DockingEvent | None = None
+        self.info: PlantStepInfo | None = None
+
+    # -- set-up -------------------------------------------------------------------------
+    def reset(self, draw: RunDraw) -> tuple[OwnShipState, DrogueState]:
+        from plant_sim.equilibrium import solve_scenario
+
+        cfg = self.config
+        sc = self._scenario_override or load_scenario(cfg.scenario)
+        sc = sc.with_overrides(crosswind_kt=draw.crosswind_kt)
+        self.scenario = sc
+        self.draw = draw
+        rng = np.random.default_rng(draw.turbulence_seed)
+        self.wind_packed = pack_wind(sc, rng if sc.wind.turbulence.enabled else None,
+                                     duration_s=cfg.max_time_s + 10.0)
+        self.tp = TK.tanker_params(sc)
+        self.wind_steady = TK.steady_wind_N(sc)
+        psi_t, _vg = TK.heading_and_ground_speed(self.tp, self.wind_steady)
+        axis = np.array([math.cos(psi_t), math.sin(psi_t), 0.0])
+        lengths = sc.hose.lengths()
+        self.hose_packed = H.pack(lengths, sc.hose_hp(axis))
+        rho_h, nu_h = sc.air()
+        self.cfg_arr = np.array([rho_h, nu_h])
+        eq = solve_scenario(sc).eq
+        self.xh = eq.xh.copy()
+        self.n_links = len(lengths)
+        self.ws = make_workspace(self.n_links)
+        self.track_N = track_unit(self.tp[TK.TP_TRACK])
+
+        # helicopter: trimmed at the tanker's TAS, rotated onto the tanker's air direction
+        x_tr, u_tr = _trim_cached(float(sc.tanker.tas_kt), float(sc.tanker.alt_m),
+                                  float(cfg.weight_lb))
+        x = x_tr.copy()
+        C = np.empty((3, 3))
+        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+        v_air_N = C @ x[S.IU : S.IW + 1]  # trim: no wind, so earth velocity = air velocity
+        course = math.atan2(v_air_N[1], v_air_N[0])
+        x[S.IPSI] = x[S.IPSI] + (psi_t - course)
+        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+        v_air_rot_N = np.array([math.cos(psi_t), math.sin(psi_t), 0.0]) * np.hypot(
+            v_air_N[0], v_air_N[1]
+        )
+        v_air_rot_N[2] = v_air_N[2]
+        x[S.IU : S.IW + 1] = C.T @ (v_air_rot_N + self.wind_steady)
+        tow_p, _tow_v, _ = TK.tow_point(0.0, self.tp, self.wind_steady)
+        p_d = np.asarray(tow_p) + eq.p_T_m[-1]
+        probe = np.asarray(cfg.probe_B_m, dtype=float)
+        p_cg = p_d - cfg.start_gap_m * self.track_N - C @ probe + np.asarray(draw.delta0_m)
+        x[S.IX : S.IZ + 1] = p_cg
+        self.x = x
+        self.u = u_tr.copy()
+        self.u_trim = u_tr.copy()
+        af = self.model.packed[0][0]
+        from plant_sim.uh60.airframe_data import p_index
+
+        self.r_pts_B = np.array(
+            [[af[p_index(k + "_X") + i] for i in range(3)] for k in ("HUB", "FUS", "TR")]
+        )
+        self.probe_B = probe
+        self.k1x = np.zeros(S.N_X)
+        self.k1h = np.zeros(len(self.xh))
+        self.dg = np.zeros(N_DIAG)
+        self.hdg = np.zeros(H.n_diag(self.n_links))
+        self.rec = np.zeros((cfg.substeps, 16))
+        # derivative at the start (two passes for the acceleration-dependent loads)
+        for _ in range(2):
+            xd_prev = self.k1x.copy()
+            full_deriv(0.0, self.x, self.xh, self.u, xd_prev, self.cfg_arr, self.tp,
+                       self.wind_steady, self.r_pts_B, self.k1x, self.k1h, self.dg, self.hdg,
+                       self.ws, self.model.packed, self.hose_packed, self.wind_packed)
+        self.k = 0
+        self.done = False
+        self.event = None
+        p_n, v_n = self.ws[8], self.ws[9]
+        n = self.n_links
+        rec0 = self._record_now(p_n[n].copy(), v_n[n].copy(), self.hdg[0:3].copy())
+        self.info = rec0
+        self._prev = rec0
+        return self.own_ship(), self.drogue_state()
+
+    def _record_now(self, p_d, v_d, a_d) -> PlantStepInfo:
+        C = np.empty((3, 3))
+        x = self.x
+        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+        w = x[S.IP : S.IR + 1]
+        p_p = x[S.IX : S.IZ + 1] + C @ self.probe_B
+        v_p = C @ (x[S.IU : S.IW + 1] + np.cross(w, self.probe_B))
+        return PlantStepInfo(self.t_s, p_p, v_p, p_d, v_d, a_d, bool(self.hdg[H.DG_SLACK] > 0.5))
+
+    @property
+    def t_us(self) -> int:
+        return self.k * self.config.fcs_period_us
+
+    @property
+    def t_s(self) -> float:
+        return self.t_us * 1e-6
+
+    # -- outputs -------------------------------------------------------------------------
+    def own_ship(self) -> OwnShipState:
+        x, xd = self.x, self.k1x
+        C = np.empty((3, 3))
+        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+        vb = x[S.IU : S.IW + 1]
+        w = x[S.IP : S.IR + 1]
+        v_n = C @ vb
+        a_n = C @ (xd[S.IU : S.IW + 1] + np.cross(w, vb))
+        wind_fus = self.ws[5][1]
+        v_air_b = C.T @ (v_n - wind_fus)
+        return OwnShipState(
+            time_us=self.t_us,
+            step=self.k,
+            p_N_m=_t3(x[S.IX : S.IZ + 1]),
+            v_N_m_s=_t3(v_n),
+            a_N_m_s2=_t3(a_n),
+            euler_rad=_t3(x[S.IPHI : S.IPSI + 1]),
+            omega_B_rad_s=_t3(w),
+            v_air_B_m_s=_t3(v_air_b),
+            rotor_speed_rad_s=float(x[S.IOMEGA]),
+        )
+
+    def drogue_state(self) -> DrogueState:
+        info = self.info
+        assert info is not None
+        return DrogueState(self.t_us, _t3(info.p_drogue_N), _t3(info.v_drogue_N),
+                           _t3(info.a_drogue_N))
+
+    # -- the step ------------------------------------------------------------------------
+    def step(self, cmd: ActuatorCommand) -> tuple[OwnShipState, DrogueState | None,
+                                                  DockingEvent | None]:
+        if self.done:
+            raise RuntimeError("the run has ended; reset() first")
+        u = np.array([cmd.lat_pct, cmd.lon_pct, cmd.col_pct, cmd.ped_pct, cmd.throttle_pct])
+        np.clip(u, 0.0, 100.0, out=u)
+        if cmd.throttle_pct <= 0.0:
+            u[S.UTHR] = 100.0  # a command without a throttle channel keeps the governor on
+        self.u = u
+        cfg = self.config
+        t0 = self.t_s
+        full_rk4_steps(t0, cfg.dt_s, cfg.substeps, self.x, self.xh, self.k1x, self.k1h, u,
+                       self.cfg_arr, self.tp, self.wind_steady, self.r_pts_B, self.probe_B,
+                       self.rec, self.dg, self.hdg, self.ws, self.model.packed,
+                       self.hose_packed, self.wind_packed)
+        self.k += 1
+        event = None
+        prev = self._prev
+        sc = self.scenario
+        for s in range(cfg.substeps):
+            r = self.rec[s]
+            cur = PlantStepInfo(float(r[0]), r[1:4].copy(), r[4:7].copy(), r[7:10].copy(),
+                                r[10:13].copy(), r[13:16].copy(), False)
+            if event is None:
+                event = detect_docking(
+                    prev.t_s, prev.p_probe_N, prev.v_probe_N, prev.p_drogue_N,
+                    prev.v_drogue_N, cur.t_s, cur.p_probe_N, cur.v_probe_N, cur.p_drogue_N,
+                    cur.v_drogue_N, self.track_N, sc.drogue.basket_radius_m,
+                    sc.contact.success_radius_m,
+                )
+            prev = cur
+        prev.slack = bool(self.hdg[H.DG_SLACK] > 0.5)
+        self._prev = prev
+        self.info = prev
+        if not np.all(np.isfinite(self.x)):
+            self.done = True
+            raise FloatingPointError(f"plant state diverged at t = {self.t_s:.3f} s")
+        if event is not None:
+            self.event = event
+            self.done = True
+        elif self.t_s >= cfg.max_time_s:
+            self.done = True
+        drogue = self.drogue_state() if self.k % cfg.drogue_every == 0 else None
+        return self.own_ship(), drogue, event
+
+
+def _t3(a: np.ndarray) -> tuple[float, float, float]:
+    return (float(a[0]), float(a[1]), float(a[2]))
+
+
+def replace_config(cfg: PlantConfig, **kw: object) -> PlantConfig:
+    return dataclasses.replace(cfg, **kw)  # type: ignore[arg-type]
