@@ -286,6 +286,14 @@ def ned_to_geodetic(p_N_m: Sequence[float], ref: GeoReference) -> tuple[float, f
     return lat, lon, ref.alt_m - p_N_m[2]
 
 
+_F32_MAX = 3.4028234663852886e38
+
+
+def _f32safe(x: float) -> float:
+    """A finite value beyond the float32 range becomes +-inf (struct would raise)."""
+    return math.copysign(math.inf, x) if math.isfinite(x) and abs(x) > _F32_MAX else x
+
+
 def _clamp_int(x: float, lo: int, hi: int) -> int:
     if not math.isfinite(x):
         return 0
@@ -394,7 +402,7 @@ class MavlinkEncoder:
         if len(name) > 10:
             raise ValueError(f"NAMED_VALUE_FLOAT name {name!r} is longer than 10 chars")
         msg = mavlink.MAVLink_named_value_float_message(
-            time_boot_ms & 0xFFFFFFFF, name.encode(), value
+            time_boot_ms & 0xFFFFFFFF, name.encode(), _f32safe(value)
         )
         return self.pack(msg)
 
@@ -569,7 +577,7 @@ class MavlinkEncoder:
         if len(param_id) > 16:
             raise ValueError(f"param_id {param_id!r} is longer than 16 chars")
         msg = mavlink.MAVLink_param_value_message(
-            param_id.encode(), value, param_type, param_count, param_index
+            param_id.encode(), _f32safe(value), param_type, param_count, param_index
         )
         return self.pack(msg)
 
@@ -696,8 +704,9 @@ class MavlinkDecoder:
     corrupt frame cannot swallow the good frame behind it. Nothing raises.
 
     ``feed`` keeps an incomplete tail for the next call (a byte stream);
-    ``feed_datagram`` treats its input as self-contained (UDP): an incomplete tail is counted
-    as truncated and dropped. ``on_frame(raw)`` is called with the bytes of every CRC-valid
+    ``feed_datagram`` treats its input as self-contained (UDP: use this one, so a corrupt
+    datagram can never delay the next good one): an incomplete tail is counted as truncated
+    and dropped; ``flush()`` does the same for a stream's end. ``on_frame(raw)`` is called with the bytes of every CRC-valid
     frame of a known type (for a .tlog). Own-ship state needs both of its frames (ODOMETRY
     then DEBUG_FLOAT_ARRAY "aar_own" with the same time_usec from the same source).
     """
@@ -742,6 +751,10 @@ class MavlinkDecoder:
     def feed_datagram(self, data: bytes) -> list[Decoded]:
         """Decode one self-contained datagram (an incomplete frame in it is dropped)."""
         return self._run(data, final=True)
+
+    def flush(self) -> list[Decoded]:
+        """End of stream: decode what is left, dropping an incomplete tail."""
+        return self._run(b"", final=True)
 
     def _run(self, data: bytes, final: bool) -> list[Decoded]:
         c = self._c

@@ -188,8 +188,8 @@ def validate(s: LinkSettings) -> LinkSettings:
             fast, slow = max(rates[a], rates[b]), min(rates[a], rates[b])
             if fast % slow:
                 raise ParamError(
-                    f"rates.{a}",
-                    f"{rates[a]} Hz and rates.{b} = {rates[b]} Hz are not integer multiples"
+                    f"rates.{b}",
+                    f"{rates[b]} Hz and rates.{a} = {rates[a]} Hz are not integer multiples"
                     " of one another",
                 )
     if s.rates.fcs_hz > s.rates.plant_hz:
