@@ -57,15 +57,18 @@ class LoopStats:
     def record_exec(self, dt_ns: int) -> None:
         self.exec_ns.append(dt_ns)
 
-    def summary(self) -> dict[str, float | int]:
+    def summary(self, about_mean: bool = False) -> dict[str, float | int]:
         """Achieved rate (Hz, from first to last wake-up), period jitter, overruns, slips
-        and execution time (ms). Plain floats and ints, ready for JSON."""
+        and execution time (ms). Plain floats and ints, ready for JSON. Jitter is about the
+        nominal period, or about the mean one with ``about_mean`` (lockstep, where the
+        period is whatever the machine allows)."""
         w = np.asarray(self.wake_ns, dtype=np.int64)
         steps = len(w)
         if steps >= 2:
             periods = np.diff(w)
             rate_hz = (steps - 1) * NS_PER_S / float(w[-1] - w[0]) if w[-1] > w[0] else 0.0
-            jitter = np.abs(periods - self.period_ns)
+            ref = float(periods.mean()) if about_mean else self.period_ns
+            jitter = np.abs(periods - ref)
             jit = (percentile_ms(jitter, 50), percentile_ms(jitter, 99), float(jitter.max()) / 1e6)
             period_max_ms = float(periods.max()) / 1e6
         else:
@@ -97,9 +100,7 @@ class Executive:
     period_us: nominal period (integer microseconds). clock_ns: monotonic clock (ns).
     """
 
-    def __init__(
-        self, period_us: int, *, clock_ns: Callable[[], int] = time.monotonic_ns
-    ) -> None:
+    def __init__(self, period_us: int, *, clock_ns: Callable[[], int] = time.monotonic_ns) -> None:
         if not isinstance(period_us, int) or period_us <= 0:
             raise ValueError(f"period_us must be a positive integer, got {period_us!r}")
         self.period_ns = period_us * NS_PER_US

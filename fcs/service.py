@@ -1,0 +1,474 @@
+"""The flight-control process shell: ``FcsCore`` behind MAVLink and zenoh, paced by the
+executive (``fcs.executive``).
+
+Links (every endpoint, id and rate from ``link.settings``; wire formats in ``link``):
+
+- HIL (plant -> FCS): own-ship state (ODOMETRY + DEBUG_FLOAT_ARRAY) on ``mavlink.fcs_port``;
+  the FCS answers each with HIL_ACTUATOR_CONTROLS to ``mavlink.plant_port``. The plant's
+  STATUSTEXT (its docking judgement) is forwarded to the ground station.
+- Drogue telemetry (tanker -> FCS): zenoh ``zenoh.drogue_key`` via
+  :class:`link.zenoh_link.DrogueSubscriber`.
+- Ground station (FCS <-> GCS): udpout to ``mavlink.gcs_host:gcs_port``; replies come back to
+  the FCS's source port. HEARTBEAT at ``rates.gcs_heartbeat_hz`` (wall clock: it says the
+  process is alive), SYS_STATUS + ATTITUDE + LOCAL_POSITION_NED + GLOBAL_POSITION_INT +
+  VFR_HUD + the refuelling figures (NAMED_VALUE_FLOAT dock_err, closure, phase) at
+  ``rates.telemetry_hz`` of simulation time (a decimation of the FCS steps), STATUSTEXT on
+  every phase change; the parameter protocol over ``FcsParams`` (bounds enforced), COMMAND_LONG
+  arm (400) and DO_SET_MODE (176, param2 = RefuelPhase APPROACH / BREAKAWAY) with COMMAND_ACK,
+  MAVLink-FTP answered with a NAK, MISSION_REQUEST_LIST with MISSION_COUNT 0.
+
+Modes:
+
+- ``lockstep``: one core step per new own-ship frame (a repeated or older step number is
+  counted and dropped). On the steps where drogue telemetry is due (sim time a multiple of the
+  drogue period, the plant publishes it before the state) the FCS waits for the sample with
+  that time, so the run is deterministic and equals the in-process loop.
+- ``realtime``: a deadline loop at ``rates.fcs_hz``, phase-locked once to the arrival of the
+  first own-ship frame (deadline = expected arrival - ``lead``): each tick waits at most half
+  a period for the new frame, then steps with the newest drogue sample. A tick without a new
+  frame is skipped (counted), never stepped twice on the same state.
+
+Failures: no own-ship frame for ``mavlink.link_loss_timeout_s`` once the run has started
+(or for ``startup_timeout_s`` before the first) ends the process with status 3 and one line
+on stderr. Malformed input on any link is counted by the decoders and dropped.
+On SIGTERM/SIGINT the loop stops, and the timing statistics are written as JSON
+(``stats_path``) and printed on stdout.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any, TextIO
+
+from fcs.core import FcsCore, FcsTelemetry
+from fcs.executive import NS_PER_S, Executive, percentile_ms
+from link.messages import ActuatorCommand, OwnShipState, RefuelPhase
+from link.params import ParamError
+from link.settings import LinkSettings, period_us, ratio
+
+# common.xml ids used by the FCS (numbers of the MAVLink standard, not settings).
+MAV_CMD_DO_SET_MODE = 176
+MAV_CMD_COMPONENT_ARM_DISARM = 400
+MAV_RESULT_ACCEPTED = 0
+MAV_RESULT_TEMPORARILY_REJECTED = 1
+MAV_RESULT_DENIED = 2
+MAV_RESULT_UNSUPPORTED = 3
+MAV_STATE_STANDBY = 3
+MAV_STATE_ACTIVE = 4
+MAV_SEVERITY_WARNING = 4
+MAV_SEVERITY_INFO = 6
+
+EXIT_OK = 0
+EXIT_LINK_LOST = 3
+
+MODES = ("lockstep", "realtime")
+
+
+class LinkLostError(RuntimeError):
+    """The plant stopped sending own-ship state (message says for how long)."""
+
+
+class FcsService:
+    """The FCS process (see module doc). ``run()`` returns the exit status."""
+
+    def __init__(
+        self,
+        settings: LinkSettings,
+        core: FcsCore,
+        mode: str = "lockstep",
+        *,
+        startup_timeout_s: float = 300.0,
+        rt_lead_ms: float = 1.0,
+        rt_drogue_wait_ms: float = 2.0,
+        stats_path: str | Path | None = None,
+        log: TextIO = sys.stderr,
+    ) -> None:
+        from link.mavlink_codec import MavlinkDecoder, MavlinkEncoder
+        from link.udp import UdpEndpoint
+
+        if mode not in MODES:
+            raise ParamError("--mode", f"{mode!r} is not one of {', '.join(MODES)}")
+        self.s = settings
+        self.core = core
+        self.mode = mode
+        self.log = log
+        self.stats_path = Path(stats_path) if stats_path else None
+        self.startup_timeout_s = startup_timeout_s
+        m, r = settings.mavlink, settings.rates
+        self.period_us = period_us(r.fcs_hz)
+        self.dt_s = self.period_us * 1e-6
+        self.drogue_period_us = period_us(r.drogue_hz)
+        ratio(r.fcs_hz, r.drogue_hz)  # refused unless an integer multiple (DESIGN.md "Time")
+        self.telemetry_every = ratio(r.fcs_hz, r.telemetry_hz)
+        self.heartbeat_period_ns = NS_PER_S // r.gcs_heartbeat_hz
+        self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)
+        self.rt_lead_ns = int(rt_lead_ms * 1e6)
+        self.rt_drogue_wait_s = rt_drogue_wait_ms * 1e-3
+
+        self.hil = UdpEndpoint(m.host, m.fcs_port, remote=m.plant_addr)
+        self.gcs = UdpEndpoint(m.host, m.fcs_gcs_bind_port, remote=m.gcs_addr)
+        self.enc = MavlinkEncoder(m.fcs_system_id, m.fcs_component_id)
+        self.hil_dec = MavlinkDecoder(m.ownship.origin_N_m)
+        self.gcs_dec = MavlinkDecoder()
+        self.ex = Executive(self.period_us)
+        self._drogue_sub: Any = None
+
+        self._stop = False
+        self._pending: list[OwnShipState] = []
+        self._last_step = -1
+        self._last_rx_ns = 0
+        self._last_hb_ns = 0
+        self._last_drogue_seq = 0
+        self._last_phase: RefuelPhase | None = None
+        self._last_tel: FcsTelemetry | None = None
+        self._last_own: OwnShipState | None = None
+        self._last_cmd: ActuatorCommand | None = None
+        self._steps = 0
+        self._drogue_age_ns: list[int] = []
+        self.repeated_frames = 0
+        self.missed_ticks = 0
+        self.drogue_timeouts = 0
+        self.plant_texts: list[str] = []
+        self.exit_reason = ""
+
+    # ------------------------------------------------------------------ I/O helpers
+    def _say(self, text: str) -> None:
+        print(f"aar fcs: {text}", file=self.log, flush=True)
+
+    def _send_gcs(self, data: bytes) -> None:
+        self.gcs.send(data)
+
+    def _drain_hil(self) -> None:
+        """Decode every queued HIL datagram; own-ship states go to ``_pending``."""
+        from link.mavlink_codec import StatusText
+
+        while True:
+            data = self.hil.recv(0.0)
+            if data is None:
+                return
+            now = time.monotonic_ns()
+            for rec in self.hil_dec.feed_datagram(data):
+                if isinstance(rec, OwnShipState):
+                    if rec.step <= self._last_step or any(
+                        p.step == rec.step for p in self._pending
+                    ):
+                        self.repeated_frames += 1
+                        continue
+                    self._pending.append(rec)
+                    self._last_rx_ns = now
+                elif isinstance(rec, StatusText):
+                    self.plant_texts.append(rec.text)
+                    self._say(f"plant: {rec.text}")
+                    self._send_gcs(self.enc.statustext(rec.text, rec.severity))
+
+    def _wait_hil(self, timeout_s: float) -> None:
+        """Block at most ``timeout_s`` for HIL input, then drain it."""
+        import select
+
+        ready, _, _ = select.select([self.hil, self.gcs], [], [], max(timeout_s, 0.0))
+        if self.hil in ready:
+            self._drain_hil()
+        if self.gcs in ready:
+            self._service_gcs()
+
+    def _take_state(self) -> OwnShipState | None:
+        """The oldest pending new state (lockstep) / the newest (realtime)."""
+        if not self._pending:
+            return None
+        if self.mode == "lockstep":
+            self._pending.sort(key=lambda s: s.step)
+            return self._pending.pop(0)
+        st = max(self._pending, key=lambda s: s.step)
+        self.missed_ticks += len(self._pending) - 1
+        self._pending.clear()
+        return st
+
+    # ------------------------------------------------------------------ ground station
+    def _heartbeat_due(self) -> None:
+        now = time.monotonic_ns()
+        if now - self._last_hb_ns < self.heartbeat_period_ns:
+            return
+        self._last_hb_ns = now
+        phase = self._last_phase if self._last_phase is not None else RefuelPhase.STANDBY
+        armed = phase != RefuelPhase.STANDBY
+        self._send_gcs(
+            self.enc.heartbeat(
+                custom_mode=int(phase),
+                armed=armed,
+                system_status=MAV_STATE_ACTIVE if armed else MAV_STATE_STANDBY,
+            )
+        )
+
+    def _service_gcs(self) -> None:
+        from link.mavlink_codec import (
+            CommandLong,
+            FtpFrame,
+            MissionRequestList,
+            ParamRequestList,
+            ParamRequestRead,
+            ParamSet,
+            is_for,
+        )
+
+        m = self.s.mavlink
+        while True:
+            data = self.gcs.recv(0.0)
+            if data is None:
+                break
+            for rec in self.gcs_dec.feed_datagram(data):
+                if not is_for(rec, m.fcs_system_id, m.fcs_component_id):
+                    continue
+                if isinstance(rec, ParamRequestList):
+                    plist = self.core.params.param_list()
+                    for i, e in enumerate(plist):
+                        self._send_gcs(self.enc.param_value(e.param_id, e.value, i, len(plist)))
+                elif isinstance(rec, ParamRequestRead):
+                    self._param_read(rec.param_id, rec.param_index)
+                elif isinstance(rec, ParamSet):
+                    try:
+                        self.core.set_param(rec.param_id, rec.value)
+                        self._say(f"param {rec.param_id} = {self.core.params.get(rec.param_id)}")
+                    except ParamError as exc:
+                        self._send_gcs(
+                            self.enc.statustext(f"PARAM {exc}"[:50], MAV_SEVERITY_WARNING)
+                        )
+                    self._param_read(rec.param_id, -1)  # echo the value now in force
+                elif isinstance(rec, CommandLong):
+                    self._send_gcs(
+                        self.enc.command_ack(
+                            rec.command, self._command(rec), rec.src_system, rec.src_component
+                        )
+                    )
+                elif isinstance(rec, FtpFrame):
+                    self._send_gcs(self.enc.ftp_nak(rec))
+                elif isinstance(rec, MissionRequestList):
+                    self._send_gcs(
+                        self.enc.mission_count(
+                            rec.src_system, rec.src_component, 0, rec.mission_type
+                        )
+                    )
+
+    def _param_read(self, param_id: str, index: int) -> None:
+        plist = self.core.params.param_list()
+        for i, e in enumerate(plist):
+            if (index >= 0 and i == index) or (index < 0 and e.param_id == param_id):
+                self._send_gcs(self.enc.param_value(e.param_id, e.value, i, len(plist)))
+                return
+
+    def _command(self, rec: Any) -> int:
+        if rec.command == MAV_CMD_COMPONENT_ARM_DISARM:
+            if rec.params[0] == 1.0:
+                return MAV_RESULT_ACCEPTED if self.core.arm() else MAV_RESULT_TEMPORARILY_REJECTED
+            return MAV_RESULT_DENIED  # disarming in flight is refused
+        if rec.command == MAV_CMD_DO_SET_MODE:
+            want = int(rec.params[1])
+            if want == RefuelPhase.APPROACH:
+                ok = self.core.approach()
+            elif want == RefuelPhase.BREAKAWAY:
+                ok = self.core.breakaway()
+            elif want == RefuelPhase.STATION_KEEP:
+                ok = self.core.arm()
+            else:
+                return MAV_RESULT_DENIED
+            return MAV_RESULT_ACCEPTED if ok else MAV_RESULT_TEMPORARILY_REJECTED
+        return MAV_RESULT_UNSUPPORTED
+
+    def _telemetry(self, own: OwnShipState, cmd: ActuatorCommand, tel: FcsTelemetry) -> None:
+        if tel.phase != self._last_phase:
+            self._send_gcs(self.enc.statustext(f"FCS phase {tel.phase.name}", MAV_SEVERITY_INFO))
+            if self._last_phase is not None:
+                self._say(
+                    f"phase {self._last_phase.name} -> {tel.phase.name} "
+                    f"at t={own.time_us * 1e-6:.2f} s"
+                )
+            self._last_phase = tel.phase
+        if self._steps % self.telemetry_every:
+            return
+        t_ms = own.time_us // 1000
+        ex = self.ex.stats.exec_ns
+        recent = ex[-self.telemetry_every :]
+        load = 100.0 * (sum(recent) / len(recent)) / (self.period_us * 1000) if recent else 0.0
+        c = self.hil_dec.counts
+        self._send_gcs(self.enc.sys_status(load_pct=load, errors_comm=c.dropped))
+        self._send_gcs(self.enc.gcs_telemetry(t_ms, own, cmd.throttle_pct, self.s.mavlink.geo))
+        err = tel.contact_error_m if tel.contact_error_m is not None else tel.docking_error_m
+        self._send_gcs(self.enc.refuel_figures(t_ms, err, tel.closure_rate_m_s, tel.phase))
+
+    # ------------------------------------------------------------------ one step
+    def _step(self, own: OwnShipState, drogue_sample: Any) -> None:
+        self.ex.step_begin()
+        drogue = None
+        if drogue_sample is not None and drogue_sample.seq > self._last_drogue_seq:
+            self._last_drogue_seq = drogue_sample.seq
+            drogue = drogue_sample.state
+            self._drogue_age_ns.append(time.monotonic_ns() - drogue_sample.pub_mono_ns)
+        cmd, tel = self.core.step(own, drogue, self.dt_s)
+        self.hil.send(self.enc.actuators(cmd, armed=True, lockstep=self.mode == "lockstep"))
+        self.ex.step_end(realtime=self.mode == "realtime")
+        self._last_step = own.step
+        self._last_own, self._last_cmd, self._last_tel = own, cmd, tel
+        self._steps += 1
+        self._telemetry(own, cmd, tel)
+
+    def _drogue_for(self, own: OwnShipState, wait_s: float) -> Any:
+        """The drogue sample to use with ``own``: when one is due at ``own.time_us``, wait
+        at most ``wait_s`` for it; otherwise the newest there is (or None)."""
+        sub = self._drogue_sub
+        latest = sub.latest()
+        if own.time_us % self.drogue_period_us:
+            return latest
+        deadline = time.monotonic() + wait_s
+        while latest is None or latest.state.time_us < own.time_us:
+            left = deadline - time.monotonic()
+            if left <= 0.0:
+                self.drogue_timeouts += 1
+                return latest
+            latest = sub.wait_newer(latest.seq if latest else 0, min(left, 0.05))
+            if latest is None:
+                latest = sub.latest()
+            if self._stop:
+                return latest
+        return latest
+
+    # ------------------------------------------------------------------ loops
+    def _wait_first_state(self) -> OwnShipState | None:
+        t_end = time.monotonic() + self.startup_timeout_s
+        while not self._stop:
+            self._heartbeat_due()
+            st = self._take_state()
+            if st is not None:
+                return st
+            if time.monotonic() > t_end:
+                raise LinkLostError(
+                    f"no own-ship state from the plant within {self.startup_timeout_s:g} s "
+                    f"(listening on udp {self.s.mavlink.host}:{self.s.mavlink.fcs_port})"
+                )
+            self._wait_hil(0.05)
+        return None
+
+    def _check_alive(self) -> None:
+        silent = time.monotonic_ns() - self._last_rx_ns
+        if silent > self.link_loss_ns:
+            raise LinkLostError(
+                f"plant dead: no own-ship state for {silent / 1e9:.2f} s "
+                f"(limit {self.link_loss_ns / 1e9:g} s) after step {self._last_step}"
+            )
+
+    def _run_lockstep(self) -> None:
+        # a due drogue sample is published before its state; allow the link-loss time for it
+        drogue_wait = self.link_loss_ns / NS_PER_S
+        own = self._wait_first_state()
+        while own is not None and not self._stop:
+            self.ex.tick_now()
+            sample = self._drogue_for(own, drogue_wait if self._steps else self.startup_timeout_s)
+            self._step(own, sample)
+            own = None
+            while own is None and not self._stop:
+                self._heartbeat_due()
+                own = self._take_state()
+                if own is None:
+                    self._check_alive()
+                    self._wait_hil(0.02)
+
+    def _run_realtime(self) -> None:
+        first = self._wait_first_state()
+        if first is None:
+            return
+        self.ex.start(self._last_rx_ns + self.ex.period_ns - self.rt_lead_ns)
+        self._step(first, self._drogue_for(first, self.startup_timeout_s))
+        budget_ns = self.ex.period_ns // 2
+        poll: Callable[[float], None] = self._wait_hil
+        while not self._stop:
+            wake = self.ex.wait_next(poll)
+            self._heartbeat_due()
+            own = self._take_state()
+            while own is None and time.monotonic_ns() - wake < budget_ns and not self._stop:
+                self._wait_hil((budget_ns - (time.monotonic_ns() - wake)) / NS_PER_S)
+                own = self._take_state()
+            if own is None:
+                self.missed_ticks += 1
+                self._check_alive()
+                continue
+            self._step(own, self._drogue_for(own, self.rt_drogue_wait_s))
+
+    def _on_signal(self, signum: int, frame: object) -> None:
+        self._stop = True
+        self.exit_reason = f"signal {signum}"
+
+    def run(self) -> int:
+        from link.zenoh_link import DrogueSubscriber
+
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
+        status = EXIT_OK
+        try:
+            self._drogue_sub = DrogueSubscriber(self.s.zenoh)
+            self._say(
+                f"{self.mode}, {self.core.params.outer.controller} controller, "
+                f"{self.s.rates.fcs_hz} Hz; HIL udp "
+                f"{self.s.mavlink.host}:{self.s.mavlink.fcs_port}, "
+                f"GCS {self.s.mavlink.gcs_url}, drogue {self.s.zenoh.fcs_connect} "
+                f"{self.s.zenoh.drogue_key}"
+            )
+            self._heartbeat_due()
+            if self.mode == "lockstep":
+                self._run_lockstep()
+            else:
+                self._run_realtime()
+            self.exit_reason = self.exit_reason or "stopped"
+        except LinkLostError as exc:
+            self.exit_reason = str(exc)
+            print(f"aar fcs: error: {exc}", file=self.log, flush=True)
+            status = EXIT_LINK_LOST
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+            stats = self.stats()
+            stats["exit_status"] = status
+            text = json.dumps(stats, allow_nan=False)
+            if self.stats_path is not None:
+                tmp = self.stats_path.with_name(self.stats_path.name + ".tmp")
+                tmp.write_text(text + "\n")
+                os.replace(tmp, self.stats_path)
+            print(text, flush=True)
+            if self._drogue_sub is not None:
+                self._drogue_sub.close()
+            self.hil.close()
+            self.gcs.close()
+        return status
+
+    # ------------------------------------------------------------------ statistics
+    def stats(self) -> dict[str, Any]:
+        ages = self._drogue_age_ns
+        tel = self._last_tel
+        zc = self._drogue_sub.counts if self._drogue_sub is not None else None
+        return {
+            "process": "fcs",
+            "mode": self.mode,
+            "controller": self.core.params.outer.controller,
+            "steps": self._steps,
+            "last_step": self._last_step,
+            "executive": self.ex.stats.summary(about_mean=self.mode == "lockstep"),
+            "drogue_age_ms": {
+                "n": len(ages),
+                "p50": percentile_ms(ages, 50),
+                "p99": percentile_ms(ages, 99),
+                "max": max(ages) / 1e6 if ages else 0.0,
+            },
+            "repeated_frames": self.repeated_frames,
+            "missed_ticks": self.missed_ticks,
+            "drogue_timeouts": self.drogue_timeouts,
+            "hil_decoder": asdict(self.hil_dec.counts),
+            "gcs_decoder": asdict(self.gcs_dec.counts),
+            "zenoh": asdict(zc) if zc is not None else None,
+            "phase": tel.phase.name if tel is not None else None,
+            "contact_error_m": tel.contact_error_m if tel is not None else None,
+            "plant_texts": self.plant_texts[-5:],
+            "exit_reason": self.exit_reason,
+        }

@@ -1,0 +1,380 @@
+"""The plant process shell: ``PlantCore`` behind MAVLink (HIL link to the FCS) and zenoh
+(the tanker's drogue telemetry and docking events).
+
+Every FCS period the plant sends the own-ship state (ODOMETRY + DEBUG_FLOAT_ARRAY,
+``time_usec`` = simulation time) to ``mavlink.fcs_port`` and receives HIL_ACTUATOR_CONTROLS
+on ``mavlink.plant_port``. On the steps where the core returns a drogue state (the drogue
+rate, 50 Hz by default) it is published on ``zenoh.drogue_key`` *before* the own-ship frame,
+so a lockstep FCS can wait for it. Each docking is judged by the core; the plant reports it
+as STATUSTEXT to the FCS, as an event on ``zenoh.event_key`` and as a line on stderr, then
+ends the run.
+
+Modes (DESIGN.md "Time"):
+
+- ``lockstep``: the plant advances only when the actuator frame answering the current step
+  (``ActuatorCommand.step``) arrives; a repeated or older frame is counted and never advances
+  time. Until the first answer the plant "freewheels" (PX4 convention, mavlink_zenoh.md
+  §1.1): it re-sends step 0 every ``resend_s`` for at most ``startup_timeout_s``. After that,
+  no answer for ``mavlink.link_loss_timeout_s`` ends the process (status 3, one line).
+- ``realtime``: a monotonic deadline loop at the FCS rate (``next += period``): at each
+  deadline the plant sends the state it has ready; the actuator frame answering it is applied
+  as soon as it arrives (the physics for the next period is computed then); a frame that has
+  not arrived by the next deadline is counted as late and the last command is held. No
+  actuator frame for ``mavlink.link_loss_timeout_s`` ends the process (status 3).
+
+Latency = own-ship frame sent -> matching actuator frame received (CLOCK_MONOTONIC), p50/p99
+in the statistics the plant prints as JSON on stdout (and writes to ``stats_path``) at exit.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any, Protocol, TextIO
+
+import numpy as np
+
+from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
+from link.params import ParamError
+from link.settings import LinkSettings, period_us, ratio
+
+EXIT_OK = 0
+EXIT_LINK_LOST = 3
+MODES = ("lockstep", "realtime")
+NS_PER_S = 1_000_000_000
+
+
+class PlantCoreLike(Protocol):
+    def reset(self, draw: Any) -> tuple[OwnShipState, DrogueState]: ...
+
+    def step(
+        self, cmd: ActuatorCommand
+    ) -> tuple[OwnShipState, DrogueState | None, DockingEvent | None]: ...
+
+
+class LinkLostError(RuntimeError):
+    """The FCS stopped answering."""
+
+
+def _pct(samples: list[int], q: float) -> float:
+    return float(np.percentile(np.asarray(samples, dtype=np.float64), q)) / 1e6 if samples else 0.0
+
+
+class PlantServer:
+    """The plant process (see module doc). ``run(draw)`` returns the exit status."""
+
+    def __init__(
+        self,
+        settings: LinkSettings,
+        core: PlantCoreLike,
+        mode: str = "lockstep",
+        *,
+        max_sim_s: float = 120.0,
+        startup_timeout_s: float = 300.0,
+        resend_s: float = 0.1,
+        stats_path: str | Path | None = None,
+        log: TextIO = sys.stderr,
+    ) -> None:
+        from link.mavlink_codec import MavlinkDecoder, MavlinkEncoder
+        from link.udp import UdpEndpoint
+
+        if mode not in MODES:
+            raise ParamError("--mode", f"{mode!r} is not one of {', '.join(MODES)}")
+        self.s = settings
+        self.core = core
+        self.mode = mode
+        self.log = log
+        self.max_sim_us = int(round(max_sim_s * 1e6))
+        self.startup_timeout_s = startup_timeout_s
+        self.resend_s = resend_s
+        self.stats_path = Path(stats_path) if stats_path else None
+        m, r = settings.mavlink, settings.rates
+        ratio(r.plant_hz, r.fcs_hz)  # integer multiples only (DESIGN.md "Time")
+        ratio(r.fcs_hz, r.drogue_hz)
+        self.period_ns = period_us(r.fcs_hz) * 1000
+        self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)
+        self.hil = UdpEndpoint(m.host, m.plant_port, remote=m.fcs_addr)
+        self.enc = MavlinkEncoder(m.plant_system_id, m.plant_component_id)
+        self.dec = MavlinkDecoder()
+        self.origin = m.ownship.origin_N_m
+        self.tanker: Any = None
+
+        self._stop = False
+        self._sent_ns: dict[int, int] = {}
+        self._latency_ns: list[int] = []
+        self._last_rx_ns = 0
+        self._expected_time_us = 0
+        self.steps = 0
+        self.stale_frames = 0
+        self.late_frames = 0
+        self.unarmed_frames = 0
+        self.event: DockingEvent | None = None
+        self.own: OwnShipState | None = None
+        self.t0_us = 0
+        self.exit_reason = ""
+        self.wall_s = 0.0
+        # realtime loop statistics (wake-up instants)
+        self._wake_ns: list[int] = []
+        self.slips = 0
+
+    # ------------------------------------------------------------------ I/O
+    def _say(self, text: str) -> None:
+        print(f"aar plant: {text}", file=self.log, flush=True)
+
+    def _send_state(self, own: OwnShipState, drogue: DrogueState | None) -> None:
+        if drogue is not None:
+            self.tanker.publish_drogue(drogue)
+        data = self.enc.own_ship(own, self.origin)
+        self._sent_ns[own.step] = time.monotonic_ns()
+        self.hil.send(data)
+
+    def _frames(self, timeout_s: float) -> list[tuple[ActuatorCommand, int]]:
+        """Actuator commands received within ``timeout_s`` (first wait only), with their
+        arrival instants; everything else on the HIL port is decoded and dropped."""
+        from link.mavlink_codec import ActuatorFrame
+
+        out: list[tuple[ActuatorCommand, int]] = []
+        data = self.hil.recv(timeout_s)
+        while data is not None:
+            now = time.monotonic_ns()
+            for rec in self.dec.feed_datagram(data):
+                if isinstance(rec, ActuatorFrame):
+                    out.append((rec.cmd, now))
+            data = self.hil.recv(0.0)
+        return out
+
+    def _accept(self, cmd: ActuatorCommand, rx_ns: int, step: int) -> bool:
+        """True if ``cmd`` answers ``step``; records its latency. Others are stale."""
+        if cmd.step != step or cmd.time_us != self._expected_time_us:
+            self.stale_frames += 1
+            return False
+        sent = self._sent_ns.pop(step, None)
+        if sent is not None:
+            self._latency_ns.append(rx_ns - sent)
+        self._last_rx_ns = rx_ns
+        return True
+
+    # ------------------------------------------------------------------ docking
+    def _report(self, ev: DockingEvent) -> None:
+        self.event = ev
+        self.hil.send(self.enc.docking_statustext(ev))
+        self.tanker.publish_event(ev)
+        word = "DOCKED" if ev.docked else "MISSED"
+        self._say(
+            f"{word}: error {ev.error_norm_m:.4f} m at t={(ev.time_us - self.t0_us) * 1e-6:.3f} s, "
+            f"closure {ev.closure_rate_m_s:.2f} m/s, inside basket {ev.inside_basket}"
+        )
+
+    def _done(self, own: OwnShipState, ev: DockingEvent | None) -> bool:
+        if ev is not None:
+            self._report(ev)
+            return True
+        if own.time_us - self.t0_us >= self.max_sim_us:
+            self._say(f"no docking within {self.max_sim_us * 1e-6:g} s of simulation time")
+            return True
+        return False
+
+    # ------------------------------------------------------------------ loops
+    def _run_lockstep(self, own: OwnShipState, drogue: DrogueState | None) -> None:
+        first = True
+        while not self._stop:
+            self._expected_time_us = own.time_us
+            self._send_state(own, drogue)
+            t_sent = time.monotonic()
+            cmd = None
+            limit = self.startup_timeout_s if first else self.link_loss_ns / NS_PER_S
+            t_end = t_sent + limit
+            while cmd is None and not self._stop:
+                left = t_end - time.monotonic()
+                if left <= 0.0:
+                    what = "within" if first else "for"
+                    raise LinkLostError(
+                        f"FCS dead: no actuator frame for step {own.step} {what} {limit:g} s"
+                    )
+                for c, rx in self._frames(min(left, self.resend_s if first else 0.05)):
+                    if cmd is None and self._accept(c, rx, own.step):
+                        cmd = c
+                if cmd is None and first and time.monotonic() - t_sent >= self.resend_s:
+                    self._send_state(own, drogue)  # freewheel until the FCS answers
+                    t_sent = time.monotonic()
+            if cmd is None:
+                return
+            first = False
+            own, drogue, ev = self.core.step(cmd)
+            self.own = own
+            self.steps += 1
+            if self._done(own, ev):
+                return
+
+    def _run_realtime(self, own: OwnShipState, drogue: DrogueState | None) -> None:
+        # wait (freewheeling) for the FCS to answer step 0, then start the deadline grid
+        self._expected_time_us = own.time_us
+        t_end = time.monotonic() + self.startup_timeout_s
+        cmd: ActuatorCommand | None = None
+        while cmd is None and not self._stop:
+            if time.monotonic() > t_end:
+                raise LinkLostError(
+                    f"FCS dead: no actuator frame within {self.startup_timeout_s:g} s"
+                )
+            self._send_state(own, drogue)
+            t_resend = time.monotonic() + self.resend_s
+            while cmd is None and time.monotonic() < t_resend:
+                for c, rx in self._frames(self.resend_s / 4):
+                    if cmd is None and self._accept(c, rx, own.step):
+                        cmd = c
+        if cmd is None:
+            return
+        own, drogue, ev = self.core.step(cmd)
+        self.steps += 1
+        self.own = own
+        if self._done(own, ev):
+            return
+        next_ns = time.monotonic_ns()
+        last_cmd = cmd
+        ready = True  # the state for the next deadline has been computed
+        while not self._stop:
+            # 1. the deadline: send the state that is ready
+            now = time.monotonic_ns()
+            if not ready:  # the answer to the previous step never came: hold the command
+                self.late_frames += 1
+                own, drogue, ev = self.core.step(last_cmd)
+                self.steps += 1
+                self.own = own
+                if self._done(own, ev):
+                    return
+            self._wake_ns.append(now)
+            self._expected_time_us = own.time_us
+            self._send_state(own, drogue)
+            ready = False
+            late = now - next_ns
+            if late >= self.period_ns:
+                missed = late // self.period_ns
+                self.slips += int(missed)
+                next_ns += missed * self.period_ns
+            next_ns += self.period_ns
+            # 2. until the next deadline: take the answer and compute the next state
+            while not self._stop:
+                left = next_ns - time.monotonic_ns()
+                if left <= 0:
+                    break
+                if ready:
+                    time.sleep(left / NS_PER_S)
+                    continue
+                for c, rx in self._frames(left / NS_PER_S):
+                    if not ready and self._accept(c, rx, own.step):
+                        last_cmd = c
+                        own, drogue, ev = self.core.step(c)
+                        self.steps += 1
+                        self.own = own
+                        ready = True
+                        if self._done(own, ev):
+                            return
+            if time.monotonic_ns() - self._last_rx_ns > self.link_loss_ns:
+                raise LinkLostError(
+                    f"FCS dead: no actuator frame for {self.link_loss_ns / 1e9:g} s "
+                    f"(last answered step {own.step - 1})"
+                )
+
+    def _on_signal(self, signum: int, frame: object) -> None:
+        self._stop = True
+        self.exit_reason = f"signal {signum}"
+
+    def run(self, draw: Any) -> int:
+        from link.zenoh_link import TankerPublisher
+
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
+        status = EXIT_OK
+        t_wall0 = time.monotonic()
+        try:
+            self.tanker = TankerPublisher(self.s.zenoh)
+            own, drogue = self.core.reset(draw)
+            self.own = own
+            self.t0_us = own.time_us
+            self._say(
+                f"{self.mode}, seed {getattr(draw, 'root_seed', '?')} run "
+                f"{getattr(draw, 'index', '?')}; HIL udp {self.s.mavlink.host}:"
+                f"{self.s.mavlink.plant_port} -> {self.s.mavlink.fcs_port}, tanker "
+                f"{self.s.zenoh.tanker_listen} {self.s.zenoh.drogue_key}"
+            )
+            t_wall0 = time.monotonic()
+            if self.mode == "lockstep":
+                self._run_lockstep(own, drogue)
+            else:
+                self._run_realtime(own, drogue)
+            self.exit_reason = self.exit_reason or (
+                "docking judged" if self.event else "time limit"
+            )
+        except LinkLostError as exc:
+            self.exit_reason = str(exc)
+            print(f"aar plant: error: {exc}", file=self.log, flush=True)
+            status = EXIT_LINK_LOST
+        finally:
+            self.wall_s = time.monotonic() - t_wall0
+            for s, h in old.items():
+                signal.signal(s, h)
+            stats = self.stats()
+            stats["exit_status"] = status
+            text = json.dumps(stats, allow_nan=False)
+            if self.stats_path is not None:
+                tmp = self.stats_path.with_name(self.stats_path.name + ".tmp")
+                tmp.write_text(text + "\n")
+                os.replace(tmp, self.stats_path)
+            print(text, flush=True)
+            if self.tanker is not None:
+                time.sleep(0.05)  # let zenoh flush the docking event before closing
+                self.tanker.close()
+            self.hil.close()
+        return status
+
+    def stats(self) -> dict[str, Any]:
+        ev = self.event
+        sim_s = ((self.own.time_us - self.t0_us) * 1e-6) if self.own is not None else 0.0
+        w = np.asarray(self._wake_ns, dtype=np.int64)
+        rt: dict[str, float | int] = {}
+        if len(w) >= 2:
+            per = np.diff(w)
+            jit = np.abs(per - self.period_ns)
+            rt = {
+                "rate_hz": (len(w) - 1) * NS_PER_S / float(w[-1] - w[0]),
+                "period_jitter_p99_ms": float(np.percentile(jit, 99)) / 1e6,
+                "slips": self.slips,
+            }
+        return {
+            "process": "plant",
+            "mode": self.mode,
+            "steps": self.steps,
+            "sim_s": sim_s,
+            "wall_s": self.wall_s,
+            "real_time_factor": sim_s / self.wall_s if self.wall_s > 0 else 0.0,
+            "docked": bool(ev.docked) if ev is not None else False,
+            "judged": ev is not None,
+            "docking_error_m": ev.error_norm_m if ev is not None else None,
+            "event": (
+                {
+                    "t_s": (ev.time_us - self.t0_us) * 1e-6,
+                    "error_N_m": list(ev.error_N_m),
+                    "closure_rate_m_s": ev.closure_rate_m_s,
+                    "lateral_rel_vel_m_s": ev.lateral_rel_vel_m_s,
+                    "vertical_rel_vel_m_s": ev.vertical_rel_vel_m_s,
+                    "inside_basket": ev.inside_basket,
+                }
+                if ev is not None
+                else None
+            ),
+            "latency_ms": {
+                "n": len(self._latency_ns),
+                "p50": _pct(self._latency_ns, 50),
+                "p99": _pct(self._latency_ns, 99),
+                "max": max(self._latency_ns) / 1e6 if self._latency_ns else 0.0,
+            },
+            "loop": rt,
+            "stale_frames": self.stale_frames,
+            "late_frames": self.late_frames,
+            "hil_decoder": asdict(self.dec.counts),
+            "exit_reason": self.exit_reason,
+        }

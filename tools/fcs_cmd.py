@@ -1,0 +1,52 @@
+"""``aar fcs``: the flight-control process (``fcs.service``): own-ship state in over MAVLink
+UDP, drogue telemetry over zenoh, ``FcsCore`` at the FCS rate, HIL_ACTUATOR_CONTROLS out, and
+the ground-station link. Exit status 3 when the plant goes silent; timing statistics as JSON
+on stdout (and in ``--stats``) at exit."""
+
+from __future__ import annotations
+
+import argparse
+
+from tools.sil_launch import add_settings_args, load_link_settings
+
+HELP = "run the flight-control process (MAVLink + zenoh)"
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
+    p.add_argument(
+        "--controller",
+        choices=("standard", "probe"),
+        default=None,
+        help="outer-loop law (default: the parameter file's)",
+    )
+    p.add_argument("--params", default=None, metavar="TOML", help="FCS parameter file")
+    p.add_argument("--stats", default=None, metavar="PATH", help="write timing stats (JSON)")
+    p.add_argument(
+        "--startup-timeout-s",
+        type=float,
+        default=300.0,
+        help="wait this long for the first own-ship frame",
+    )
+    add_settings_args(p)
+
+
+def build_core(params_path: str | None, controller: str | None):  # noqa: ANN201
+    from fcs.core import FcsCore
+    from fcs.params import CONTROLLERS, load_params
+
+    params = load_params(params_path)
+    if controller is not None:
+        params = params.set("OL_CTRL", float(CONTROLLERS.index(controller)))
+    return FcsCore(params)
+
+
+def run(args: argparse.Namespace) -> int:
+    from fcs.service import FcsService
+
+    settings = load_link_settings(args)
+    core = build_core(args.params, args.controller)
+    svc = FcsService(
+        settings, core, args.mode, startup_timeout_s=args.startup_timeout_s, stats_path=args.stats
+    )
+    return svc.run()

@@ -1,0 +1,59 @@
+"""``aar plant``: the plant process (``plant_sim.server``): ``PlantCore`` flying run 0 of
+``--seed`` (the same scenario as run 0 of ``aar campaign --seed S``), own-ship state out and
+actuator frames in over MAVLink UDP, drogue telemetry and docking events on zenoh. Exit
+status 3 when the FCS goes silent; statistics as JSON on stdout (and in ``--stats``)."""
+
+from __future__ import annotations
+
+import argparse
+
+from tools.common import float_in
+from tools.sil_launch import add_settings_args, load_link_settings
+
+HELP = "run the plant process (MAVLink + zenoh)"
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
+    p.add_argument("--seed", type=int, default=0, help="root seed (run 0 of the campaign)")
+    p.add_argument("--run", type=int, default=0, help="run index within the seed")
+    p.add_argument(
+        "--max-sim-s",
+        type=float_in("--max-sim-s", 0.1, 3600.0),
+        default=120.0,
+        help="end the run after this much simulation time",
+    )
+    p.add_argument("--stats", default=None, metavar="PATH", help="write statistics (JSON)")
+    p.add_argument(
+        "--startup-timeout-s",
+        type=float,
+        default=300.0,
+        help="wait this long for the first actuator frame",
+    )
+    add_settings_args(p)
+
+
+def build_core():  # noqa: ANN201
+    from plant_sim.plant import PlantCore
+
+    return PlantCore()
+
+
+def run(args: argparse.Namespace) -> int:
+    from plant_sim.runs import draw_run
+    from plant_sim.server import PlantServer
+
+    if args.run < 0:
+        from link.params import ParamError
+
+        raise ParamError("--run", "must be >= 0")
+    settings = load_link_settings(args)
+    server = PlantServer(
+        settings,
+        build_core(),
+        args.mode,
+        max_sim_s=args.max_sim_s,
+        startup_timeout_s=args.startup_timeout_s,
+        stats_path=args.stats,
+    )
+    return server.run(draw_run(args.seed, args.run))

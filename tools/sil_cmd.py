@@ -1,0 +1,305 @@
+"""``aar sil``: launch the FCS and plant processes, fly one docking, stop both, print figures.
+
+Sequence: the FCS starts first; the launcher listens on the ground-station port (as a
+ground station would) and calls the FCS ready when its HEARTBEAT arrives (not a log line);
+then the plant starts and flies run 0 of ``--seed`` (the scenario of run 0 of
+``aar campaign --seed S``). When the plant has judged the docking (or hit its time limit)
+and exited, the FCS is stopped: SIGTERM, then SIGKILL after a timeout, only the PIDs this
+command started. Every MAVLink frame seen on the ground-station port is written to a
+``.tlog`` (8-byte big-endian UNIX time in us + the raw frame, the format pymavlink's
+``mavlogfile`` and MAVProxy's tools read).
+
+Printed (``--json``: one JSON object): ``docked``, ``docking_error_m``, ``sim_s``, ``wall_s``,
+``real_time_factor``, ``fcs`` {``rate_hz``, ``period_jitter_p99_ms``, ``overruns``},
+``latency_ms`` {``p50``, ``p99``} (own-ship frame sent by the plant -> matching actuator
+frame received by the plant), ``drogue_age_ms`` {``p50``, ``p99``} (tanker publish -> use in
+an FCS step), and what else the processes reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import struct
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from tools.common import print_json
+from tools.sil_launch import (
+    Child,
+    aar_argv,
+    add_settings_args,
+    free_ports_overrides,
+    load_link_settings,
+    parse_overrides,
+    read_json,
+)
+
+HELP = "launch plant and FCS processes and fly one docking"
+
+_TLOG_STAMP = struct.Struct(">Q")
+
+
+class SilError(RuntimeError):
+    """A process failed to start or ended abnormally (message says which and why)."""
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
+    p.add_argument("--controller", choices=("standard", "probe"), default="probe")
+    p.add_argument("--seed", type=int, default=0, help="root seed (run 0 of the campaign)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument(
+        "--tlog",
+        default=None,
+        metavar="PATH",
+        help="telemetry log of the ground-station link (default: in the log dir)",
+    )
+    p.add_argument("--log-dir", default=None, help="where the processes' logs go (default: temp)")
+    p.add_argument("--max-sim-s", type=float, default=120.0, help="plant's time limit (sim s)")
+    p.add_argument("--timeout-s", type=float, default=900.0, help="wall-clock limit of the run")
+    p.add_argument(
+        "--free-ports",
+        action="store_true",
+        help="put every link on free loopback ports instead of the settings'",
+    )
+    add_settings_args(p)
+
+
+class GcsTap:
+    """The launcher's ground-station socket: sees the FCS HEARTBEAT, tracks the phase and
+    sim time it reports, and writes every frame to a tlog."""
+
+    def __init__(self, settings: Any, tlog_path: Path) -> None:
+        from link.mavlink_codec import MavlinkDecoder
+        from link.udp import UdpEndpoint
+
+        m = settings.mavlink
+        self.fcs_id = (m.fcs_system_id, m.fcs_component_id)
+        self.ep = UdpEndpoint(m.gcs_host, m.gcs_port)
+        tlog_path.parent.mkdir(parents=True, exist_ok=True)
+        self.tlog = open(tlog_path, "wb")  # noqa: SIM115 (closed in close())
+        self.dec = MavlinkDecoder(on_frame=self._log)
+        self.heartbeats = 0
+        self.texts: list[str] = []
+        self.sim_ms = 0
+        self.frames = 0
+
+    def _log(self, raw: bytes) -> None:
+        self.tlog.write(_TLOG_STAMP.pack(int(time.time() * 1e6)) + raw)
+        self.frames += 1
+
+    def poll(self, timeout_s: float) -> None:
+        from link.mavlink_codec import Heartbeat, NamedValueFloat, StatusText
+
+        data = self.ep.recv(timeout_s)
+        while data is not None:
+            for rec in self.dec.feed_datagram(data):
+                if isinstance(rec, Heartbeat):
+                    if (rec.src_system, rec.src_component) == self.fcs_id:
+                        self.heartbeats += 1
+                elif isinstance(rec, StatusText):
+                    self.texts.append(rec.text)
+                elif isinstance(rec, NamedValueFloat):
+                    self.sim_ms = max(self.sim_ms, rec.time_boot_ms)
+            data = self.ep.recv(0.0)
+
+    def close(self) -> None:
+        self.tlog.close()
+        self.ep.close()
+
+
+def fly(
+    mode: str = "lockstep",
+    controller: str = "probe",
+    seed: int = 0,
+    *,
+    overrides: list[str] | None = None,
+    free_ports: bool = False,
+    settings_path: str | None = None,
+    tlog: str | Path | None = None,
+    log_dir: str | Path | None = None,
+    max_sim_s: float = 120.0,
+    timeout_s: float = 900.0,
+    ready_timeout_s: float = 120.0,
+    progress: bool = False,
+    fcs_extra: list[str] | None = None,
+    plant_extra: list[str] | None = None,
+) -> dict[str, Any]:
+    """Fly one SIL docking (see module doc) and return the figures. Raises SilError."""
+    from link.settings import load_settings
+
+    sets = list(overrides or [])
+    if free_ports:
+        sets = free_ports_overrides() + sets
+    settings = load_settings(settings_path, overrides=parse_overrides(sets))
+    ldir = Path(log_dir) if log_dir else Path(tempfile.mkdtemp(prefix="aar-sil-"))
+    tlog_path = Path(tlog) if tlog else ldir / "sil.tlog"
+    common = [a for s in sets for a in ("--set", s)]
+    if settings_path:
+        common += ["--settings", settings_path]
+    fcs_stats, plant_stats = ldir / "fcs.json", ldir / "plant.json"
+    for f in (fcs_stats, plant_stats):
+        f.unlink(missing_ok=True)
+    fcs = Child(
+        "fcs",
+        aar_argv(
+            "fcs",
+            "--mode",
+            mode,
+            "--controller",
+            controller,
+            "--stats",
+            str(fcs_stats),
+            *common,
+            *(fcs_extra or []),
+        ),
+        ldir,
+    )
+    plant = Child(
+        "plant",
+        aar_argv(
+            "plant",
+            "--mode",
+            mode,
+            "--seed",
+            str(seed),
+            "--max-sim-s",
+            repr(max_sim_s),
+            "--stats",
+            str(plant_stats),
+            *common,
+            *(plant_extra or []),
+        ),
+        ldir,
+    )
+    tap = GcsTap(settings, tlog_path)
+    bar = None
+    t_start = time.monotonic()
+    try:
+        fcs.start()
+        t_end = time.monotonic() + ready_timeout_s
+        while tap.heartbeats == 0:
+            if fcs.poll() is not None:
+                raise SilError(
+                    f"the FCS exited ({fcs.poll()}) before its first HEARTBEAT: {fcs.stderr_tail()}"
+                )
+            if time.monotonic() > t_end:
+                raise SilError(
+                    f"no FCS HEARTBEAT on udp port {settings.mavlink.gcs_port} "
+                    f"within {ready_timeout_s:g} s"
+                )
+            tap.poll(0.05)
+        plant.start()
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=round(max_sim_s, 1), unit="sim s", file=sys.stderr, leave=False)
+        t_end = time.monotonic() + timeout_s
+        while plant.poll() is None:
+            if time.monotonic() > t_end:
+                raise SilError(f"the run did not finish within {timeout_s:g} s of wall time")
+            if fcs.poll() is not None:
+                plant.wait(2.0)  # the plant notices the dead FCS within its link-loss time
+                break
+            tap.poll(0.05)
+            if bar is not None:
+                bar.n = round(tap.sim_ms / 1000.0, 1)
+                bar.refresh()
+        tap.poll(0.05)
+    finally:
+        if bar is not None:
+            bar.close()
+        plant_rc = plant.stop(5.0)
+        fcs_rc = fcs.stop(5.0)
+        tap.poll(0.0)
+        tap.close()
+    total_wall = time.monotonic() - t_start
+    ps, fs = read_json(plant_stats), read_json(fcs_stats)
+    if ps is None or plant_rc not in (0,):
+        raise SilError(
+            f"plant failed (exit {plant_rc}): {plant.stderr_tail()}"
+            + (f"\nFCS (exit {fcs_rc}): {fcs.stderr_tail()}" if fcs_rc else "")
+        )
+    if fs is None:
+        raise SilError(f"the FCS left no statistics (exit {fcs_rc}): {fcs.stderr_tail()}")
+    ex = fs["executive"]
+    return {
+        "mode": mode,
+        "controller": controller,
+        "seed": seed,
+        "docked": ps["docked"],
+        "docking_error_m": ps["docking_error_m"],
+        "sim_s": ps["sim_s"],
+        "wall_s": ps["wall_s"],
+        "real_time_factor": ps["real_time_factor"],
+        "fcs": {
+            "rate_hz": ex["rate_hz"],
+            "period_jitter_p99_ms": ex["period_jitter_p99_ms"],
+            "overruns": ex["overruns"],
+            "slips": ex["slips"],
+            "exec_p99_ms": ex["exec_p99_ms"],
+            "missed_ticks": fs["missed_ticks"],
+        },
+        "latency_ms": {"p50": ps["latency_ms"]["p50"], "p99": ps["latency_ms"]["p99"]},
+        "drogue_age_ms": {"p50": fs["drogue_age_ms"]["p50"], "p99": fs["drogue_age_ms"]["p99"]},
+        "event": ps["event"],
+        "fcs_phase": fs["phase"],
+        "fcs_contact_error_m": fs["contact_error_m"],
+        "steps": ps["steps"],
+        "tlog": str(tlog_path),
+        "tlog_frames": tap.frames,
+        "gcs_texts": tap.texts[-10:],
+        "log_dir": str(ldir),
+        "launcher_wall_s": total_wall,
+        "exit_status": {"plant": plant_rc, "fcs": fcs_rc},
+        "plant_stats": ps,
+        "fcs_stats": fs,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    load_link_settings(args)  # bad settings: one line, exit 2, before anything starts
+    try:
+        res = fly(
+            args.mode,
+            args.controller,
+            args.seed,
+            overrides=args.set,
+            free_ports=args.free_ports,
+            settings_path=args.settings,
+            tlog=args.tlog,
+            log_dir=args.log_dir,
+            max_sim_s=args.max_sim_s,
+            timeout_s=args.timeout_s,
+            progress=sys.stderr.isatty() and not args.json,
+        )
+    except SilError as exc:
+        print(f"aar sil: error: {exc}", file=sys.stderr)
+        return 1
+    if args.json:
+        out = {k: v for k, v in res.items() if k not in ("plant_stats", "fcs_stats")}
+        print_json(out)
+    else:
+        err = res["docking_error_m"]
+        print(f"{res['mode']} SIL, {res['controller']} controller, seed {res['seed']}")
+        print(
+            f"  docked           {res['docked']}"
+            + (f"  error {err:.4f} m" if err is not None else "")
+        )
+        print(
+            f"  sim / wall       {res['sim_s']:.2f} s / {res['wall_s']:.2f} s "
+            f"({res['real_time_factor']:.1f}x real time)"
+        )
+        f = res["fcs"]
+        print(
+            f"  FCS rate         {f['rate_hz']:.2f} Hz, jitter p99 "
+            f"{f['period_jitter_p99_ms']:.3f} ms, overruns {f['overruns']}"
+        )
+        lat, age = res["latency_ms"], res["drogue_age_ms"]
+        print(f"  latency          p50 {lat['p50']:.3f} ms, p99 {lat['p99']:.3f} ms")
+        print(f"  drogue age       p50 {age['p50']:.3f} ms, p99 {age['p99']:.3f} ms")
+        print(f"  tlog             {res['tlog']} ({res['tlog_frames']} frames)")
+    return 0

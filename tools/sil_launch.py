@@ -1,0 +1,185 @@
+"""Process plumbing for the SIL launcher and harness: free loopback ports, child processes
+started and stopped by PID (terminate, then kill after a timeout), settings overrides that put
+every link of one SIL instance on its own ports.
+
+Nothing here speaks MAVLink or zenoh; the links live in ``link``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+
+def free_port(kind: int = socket.SOCK_DGRAM) -> int:
+    """A port on 127.0.0.1 that is free now for ``kind`` (UDP by default). The kernel picks
+    it; another process may take it before we bind, which on a test host is rare enough."""
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def free_ports_overrides() -> list[str]:
+    """Settings overrides (``section.key=value``) that move every SIL endpoint of one
+    instance to free loopback ports: plant and FCS MAVLink ports, ground-station port and
+    the zenoh tanker endpoint."""
+    zport = free_port(socket.SOCK_STREAM)
+    return [
+        f"mavlink.plant_port={free_port()}",
+        f"mavlink.fcs_port={free_port()}",
+        f"mavlink.gcs_port={free_port()}",
+        f'zenoh.tanker_listen="tcp/127.0.0.1:{zport}"',
+        f'zenoh.fcs_connect="tcp/127.0.0.1:{zport}"',
+    ]
+
+
+def aar_argv(*args: str) -> list[str]:
+    """The command line that runs ``aar ARGS`` with this interpreter (no PATH lookup)."""
+    return [sys.executable, "-m", "tools.cli", *args]
+
+
+@dataclass
+class Child:
+    """A child process we started; its stdout/stderr go to files in ``log_dir``."""
+
+    name: str
+    argv: list[str]
+    log_dir: Path
+    proc: subprocess.Popen[bytes] | None = None
+    _files: list[TextIO] = field(default_factory=list)
+
+    @property
+    def stdout_path(self) -> Path:
+        return self.log_dir / f"{self.name}.out"
+
+    @property
+    def stderr_path(self) -> Path:
+        return self.log_dir / f"{self.name}.err"
+
+    def start(self, env: dict[str, str] | None = None) -> None:
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        out = open(self.stdout_path, "w")  # noqa: SIM115 (closed in stop())
+        err = open(self.stderr_path, "w")  # noqa: SIM115
+        self._files = [out, err]
+        full_env = dict(os.environ)
+        full_env.setdefault("PYTHONUNBUFFERED", "1")
+        if env:
+            full_env.update(env)
+        self.proc = subprocess.Popen(
+            self.argv, stdin=subprocess.DEVNULL, stdout=out, stderr=err, env=full_env
+        )
+
+    @property
+    def pid(self) -> int:
+        assert self.proc is not None
+        return self.proc.pid
+
+    def poll(self) -> int | None:
+        return None if self.proc is None else self.proc.poll()
+
+    def wait(self, timeout_s: float) -> int | None:
+        if self.proc is None:
+            return None
+        try:
+            return self.proc.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def signal(self, sig: int) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.send_signal(sig)
+
+    def stop(self, timeout_s: float = 3.0) -> int | None:
+        """Terminate (SIGTERM), then kill after ``timeout_s``; returns the exit status."""
+        rc = None
+        if self.proc is not None:
+            if self.proc.poll() is None:
+                self.proc.send_signal(signal.SIGTERM)
+                rc = self.wait(timeout_s)
+                if rc is None:
+                    self.proc.kill()
+                    rc = self.wait(timeout_s)
+            else:
+                rc = self.proc.returncode
+        for f in self._files:
+            f.close()
+        self._files = []
+        return rc
+
+    def stderr_tail(self, lines: int = 5) -> str:
+        try:
+            text = self.stderr_path.read_text(errors="replace")
+        except FileNotFoundError:
+            return ""
+        return "\n".join(text.strip().splitlines()[-lines:])
+
+
+def read_json(path: Path) -> dict[str, Any] | None:
+    try:
+        data = json.loads(path.read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def wait_for(predicate: Any, timeout_s: float, interval_s: float = 0.01) -> bool:
+    """Poll ``predicate()`` until true or ``timeout_s`` passes (wall clock)."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(interval_s)
+    return bool(predicate())
+
+
+def parse_overrides(items: list[str] | None) -> dict[str, Any]:
+    """``["mavlink.gcs_port=14560", 'zenoh.drogue_key="a/b"']`` -> nested overrides for
+    :func:`link.settings.load_settings`. Values are TOML values; a bare word is a string.
+    A malformed item raises ParamError naming it."""
+    import tomllib
+
+    from link.params import ParamError
+
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, text = item.partition("=")
+        path = [k.strip() for k in key.split(".")]
+        if not sep or not all(path):
+            raise ParamError("--set", f"{item!r}: expected SECTION.KEY=VALUE")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text
+        node = out
+        for k in path[:-1]:
+            node = node.setdefault(k, {})
+            if not isinstance(node, dict):
+                raise ParamError("--set", f"{item!r}: {k} is both a value and a table")
+        node[path[-1]] = value
+    return out
+
+
+def add_settings_args(p: Any) -> None:
+    """The settings options every SIL subcommand shares."""
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="override a link setting (link.toml), e.g. --set mavlink.gcs_port=14560",
+    )
+    p.add_argument("--settings", default=None, metavar="TOML", help="link settings file")
+
+
+def load_link_settings(args: Any) -> Any:
+    from link.settings import load_settings
+
+    return load_settings(args.settings, overrides=parse_overrides(args.set))
