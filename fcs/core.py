@@ -15,7 +15,8 @@ STATION_KEEP     outer loop on a constant closure c_hold (the nominal start, 5 m
                  or the measured offset: ``planner.closure_from_measured``).
 APPROACH         outer loop on the approach profile (``fcs.planner``); the probe reaching
                  the drogue plane (along-track closure >= 0) -> CONTACT, the docking error
-                 estimate ||x_P - x_D|| is latched at that instant.
+                 estimate ||x_P - x_D|| is latched at that instant (interpolated between
+                 the two steps that straddle the plane).
 CONTACT          the profile continues to the seat depth and holds.
 BREAKAWAY        minimum-jerk back-off to c_hold, then STATION_KEEP. Forced when the drogue
                  telemetry is older than ``modes.drogue_timeout_s``; with no drogue at all the
@@ -129,6 +130,7 @@ class FcsState:
     contact_error_m: float | None = None
     last_omega_B_rad_s: Vec3 | None = None
     last_time_us: int | None = None
+    last_c_PD_N_m: Vec3 | None = None  # probe minus drogue at the previous step
     pending: tuple[str, ...] = ()
 
 
@@ -411,9 +413,17 @@ class FcsCore:
             st = replace(st, phase=RefuelPhase.BREAKAWAY, segment=None)
 
         if st.phase == RefuelPhase.APPROACH and measured_c is not None and measured_c[0] >= 0.0:
+            # the docking instant lies between the last step and this one: interpolate the
+            # probe-drogue offset linearly to the drogue plane (x = 0), as the plant judges it
+            c_now = measured_c
+            prev = st.last_c_PD_N_m
+            if prev is not None and prev[0] < 0.0:
+                f = -prev[0] / (float(c_now[0]) - prev[0])
+                c_now = np.array(prev) + f * (c_now - np.array(prev))
             st = replace(
-                st, phase=RefuelPhase.CONTACT, contact_error_m=float(np.linalg.norm(measured_c))
+                st, phase=RefuelPhase.CONTACT, contact_error_m=float(np.linalg.norm(c_now))
             )
+        st = replace(st, last_c_PD_N_m=None if measured_c is None else _t3(measured_c))
         if st.phase == RefuelPhase.BREAKAWAY:
             if st.segment is None and dr is not None and measured_c is not None:
                 st = self._start_backoff(st, t_s, measured_c, v_P - dr.v)

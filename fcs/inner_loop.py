@@ -58,7 +58,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fcs.params import InnerLoopParams
-from fcs.probe import euler_rate_matrix, euler_rate_matrix_dot, rot_body_to_ned
+from fcs.probe import cross3, euler_rate_matrix, euler_rate_matrix_dot, rot_body_to_ned
 from fcs.schedule import ScheduledModel
 
 Vec = npt.NDArray[np.float64]
@@ -195,7 +195,7 @@ def inner_step(
     R3 = R[2]
     v_B = R.T @ v_N
     f_w = model.A[3:6] @ dxi
-    f_z = float(R3 @ (model.A[0:3] @ dxi + np.cross(omega, v_B)))
+    f_z = float(R3 @ (model.A[0:3] @ dxi + cross3(omega, v_B)))
     G = np.empty((4, 4))
     G[0:3] = model.B[3:6]
     G[3] = R3 @ model.B[0:3]

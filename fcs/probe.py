@@ -45,6 +45,13 @@ def skew(w: npt.ArrayLike) -> Mat:
     return np.array([[0.0, -c, b], [c, 0.0, -a], [-b, a, 0.0]])
 
 
+def cross3(a: npt.ArrayLike, b: npt.ArrayLike) -> Vec:
+    """a x b for 3-vectors (np.cross is slow for single small vectors)."""
+    a0, a1, a2 = (float(x) for x in np.asarray(a, dtype=float).reshape(3))
+    b0, b1, b2 = (float(x) for x in np.asarray(b, dtype=float).reshape(3))
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def rot_dot(euler_rad: npt.ArrayLike, omega_B_rad_s: npt.ArrayLike) -> Mat:
     """Rdot = R [omega]x (3, 3), omega the body rates (p, q, r)."""
     return rot_body_to_ned(euler_rad) @ skew(omega_B_rad_s)
@@ -73,7 +80,7 @@ def probe_velocity(
 ) -> Vec:
     """Probe-tip velocity NED (3,): xdot + R [omega]x xbar (paper eq. 7)."""
     xbar = np.asarray(xbar_B_m, dtype=float)
-    w_x_xbar = np.cross(np.asarray(omega_B_rad_s, dtype=float), xbar)
+    w_x_xbar = cross3(omega_B_rad_s, xbar)
     out: Vec = np.asarray(v_N_m_s, dtype=float) + rot_body_to_ned(euler_rad) @ w_x_xbar
     return out
 

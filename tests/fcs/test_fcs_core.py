@@ -66,6 +66,11 @@ def test_autonomous_docking(controller: str) -> None:
     # contact happens near the planned instant at about the planned closure rate
     assert 0.5 <= contact.closure_rate_m_s <= 2.6
     assert all(np.isfinite(t.e_N_m).all() for t in tels)
+    # the latched error is interpolated to the drogue plane: it equals the radial offset
+    # there, which differs from this step's radial offset by at most the y/z motion in one
+    # 10 ms step (|v_rel| < 0.5 m/s -> 5 mm)
+    radial = float(np.hypot(contact.p_PD_N_m[1], contact.p_PD_N_m[2]))
+    assert abs(contact.contact_error_m - radial) < 5e-3
 
 
 def test_probe_law_beats_standard_on_vertical_error() -> None:
@@ -110,3 +115,11 @@ def test_set_param_through_the_core() -> None:
     core = FcsCore(FcsParams(), constant_schedule())
     assert core.set_param("OL_KP_X", 0.5) == 0.5
     assert core.params.outer.kp[0] == 0.5
+
+
+def test_no_drogue_standby_holds_trim() -> None:
+    core, tels = fly(FcsParams(), 2.0, drogue_until_s=-1.0)
+    assert all(t.phase == RefuelPhase.STANDBY for t in tels)
+    # the hold keeps the trimmed model plant trimmed: attitude commands stay at the captured
+    # trim attitude (no drift beyond rounding over 2 s)
+    assert max(abs(t.theta_c_rad - tels[0].theta_c_rad) for t in tels) < 1e-6
