@@ -1,0 +1,74 @@
+"""Fixed-step RK4 for the UH-60 plant (uh60.md §3.7: dt = 0.005 s, 200 Hz, default).
+
+``uh60_rk4_steps(x, u, wind_N, dt, n_steps, rho, a_sound, *packed) -> x_new`` advances the
+28-entry state ``n_steps`` steps in one numba call (inputs, wind, density and speed of
+sound held for the call; a caller that wants altitude-varying density updates ``rho`` and
+``a_sound`` from ``plant_sim.atmosphere.isa(-x[Z])`` between calls, i.e. per step when it
+calls with ``n_steps = 1``; over 1 s of flight at 5 m/s climb the density changes by
+0.05 %, far below anything else here).
+
+Blade azimuth: ``x[27]`` is a state with d psi/dt = Omega, so the RK4 sub-steps evaluate the
+rotor at consistent azimuths (psi + Omega dt/2 at the mid stages); it is wrapped to
+[0, 2 pi) after each step.
+
+Acceleration-dependent loads: each stage passes the previous stage's derivative as
+``xdot_prev`` to ``model.uh60_deriv`` (k1 gets the last derivative of the previous step,
+k2 gets k1, k3 k2, k4 k3). ``uh60_rk4_steps`` seeds the first step with one extra
+evaluation at ``xdot_prev = f(x, 0)``; ``uh60_rk4_steps_xd`` carries the derivative in and
+out (``xdot`` updated in place) for callers that step repeatedly.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from plant_sim.uh60.model import N_DIAG, uh60_deriv
+from plant_sim.uh60.states import IAZ, N_X
+
+DT_DEFAULT = 0.005
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def uh60_rk4_steps_xd(x, xdot, u, wind_N, dt, n_steps, rho, a_sound, *packed):
+    """RK4 ``n_steps`` from ``x``; ``xdot`` (28,) is the last derivative (in/out).
+    Returns the new state (``x`` is not modified)."""
+    n = x.shape[0]
+    xc = x.copy()
+    xs = np.empty(n)
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    dg = np.empty(N_DIAG)
+    h2 = 0.5 * dt
+    for _ in range(n_steps):
+        uh60_deriv(xc, u, wind_N, xdot, rho, a_sound, k1, dg, *packed)
+        for i in range(n):
+            xs[i] = xc[i] + h2 * k1[i]
+        uh60_deriv(xs, u, wind_N, k1, rho, a_sound, k2, dg, *packed)
+        for i in range(n):
+            xs[i] = xc[i] + h2 * k2[i]
+        uh60_deriv(xs, u, wind_N, k2, rho, a_sound, k3, dg, *packed)
+        for i in range(n):
+            xs[i] = xc[i] + dt * k3[i]
+        uh60_deriv(xs, u, wind_N, k3, rho, a_sound, k4, dg, *packed)
+        for i in range(n):
+            xc[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            xdot[i] = k4[i]
+        az = xc[IAZ] % _TWO_PI
+        xc[IAZ] = az if az >= 0.0 else az + _TWO_PI
+    return xc
+
+
+@njit(cache=True)
+def uh60_rk4_steps(x, u, wind_N, dt, n_steps, rho, a_sound, *packed):
+    """RK4 ``n_steps`` of ``dt`` from ``x`` (module docstring); returns the new state."""
+    xd0 = np.zeros(N_X)
+    xd = np.empty(N_X)
+    dg = np.empty(N_DIAG)
+    uh60_deriv(x, u, wind_N, xd0, rho, a_sound, xd, dg, *packed)
+    return uh60_rk4_steps_xd(x, xd, u, wind_N, dt, n_steps, rho, a_sound, *packed)

@@ -1,0 +1,313 @@
+"""Level-flight trim of the UH-60 plant, 0-140 kt (uh60.md §3.6, as J-GenHel ``trimmer.jl``
+and ``trimInit.jl``).
+
+Method: Newton iteration on the azimuth-averaged state derivative. The derivative is
+averaged over NAZ = 10 azimuths of blade 1 within one blade passage (2 pi / 4), the
+Jacobian of the averaged derivative is built by central differences (perturbation 0.01 x
+the per-variable scale, 1 % for the sticks), and the step is -0.5 pinv(J) err. Converged
+when max |err_i| / scale_i < 5e-4 (at most 80 iterations).
+
+Trim variables: u, v, w, p, q, r, theta and (above 60 kt) psi or (below 60 kt) phi; the 8
+flap MBC states and rates, the 3 Pitt-Peters states, the tail-rotor inflow, the fuel-flow
+and engine-torque states; lat, lon, col, ped. Fixed: throttle 100 %, rotor speed at the
+governor reference (the isochronous governor puts it there), position, and phi = 0 (above
+60 kt) or psi = 0, the heading along the path (below 60 kt), as J-GenHel does: zero bank
+with free sideslip at and above 60 kt; at lower speeds heading along the flight path
+(north) with the bank free (so the sideslip is zero and the hover bank is what the tail
+rotor's side force asks for).
+
+Targets: du..dr = 0, dphi = dtheta = dpsi = 0, dX/dt = V (north), dY/dt = dZ/dt = 0, all
+rotor, inflow and tail-rotor derivatives 0, dOmega/dt = 0 and dQ_e/dt = 0. The derivative
+passed as ``xdot_prev`` (acceleration-dependent rotor loads) is the target derivative,
+i.e. zero accelerations. No wind; speed_kt is the true airspeed (equal to the equivalent
+airspeed at sea level, where TM-85890's table applies).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from plant_sim.atmosphere import isa
+from plant_sim.uh60 import states as S
+from plant_sim.uh60.airframe_data import KT, p_index
+from plant_sim.uh60.model import (
+    D_POWER,
+    D_STAB,
+    D_THETA0,
+    D_THETA1C,
+    D_THETA1S,
+    D_THETA_TR,
+    D_THETA_TR_EFF,
+    N_DIAG,
+    DIAG_NAMES,
+    UH60Model,
+    uh60_deriv,
+)
+
+NAZ = 10
+TOL = 5e-4
+ITMAX = 80
+RELAX = 0.5
+FT = 0.3048
+D2R = math.pi / 180.0
+
+
+class TrimError(RuntimeError):
+    """Trim did not converge; ``residual`` is the scaled error reached."""
+
+    def __init__(self, message: str, residual: float, iterations: int) -> None:
+        super().__init__(message)
+        self.residual = residual
+        self.iterations = iterations
+
+
+@njit(cache=True)
+def uh60_deriv_avg(x, u, wind_N, xdot_prev, rho, a_sound, naz, xd_out, dg_out, *packed):
+    """Average of ``uh60_deriv`` over ``naz`` azimuths of blade 1 in one blade passage
+    (psi = k pi / (2 naz)); ``x[27]`` is ignored."""
+    n = x.shape[0]
+    xa = x.copy()
+    xd = np.empty(n)
+    dg = np.empty(dg_out.shape[0])
+    for i in range(n):
+        xd_out[i] = 0.0
+    for i in range(dg_out.shape[0]):
+        dg_out[i] = 0.0
+    for k in range(naz):
+        xa[S.IAZ] = k * (0.5 * math.pi) / naz
+        uh60_deriv(xa, u, wind_N, xdot_prev, rho, a_sound, xd, dg, *packed)
+        for i in range(n):
+            xd_out[i] += xd[i] / naz
+        for i in range(dg.shape[0]):
+            dg_out[i] += dg[i] / naz
+
+
+@njit(cache=True)
+def _avg_batch(X, U, wind_N, xdot_prev, rho, a_sound, naz, XD, *packed):
+    dg = np.empty(N_DIAG)
+    xd = np.empty(X.shape[1])
+    for j in range(X.shape[0]):
+        uh60_deriv_avg(X[j], U[j], wind_N, xdot_prev, rho, a_sound, naz, xd, dg, *packed)
+        XD[j, :] = xd
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    """A level-flight trim (SI state; the ``aar trim`` JSON fields in their units)."""
+
+    speed_kt: float
+    alt_m: float
+    weight_lb: float
+    x: np.ndarray = field(repr=False)  # (28,) state
+    u: np.ndarray  # (5,) percent: lat, lon, col, ped, throttle
+    pitch_deg: float
+    roll_deg: float
+    sideslip_deg: float
+    heading_deg: float
+    controls_pct: dict[str, float]
+    blade_deg: dict[str, float]
+    flap_deg: dict[str, float]
+    inflow: dict[str, float]
+    power_kw: float
+    rotor_speed_rad_s: float
+    residual: float
+    iterations: int
+    stabilator_deg: float
+    tail_pitch_eff_deg: float
+    diag: dict[str, float] = field(repr=False)
+
+    def to_json(self) -> dict[str, object]:
+        """The keys of issue 2 §3, in order."""
+        return {
+            "speed_kt": self.speed_kt,
+            "alt_m": self.alt_m,
+            "pitch_deg": self.pitch_deg,
+            "roll_deg": self.roll_deg,
+            "sideslip_deg": self.sideslip_deg,
+            "controls_pct": self.controls_pct,
+            "blade_deg": self.blade_deg,
+            "flap_deg": self.flap_deg,
+            "inflow": self.inflow,
+            "power_kw": self.power_kw,
+            "rotor_speed_rad_s": self.rotor_speed_rad_s,
+            "residual": self.residual,
+        }
+
+
+def state_scales(model: UH60Model) -> np.ndarray:
+    """Per-state scales (J-GenHel XSCALE in SI): 1 ft/s, 1 deg, 1 ft, 1 deg of flap,
+    0.2/(Omega R) of inflow; engine 0.01 rad/s, 1e-3 kg/s, 100 N m."""
+    sc = np.ones(S.N_X)
+    sc[0:3] = FT
+    sc[3:9] = D2R
+    sc[9:12] = FT
+    sc[12:20] = D2R
+    R = model.rotor.radius_m
+    om = model.omega_ref
+    sc[20:23] = 0.2 / (om * R)
+    P = model.packed[0][0]
+    sc[S.ILTR] = 0.2 / (P[p_index("TR_OMEGA")] * P[p_index("TR_R")])
+    sc[S.IOMEGA] = 0.01
+    sc[S.IFUEL] = 1e-3
+    sc[S.IQENG] = 100.0
+    sc[S.IAZ] = D2R
+    return sc
+
+
+def initial_guess(model: UH60Model, speed_kt: float, alt_m: float) -> tuple[np.ndarray, np.ndarray]:
+    x = np.zeros(S.N_X)
+    V = speed_kt * KT
+    x[S.IU] = V
+    x[S.IZ] = -alt_m
+    x[S.IB0] = 0.06
+    x[S.IL0] = 0.05
+    x[S.ILTR] = 0.05
+    x[S.IOMEGA] = model.omega_ref
+    q_e = 1.0e6 / model.omega_ref
+    P = model.packed[0][0]
+    x[S.IQENG] = q_e
+    x[S.IFUEL] = q_e * model.omega_ref / P[p_index("EN_KE")]
+    u = np.array([50.0, 50.0, 50.0, 50.0, 100.0])
+    return x, u
+
+
+def trim(
+    model: UH60Model,
+    speed_kt: float,
+    alt_m: float = 0.0,
+    x0: np.ndarray | None = None,
+    u0: np.ndarray | None = None,
+    itmax: int = ITMAX,
+    tol: float = TOL,
+) -> TrimResult:
+    """Trim in level flight at ``speed_kt`` (true airspeed, heading north, no wind).
+    Raises :class:`TrimError` (with the residual reached) if it does not converge."""
+    rho, _, _, a_sound, _ = isa(alt_m)
+    x, u = initial_guess(model, speed_kt, alt_m)
+    if x0 is not None:
+        x = np.array(x0, dtype=np.float64)
+        x[S.IOMEGA] = model.omega_ref
+        x[S.IZ] = -alt_m
+    if u0 is not None:
+        u = np.array(u0, dtype=np.float64)
+    u[S.UTHR] = 100.0
+    V = speed_kt * KT
+    high = speed_kt >= 60.0
+    free_att = S.IPSI if high else S.IPHI
+    if high:
+        x[S.IPHI] = 0.0
+    else:
+        x[S.IPSI] = 0.0
+    xvars = [S.IU, S.IV, S.IW, S.IP, S.IQ, S.IR, free_att, S.ITHETA]
+    xvars += list(range(S.IB0, S.IL1C + 1)) + [S.ILTR, S.IFUEL, S.IQENG]
+    uvars = [S.ULAT, S.ULON, S.UCOL, S.UPED]
+    targets = list(range(0, 12)) + list(range(S.IB0, S.IL1C + 1))
+    targets += [S.ILTR, S.IOMEGA, S.IQENG]
+    tdes = np.zeros(S.N_X)
+    tdes[S.IX] = V
+    sc = state_scales(model)
+    zscale = np.concatenate([sc[xvars], np.ones(len(uvars))])
+    tscale = sc[targets]
+    nz = len(zscale)
+    wind = np.zeros((3, 3))
+    xp = np.zeros(S.N_X)
+    pk = model.packed
+
+    def pack_z(x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return np.concatenate([x[xvars], u[uvars]])
+
+    def unpack(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        xx = x.copy()
+        uu = u.copy()
+        xx[xvars] = z[: len(xvars)]
+        uu[uvars] = z[len(xvars) :]
+        return xx, uu
+
+    def evaluate(zs: np.ndarray) -> np.ndarray:
+        X = np.empty((zs.shape[0], S.N_X))
+        U = np.empty((zs.shape[0], S.N_U))
+        for j in range(zs.shape[0]):
+            X[j], U[j] = unpack(zs[j])
+        XD = np.empty_like(X)
+        _avg_batch(X, U, wind, xp, rho, a_sound, NAZ, XD, *pk)
+        return (XD[:, targets] - tdes[targets]) / tscale
+
+    z = pack_z(x, u)
+    err_hist = []
+    it = 0
+    res = math.inf
+    pert = 0.01 * zscale
+    pert[len(xvars) :] = 1.0
+    while it < itmax:
+        e = evaluate(z[None, :])[0]
+        res = float(np.max(np.abs(e)))
+        err_hist.append(res)
+        if not np.isfinite(res):
+            break
+        if res < tol:
+            break
+        it += 1
+        zs = np.empty((2 * nz, nz))
+        for j in range(nz):
+            zs[2 * j] = z
+            zs[2 * j, j] += pert[j]
+            zs[2 * j + 1] = z
+            zs[2 * j + 1, j] -= pert[j]
+        ev = evaluate(zs)
+        J = ((ev[0::2] - ev[1::2]) / (2.0 * pert[:, None])).T  # (n_targets, nz)
+        z = z - RELAX * (np.linalg.pinv(J) @ e)
+    if not (res < tol):
+        raise TrimError(
+            f"trim at {speed_kt:g} kt did not converge: scaled residual {res:.3g} after {it} "
+            f"iterations (tolerance {tol:g})",
+            residual=res,
+            iterations=it,
+        )
+    x, u = unpack(z)
+    x[S.IAZ] = 0.0
+    xd = np.zeros(S.N_X)
+    dg = np.zeros(N_DIAG)
+    uh60_deriv_avg(x, u, wind, xp, rho, a_sound, NAZ, xd, dg, *pk)
+    vair = math.sqrt(x[S.IU] ** 2 + x[S.IV] ** 2 + x[S.IW] ** 2)
+    beta = math.asin(x[S.IV] / vair) if vair > 1e-6 else 0.0
+    return TrimResult(
+        speed_kt=float(speed_kt),
+        alt_m=float(alt_m),
+        weight_lb=model.airframe.params.mass.weight_lb,
+        x=x,
+        u=u,
+        pitch_deg=math.degrees(x[S.ITHETA]),
+        roll_deg=math.degrees(x[S.IPHI]),
+        sideslip_deg=math.degrees(beta),
+        heading_deg=math.degrees(x[S.IPSI]),
+        controls_pct={"lat": u[0], "lon": u[1], "col": u[2], "ped": u[3]},
+        blade_deg={
+            "theta0": math.degrees(dg[D_THETA0]),
+            "theta1c": math.degrees(dg[D_THETA1C]),
+            "theta1s": math.degrees(dg[D_THETA1S]),
+            "tail": math.degrees(dg[D_THETA_TR]),
+        },
+        flap_deg={
+            "beta0": math.degrees(x[S.IB0]),
+            "beta1c": math.degrees(x[S.IB1C]),
+            "beta1s": math.degrees(x[S.IB1S]),
+            "betad": math.degrees(x[S.IBD]),
+        },
+        inflow={
+            "lambda0": x[S.IL0],
+            "lambda1s": x[S.IL1S],
+            "lambda1c": x[S.IL1C],
+            "tail": x[S.ILTR],
+        },
+        power_kw=dg[D_POWER] / 1000.0,
+        rotor_speed_rad_s=x[S.IOMEGA],
+        residual=res,
+        iterations=it,
+        stabilator_deg=math.degrees(dg[D_STAB]),
+        tail_pitch_eff_deg=math.degrees(dg[D_THETA_TR_EFF]),
+        diag={n: float(v) for n, v in zip(DIAG_NAMES, dg)},
+    )
