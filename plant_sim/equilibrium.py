@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from plant_sim import hose as H
+from plant_sim import hose as hm
 
 WindFn = Callable[[np.ndarray], np.ndarray]
 
@@ -52,14 +52,14 @@ def node_masses(lengths: np.ndarray, hp: np.ndarray) -> np.ndarray:
     """Node masses m_1..m_N (kg), as hose_deriv computes them (index 0 unused = 0)."""
     n = len(lengths)
     m = np.zeros(n + 1)
-    rho_h = hp[H.HP_RHO_LIN]
-    if hp[H.HP_MASS_MODE] < 0.5:
+    rho_h = hp[hm.HP_RHO_LIN]
+    if hp[hm.HP_MASS_MODE] < 0.5:
         for i in range(1, n):
             m[i] = 0.5 * rho_h * (lengths[i - 1] + lengths[i])
-        m[n] = 0.5 * rho_h * lengths[n - 1] + hp[H.HP_DR_MASS]
+        m[n] = 0.5 * rho_h * lengths[n - 1] + hp[hm.HP_DR_MASS]
     else:
         m[1:] = rho_h * lengths
-        m[n] += hp[H.HP_DR_MASS]
+        m[n] += hp[hm.HP_DR_MASS]
     return m
 
 
@@ -84,7 +84,7 @@ def _winds(p: np.ndarray, wind_fn: WindFn | None) -> tuple[np.ndarray, np.ndarra
 
 def _state(lengths: np.ndarray, th: np.ndarray, ps: np.ndarray) -> np.ndarray:
     n = len(lengths)
-    xh = np.zeros(H.n_state(n))
+    xh = np.zeros(hm.n_state(n))
     xh[:n] = th
     xh[n : 2 * n] = ps
     xh[4 * n] = lengths[0]
@@ -111,13 +111,13 @@ def march(
     """drogue.md §3.10 march (no bending): returns link angles (th, ps)."""
     n = len(lengths)
     m = node_masses(lengths, hp)
-    g = np.array([0.0, 0.0, hp[H.HP_G]])
+    g = np.array([0.0, 0.0, hp[hm.HP_G]])
     tow_v_N = np.asarray(tow_v_N, dtype=float)
     # first guess: straight trailing, 30 deg down (only used to place the wind samples)
     th = np.full(n, np.radians(30.0))
     ps = np.zeros(n)
-    xd = np.zeros(H.n_state(n))
-    diag = np.zeros(H.n_diag(n))
+    xd = np.zeros(hm.n_state(n))
+    diag = np.zeros(hm.n_diag(n))
     # one-link helper: the aero force of link i for unit vector e (steady: v_node = tow_v)
     lens1 = np.array([1.0])
     for _ in range(outer):
@@ -125,13 +125,13 @@ def march(
         w_mid, w_dr = _winds(p, wind_fn)
         # drogue aero: use hose_deriv on a 1-link dummy with zero hose properties
         hp_dr = hp.copy()
-        hp_dr[H.HP_RHO_LIN] = 0.0
-        hp_dr[H.HP_D] = 0.0
-        hp_dr[H.HP_EI] = 0.0
-        hp_dr[H.HP_CB] = 0.0
-        hp_dr[H.HP_REEL_ON] = 0.0
-        hp_dr[H.HP_DR_MASS] = 1.0
-        hp_dr[H.HP_DR_AXMODE] = hp[H.HP_DR_AXMODE]
+        hp_dr[hm.HP_RHO_LIN] = 0.0
+        hp_dr[hm.HP_D] = 0.0
+        hp_dr[hm.HP_EI] = 0.0
+        hp_dr[hm.HP_CB] = 0.0
+        hp_dr[hm.HP_REEL_ON] = 0.0
+        hp_dr[hm.HP_DR_MASS] = 1.0
+        hp_dr[hm.HP_DR_AXMODE] = hp[hm.HP_DR_AXMODE]
         s = m[n] * g.copy()
         th_new = th.copy()
         ps_new = ps.copy()
@@ -161,17 +161,19 @@ def march(
     return th, ps
 
 
-def _link_force(e: np.ndarray, l: float, v_rel: np.ndarray, rho: float, nu: float, hp) -> np.ndarray:
+def _link_force(
+    e: np.ndarray, l: float, v_rel: np.ndarray, rho: float, nu: float, hp: np.ndarray
+) -> np.ndarray:
     vt = float(v_rel @ e)
     vn_vec = v_rel - vt * e
     vn = float(np.linalg.norm(vn_vec))
-    d = hp[H.HP_D]
-    if hp[H.HP_CN_MODE] > 0.5:
+    d = hp[hm.HP_D]
+    if hp[hm.HP_CN_MODE] > 0.5:
         vmag = float(np.linalg.norm(v_rel))
-        cn = H.cn_ro_kamman(vmag * d / nu)
-        cf = H.cf_ro_kamman(np.pi * 0.5 * d * vmag * vmag / (nu * max(vn, 1e-9)))
+        cn = hm.cn_ro_kamman(vmag * d / nu)
+        cf = hm.cf_ro_kamman(np.pi * 0.5 * d * vmag * vmag / (nu * max(vn, 1e-9)))
     else:
-        cn, cf = hp[H.HP_CN], hp[H.HP_CF]
+        cn, cf = hp[hm.HP_CN], hp[hm.HP_CF]
     return 0.5 * rho * d * l * cn * vn * vn_vec + 0.5 * rho * np.pi * d * l * cf * abs(vt) * vt * e
 
 
@@ -179,12 +181,22 @@ def _drogue_force(e, tow_v_N, w_dr, rho, nu, hp_dr, lens1, xd, diag) -> np.ndarr
     """Drogue aerodynamic force for last-link direction e (steady), via hose_deriv itself."""
     th, ps = _angles(e)
     xh = np.array([th, ps, 0.0, 0.0, 1.0, 0.0])
-    packed = H.pack(lens1, hp_dr)
-    H.hose_deriv(
-        xh, np.zeros(3), np.asarray(tow_v_N, float), np.zeros(3), np.zeros((1, 3)),
-        np.asarray(w_dr, float), np.zeros(3), rho, nu, xd[:6], diag[: H.n_diag(1)], *packed,
+    packed = hm.pack(lens1, hp_dr)
+    hm.hose_deriv(
+        xh,
+        np.zeros(3),
+        np.asarray(tow_v_N, float),
+        np.zeros(3),
+        np.zeros((1, 3)),
+        np.asarray(w_dr, float),
+        np.zeros(3),
+        rho,
+        nu,
+        xd[:6],
+        diag[: hm.n_diag(1)],
+        *packed,
     )
-    return diag[H.DG_F_DR : H.DG_F_DR + 3].copy()
+    return diag[hm.DG_F_DR : hm.DG_F_DR + 3].copy()
 
 
 def _residual(
@@ -194,8 +206,18 @@ def _residual(
     xh = _state(lengths, ang[:n], ang[n:])
     p = _positions(lengths, ang[:n], ang[n:])
     w_mid, w_dr = _winds(p, wind_fn)
-    H.hose_deriv(
-        xh, np.zeros(3), tow_v_N, np.zeros(3), w_mid, w_dr, np.zeros(3), rho, nu, xd, diag,
+    hm.hose_deriv(
+        xh,
+        np.zeros(3),
+        tow_v_N,
+        np.zeros(3),
+        w_mid,
+        w_dr,
+        np.zeros(3),
+        rho,
+        nu,
+        xd,
+        diag,
         *packed,
     )
     return np.concatenate([xd[2 * n : 3 * n], xd[3 * n : 4 * n]])
@@ -214,14 +236,14 @@ def static_equilibrium(
     """Hose at rest in the tanker-carried frame: march (§3.10), then Newton on hose_deriv."""
     lengths = np.ascontiguousarray(lengths, dtype=float)
     hp = hp.copy()
-    hp[H.HP_REEL_ON] = 0.0  # reel locked at equilibrium
+    hp[hm.HP_REEL_ON] = 0.0  # reel locked at equilibrium
     n = len(lengths)
     tow_v_N = np.ascontiguousarray(tow_v_N, dtype=float)
     th, ps = march(lengths, hp, rho, nu, tow_v_N, wind_fn)
     ang = np.concatenate([th, ps])
-    packed = H.pack(lengths, hp)
-    xd = np.zeros(H.n_state(n))
-    diag = np.zeros(H.n_diag(n))
+    packed = hm.pack(lengths, hp)
+    xd = np.zeros(hm.n_state(n))
+    diag = np.zeros(hm.n_diag(n))
 
     def res(a: np.ndarray) -> np.ndarray:
         return _residual(a, lengths, hp, rho, nu, tow_v_N, wind_fn, packed, xd, diag)
@@ -248,7 +270,7 @@ def static_equilibrium(
     return Equilibrium(
         xh=xh,
         p_T_m=_positions(lengths, ang[:n], ang[n:]),
-        tension_n=diag[H.DG_T : H.DG_T + n].copy(),
+        tension_n=diag[hm.DG_T : hm.DG_T + n].copy(),
         residual=float(np.max(np.abs(r))),
     )
 
@@ -279,20 +301,30 @@ def linearise(
     velocity, reel locked, air field frozen at the equilibrium positions)."""
     lengths = np.ascontiguousarray(lengths, dtype=float)
     hp = hp.copy()
-    hp[H.HP_REEL_ON] = 0.0
+    hp[hm.HP_REEL_ON] = 0.0
     n = len(lengths)
     tow_v_N = np.ascontiguousarray(tow_v_N, dtype=float)
     w_mid, w_dr = _winds(eq.p_T_m, wind_fn)
-    packed = H.pack(lengths, hp)
-    xd = np.zeros(H.n_state(n))
-    diag = np.zeros(H.n_diag(n))
+    packed = hm.pack(lengths, hp)
+    xd = np.zeros(hm.n_state(n))
+    diag = np.zeros(hm.n_diag(n))
     nx = 4 * n
 
     def f(x: np.ndarray) -> np.ndarray:
         xh = eq.xh.copy()
         xh[:nx] = x
-        H.hose_deriv(
-            xh, np.zeros(3), tow_v_N, np.zeros(3), w_mid, w_dr, np.zeros(3), rho, nu, xd, diag,
+        hm.hose_deriv(
+            xh,
+            np.zeros(3),
+            tow_v_N,
+            np.zeros(3),
+            w_mid,
+            w_dr,
+            np.zeros(3),
+            rho,
+            nu,
+            xd,
+            diag,
             *packed,
         )
         return xd[:nx].copy()
@@ -340,7 +372,7 @@ def solve_scenario(scenario, wake: bool | None = None, n_modes: int = 4) -> Scen
     scenario's switch), the tanker wake. Turbulence and bow wave are not steady: left out."""
     import dataclasses
 
-    from plant_sim import tanker as TK
+    from plant_sim import tanker as tk
     from plant_sim.wind import no_helicopter, pack_wind, wind_at
 
     use_wake = scenario.wind.wake.enabled if wake is None else wake
@@ -355,10 +387,10 @@ def solve_scenario(scenario, wake: bool | None = None, n_modes: int = 4) -> Scen
         ),
     )
     rho, nu = steady.air()
-    tp = TK.tanker_params(steady)
-    wind = TK.steady_wind_N(steady)
-    p0, v0, _a0 = TK.tow_point(0.0, tp, wind)
-    psi, _vg = TK.heading_and_ground_speed(tp, wind)
+    tp = tk.tanker_params(steady)
+    wind = tk.steady_wind_N(steady)
+    p0, v0, _a0 = tk.tow_point(0.0, tp, wind)
+    psi, _vg = tk.heading_and_ground_speed(tp, wind)
     axis = np.array([np.cos(psi), np.sin(psi), 0.0])
     lengths = steady.hose.lengths()
     hp = steady.hose_hp(axis)
@@ -372,7 +404,7 @@ def solve_scenario(scenario, wake: bool | None = None, n_modes: int = 4) -> Scen
 
     eq = static_equilibrium(lengths, hp, rho, nu, v0, wind_fn)
     modes = linearise(eq, lengths, hp, rho, nu, v0, wind_fn, n_modes=n_modes)
-    chi = tp[TK.TP_TRACK]
+    chi = tp[tk.TP_TRACK]
     t_hat = np.array([np.cos(chi), np.sin(chi), 0.0])
     r_hat = np.array([-np.sin(chi), np.cos(chi), 0.0])
     d = eq.drogue_T_m

@@ -104,7 +104,9 @@ def n_diag(n_links: int) -> int:
     return N_DIAG_BASE + n_links
 
 
-def pack(lengths: np.ndarray, hp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def pack(
+    lengths: np.ndarray, hp: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The ``packed`` tuple of :func:`hose_deriv`: lengths, hp and fresh scratch arrays."""
     lengths = np.ascontiguousarray(lengths, dtype=np.float64)
     hp = np.ascontiguousarray(hp, dtype=np.float64)
@@ -238,7 +240,6 @@ def hose_deriv(
     _kinematics(xh, tow_p_N, tow_v_N, lengths, hp, work3, work1)
     E = work3[_E]
     ED = work3[_ED]
-    P = work3[_P]
     V = work3[_V]
     Q = work3[_Q]
     A = work3[_A]

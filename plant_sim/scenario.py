@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from link.params import ParamError, load_dataclass, read_toml, spec
-from plant_sim import hose as H
+from plant_sim import hose as hm
 
 KT = 0.514444  # m/s per knot (exact: 1852/3600)
 
@@ -132,7 +132,9 @@ class TurbulenceParams:
 
     def __post_init__(self) -> None:
         if self.severity not in ("light", "moderate", "severe"):
-            raise ParamError("wind.turbulence.severity", f"{self.severity!r}: light/moderate/severe")
+            raise ParamError(
+                "wind.turbulence.severity", f"{self.severity!r}: light, moderate or severe"
+            )
 
 
 @dataclass(frozen=True)
@@ -150,9 +152,7 @@ class WakeParams:
 @dataclass(frozen=True)
 class BowWaveParams:
     enabled: bool = field(default=False, metadata=spec(doc="helicopter bow wave (§5.6)"))
-    r_eq_m: float = field(
-        default=1.0, metadata=spec("m", 0.0, 5.0, "forebody equivalent radius")
-    )
+    r_eq_m: float = field(default=1.0, metadata=spec("m", 0.0, 5.0, "forebody equivalent radius"))
     nose_B_m: float = field(default=5.8, metadata=spec("m", 0.0, 30.0, "nose ahead of the CG"))
     hub_B_m: tuple[float, float, float] = field(
         default=(0.425, 0.0, -1.697), metadata=spec("m", -20.0, 20.0, "rotor hub from the CG")
@@ -167,7 +167,7 @@ class BowWaveParams:
 @dataclass(frozen=True)
 class WindParams:
     crosswind_kt: float = field(
-        default=0.0, metadata=spec("kt", -50.0, 50.0, "steady wind across the track, + to the right")
+        default=0.0, metadata=spec("kt", -50.0, 50.0, "steady wind across the track, + = right")
     )
     turbulence: TurbulenceParams = field(default_factory=TurbulenceParams)
     wake: WakeParams = field(default_factory=WakeParams)
@@ -208,30 +208,30 @@ class Scenario:
         """The ``hp`` vector of plant_sim.hose. ``axis_N``: forward unit vector of the
         tanker's air-relative velocity (fixed drogue axis for axis = 'freestream')."""
         h, d, r = self.hose, self.drogue, self.reel
-        hp = np.zeros(H.N_HP)
-        hp[H.HP_RHO_LIN] = h.linear_density_kg_m
-        hp[H.HP_D] = h.diameter_m
-        hp[H.HP_EI] = h.ei_n_m2
-        hp[H.HP_CB] = h.bend_damping_n_m_s
-        hp[H.HP_DR_MASS] = d.mass_kg
-        hp[H.HP_DR_AREA] = np.pi * d.diameter_m**2 / 4.0
-        hp[H.HP_DR_CD] = d.cd
-        hp[H.HP_DR_CNA] = d.cn_alpha_per_rad
-        hp[H.HP_DR_NAREA] = d.normal_area_m2
-        hp[H.HP_DR_AXMODE] = 1.0 if d.axis == "freestream" else 0.0
+        hp = np.zeros(hm.N_HP)
+        hp[hm.HP_RHO_LIN] = h.linear_density_kg_m
+        hp[hm.HP_D] = h.diameter_m
+        hp[hm.HP_EI] = h.ei_n_m2
+        hp[hm.HP_CB] = h.bend_damping_n_m_s
+        hp[hm.HP_DR_MASS] = d.mass_kg
+        hp[hm.HP_DR_AREA] = np.pi * d.diameter_m**2 / 4.0
+        hp[hm.HP_DR_CD] = d.cd
+        hp[hm.HP_DR_CNA] = d.cn_alpha_per_rad
+        hp[hm.HP_DR_NAREA] = d.normal_area_m2
+        hp[hm.HP_DR_AXMODE] = 1.0 if d.axis == "freestream" else 0.0
         ax = np.array([1.0, 0.0, 0.0]) if axis_N is None else np.asarray(axis_N, float)
-        hp[H.HP_DR_AX : H.HP_DR_AX + 3] = ax / np.linalg.norm(ax)
-        hp[H.HP_CN_MODE] = 1.0 if h.drag_model == "ro_kamman" else 0.0
-        hp[H.HP_CN] = h.cn
-        hp[H.HP_CF] = h.cf
-        hp[H.HP_MASS_MODE] = 1.0 if h.mass_model == "rflysim" else 0.0
-        hp[H.HP_REEL_ON] = 1.0 if r.enabled else 0.0
-        hp[H.HP_REEL_T0] = r.t0_n
-        hp[H.HP_REEL_K] = r.k
-        hp[H.HP_REEL_KD] = r.kd_n_s_m
-        hp[H.HP_REEL_M] = r.mass_kg
-        hp[H.HP_REEL_L10] = self.hose.lengths()[0]
-        hp[H.HP_G] = H.G0
+        hp[hm.HP_DR_AX : hm.HP_DR_AX + 3] = ax / np.linalg.norm(ax)
+        hp[hm.HP_CN_MODE] = 1.0 if h.drag_model == "ro_kamman" else 0.0
+        hp[hm.HP_CN] = h.cn
+        hp[hm.HP_CF] = h.cf
+        hp[hm.HP_MASS_MODE] = 1.0 if h.mass_model == "rflysim" else 0.0
+        hp[hm.HP_REEL_ON] = 1.0 if r.enabled else 0.0
+        hp[hm.HP_REEL_T0] = r.t0_n
+        hp[hm.HP_REEL_K] = r.k
+        hp[hm.HP_REEL_KD] = r.kd_n_s_m
+        hp[hm.HP_REEL_M] = r.mass_kg
+        hp[hm.HP_REEL_L10] = self.hose.lengths()[0]
+        hp[hm.HP_G] = hm.G0
         return hp
 
     def with_overrides(

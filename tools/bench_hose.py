@@ -13,8 +13,8 @@ import time
 import numpy as np
 from numba import njit
 
-from plant_sim import hose as H
-from plant_sim import tanker as TK
+from plant_sim import hose as hm
+from plant_sim import tanker as tk
 from plant_sim.wind.field import wind_at
 from tools.common import float_in, print_json
 
@@ -22,8 +22,25 @@ HELP = "hose-drogue alone"
 
 
 @njit(cache=True)
-def run_hose(x, t0, dt, n_steps, tp, wind_steady, rho, nu, heli, wp, grid, sc, lengths, hp,
-             work3, work1, log_dr):  # noqa: ANN001, ANN201
+def run_hose(
+    x,
+    t0,
+    dt,
+    n_steps,
+    tp,
+    wind_steady,
+    rho,
+    nu,
+    heli,
+    wp,
+    grid,
+    sc,
+    lengths,
+    hp,
+    work3,
+    work1,
+    log_dr,
+):  # noqa: ANN001, ANN201
     """Integrate the hose alone from state ``x`` (modified in place) with RK4; the drogue
     position (NED) after each step goes into log_dr (n_steps, 3)."""
     n = lengths.shape[0]
@@ -43,7 +60,7 @@ def run_hose(x, t0, dt, n_steps, tp, wind_steady, rho, nu, heli, wp, grid, sc, l
     pt = np.zeros(3)
     vt = np.zeros(3)
     at = np.zeros(3)
-    diag = np.zeros(H.N_DIAG_BASE + n)
+    diag = np.zeros(hm.N_DIAG_BASE + n)
     t = t0
     for step in range(n_steps):
         for stage in range(4):
@@ -67,8 +84,8 @@ def run_hose(x, t0, dt, n_steps, tp, wind_steady, rho, nu, heli, wp, grid, sc, l
                 for i in range(nx):
                     xs[i] = x[i] + dt * k3[i]
                 kout = k4
-            TK.tow_point_into(ts, tp, wind_steady, pt, vt, at)
-            H.hose_nodes(xs, pt, vt, P, V, lengths, hp, work3, work1)
+            tk.tow_point_into(ts, tp, wind_steady, pt, vt, at)
+            hm.hose_nodes(xs, pt, vt, P, V, lengths, hp, work3, work1)
             for i in range(n):
                 for k in range(3):
                     pts[i, k] = 0.5 * (P[i, k] + P[i + 1, k])
@@ -80,13 +97,14 @@ def run_hose(x, t0, dt, n_steps, tp, wind_steady, rho, nu, heli, wp, grid, sc, l
                     wmid[i, k] = W[i, k]
             for k in range(3):
                 wdr[k] = W[n, k]
-            H.hose_deriv(xs, pt, vt, at, wmid, wdr, fc, rho, nu, kout, diag, lengths, hp,
-                         work3, work1)
+            hm.hose_deriv(
+                xs, pt, vt, at, wmid, wdr, fc, rho, nu, kout, diag, lengths, hp, work3, work1
+            )
         for i in range(nx):
             x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         t += dt
-        TK.tow_point_into(t, tp, wind_steady, pt, vt, at)
-        H.hose_nodes(x, pt, vt, P, V, lengths, hp, work3, work1)
+        tk.tow_point_into(t, tp, wind_steady, pt, vt, at)
+        hm.hose_nodes(x, pt, vt, P, V, lengths, hp, work3, work1)
         for k in range(3):
             log_dr[step, k] = P[n, k] - pt[k]
     return t
@@ -101,14 +119,25 @@ def setup(scenario_name: str = "kc130j-110kt", seed: int = 1, duration_s: float 
     sc = load_scenario(scenario_name)
     res = solve_scenario(sc, n_modes=2)
     rho, nu = sc.air()
-    tp = TK.tanker_params(sc)
-    wind = TK.steady_wind_N(sc)
+    tp = tk.tanker_params(sc)
+    wind = tk.steady_wind_N(sc)
     axis = np.array([np.cos(res.heading_rad), np.sin(res.heading_rad), 0.0])
-    lengths, hp, w3, w1 = H.pack(sc.hose.lengths(), sc.hose_hp(axis))
+    lengths, hp, w3, w1 = hm.pack(sc.hose.lengths(), sc.hose_hp(axis))
     wp, grid, scratch = pack_wind(sc, np.random.default_rng(seed), duration_s)
     return dict(
-        x=res.eq.xh.copy(), tp=tp, wind_steady=wind, rho=rho, nu=nu, heli=no_helicopter(),
-        wp=wp, grid=grid, sc=scratch, lengths=lengths, hp=hp, work3=w3, work1=w1,
+        x=res.eq.xh.copy(),
+        tp=tp,
+        wind_steady=wind,
+        rho=rho,
+        nu=nu,
+        heli=no_helicopter(),
+        wp=wp,
+        grid=grid,
+        sc=scratch,
+        lengths=lengths,
+        hp=hp,
+        work3=w3,
+        work1=w1,
     )
 
 
@@ -123,11 +152,45 @@ def run(args: argparse.Namespace) -> int:
     s = setup(duration_s=args.seconds)
     log = np.zeros((max(n, 1), 3))
     warm = s["x"].copy()
-    run_hose(warm, 0.0, dt, 2, s["tp"], s["wind_steady"], s["rho"], s["nu"], s["heli"],
-             s["wp"], s["grid"], s["sc"], s["lengths"], s["hp"], s["work3"], s["work1"], log)
+    run_hose(
+        warm,
+        0.0,
+        dt,
+        2,
+        s["tp"],
+        s["wind_steady"],
+        s["rho"],
+        s["nu"],
+        s["heli"],
+        s["wp"],
+        s["grid"],
+        s["sc"],
+        s["lengths"],
+        s["hp"],
+        s["work3"],
+        s["work1"],
+        log,
+    )
     t0 = time.perf_counter()
-    run_hose(s["x"], 0.0, dt, n, s["tp"], s["wind_steady"], s["rho"], s["nu"], s["heli"],
-             s["wp"], s["grid"], s["sc"], s["lengths"], s["hp"], s["work3"], s["work1"], log)
+    run_hose(
+        s["x"],
+        0.0,
+        dt,
+        n,
+        s["tp"],
+        s["wind_steady"],
+        s["rho"],
+        s["nu"],
+        s["heli"],
+        s["wp"],
+        s["grid"],
+        s["sc"],
+        s["lengths"],
+        s["hp"],
+        s["work3"],
+        s["work1"],
+        log,
+    )
     wall = time.perf_counter() - t0
     sim = n * dt
     out = {
@@ -141,6 +204,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(out)
     else:
-        print(f"hose alone: {sim:.1f} s simulated in {wall:.3f} s = {out['real_time_factor']:.0f}x "
-              f"real time ({out['step_hz']:.0f} steps/s)")
+        print(
+            f"hose alone: {sim:.1f} s simulated in {wall:.3f} s = {out['real_time_factor']:.0f}x "
+            f"real time ({out['step_hz']:.0f} steps/s)"
+        )
     return 0

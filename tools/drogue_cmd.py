@@ -48,8 +48,8 @@ def run(args: argparse.Namespace) -> int:
         print_json(out)
     else:
         a, r, d = out["drogue_pos_m"]
-        print(f"{sc.name}: drogue {a:.2f} m aft, {r:.2f} m right, {d:.2f} m down of the tow point")
+        print(f"{sc.name}: drogue {a:.2f} m aft, {r:.2f} m right, {d:.2f} m down of tow point")
         print(f"tension at the tow point {out['tow_tension_n']:.0f} N")
-        for w, z, pl in zip(out["modes_rad_s"], out["damping"], out["mode_plane"]):
+        for w, z, pl in zip(out["modes_rad_s"], out["damping"], out["mode_plane"], strict=True):
             print(f"mode {w:.3f} rad/s  zeta {z:.3f}  {pl}")
     return 0

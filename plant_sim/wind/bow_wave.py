@@ -36,8 +36,9 @@ N_HELI = 10
 
 
 @njit(cache=True)
-def bow_wave_velocity(p, heli, wind_N, rho, r_eq, nose_x, hub_B, rotor_r, rotor_core, scale,
-                      tmp, out) -> None:
+def bow_wave_velocity(
+    p, heli, wind_N, rho, r_eq, nose_x, hub_B, rotor_r, rotor_core, scale, tmp, out
+) -> None:
     """Add the bow-wave velocity (NED, m/s) at point p (3,) to out (3,). tmp: (3,) scratch."""
     if heli[HS_VALID] < 0.5:
         return
@@ -76,8 +77,19 @@ def bow_wave_velocity(p, heli, wind_N, rho, r_eq, nose_x, hub_B, rotor_r, rotor_
             vi = thrust / (2.0 * rho * math.pi * rotor_r * rotor_r * vair)
         gam = thrust / (rho * vair * b_r)
         dn = math.sqrt(vair * vair + vi * vi)
-        horseshoe_velocity(bx - hub_B[0], by - hub_B[1], bz - hub_B[2], gam, b_r, rotor_core, rotor_core,
-                           -vair / dn, 0.0, vi / dn, tmp)
+        horseshoe_velocity(
+            bx - hub_B[0],
+            by - hub_B[1],
+            bz - hub_B[2],
+            gam,
+            b_r,
+            rotor_core,
+            rotor_core,
+            -vair / dn,
+            0.0,
+            vi / dn,
+            tmp,
+        )
     out[0] += scale * (ch * tmp[0] - sh * tmp[1])
     out[1] += scale * (sh * tmp[0] + ch * tmp[1])
     out[2] += scale * tmp[2]

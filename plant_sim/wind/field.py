@@ -99,9 +99,9 @@ def wind_at(points_N, t, out, heli_state, wp, grid, scratch) -> None:
             acc[0] = 0.0
             acc[1] = 0.0
             acc[2] = 0.0
-            horseshoe_velocity(bx, by, dz, wp[W_GAM], wp[W_B0], wp[W_RC], wp[W_RCB],
-                               -vt / dn, 0.0,
-                               vd / dn, acc)
+            horseshoe_velocity(
+                bx, by, dz, wp[W_GAM], wp[W_B0], wp[W_RC], wp[W_RCB], -vt / dn, 0.0, vd / dn, acc
+            )
             ox += ch * acc[0] - sh * acc[1]
             oy += sh * acc[0] + ch * acc[1]
             oz += acc[2]
@@ -112,9 +112,20 @@ def wind_at(points_N, t, out, heli_state, wp, grid, scratch) -> None:
             tmp[0] = px
             tmp[1] = py
             tmp[2] = pz
-            bow_wave_velocity(tmp, heli_state, wp[W_STEADY : W_STEADY + 3], wp[W_RHO],
-                              wp[W_REQ], wp[W_NOSE], wp[W_HUB : W_HUB + 3], wp[W_RR],
-                              wp[W_RCORE], wp[W_BSCALE], scratch[9:12], acc)
+            bow_wave_velocity(
+                tmp,
+                heli_state,
+                wp[W_STEADY : W_STEADY + 3],
+                wp[W_RHO],
+                wp[W_REQ],
+                wp[W_NOSE],
+                wp[W_HUB : W_HUB + 3],
+                wp[W_RR],
+                wp[W_RCORE],
+                wp[W_BSCALE],
+                scratch[9:12],
+                acc,
+            )
             ox += acc[0]
             oy += acc[1]
             oz += acc[2]
@@ -131,16 +142,16 @@ def pack_wind(
     """``(wp, grid, scratch)`` for :func:`wind_at` from a Scenario. The Dryden field (if on)
     is drawn from ``rng`` (required then) over the scenario's ``turbulence.length_m`` (or
     ``duration_s`` of flight plus margins, whichever is longer)."""
-    from plant_sim import tanker as TK
+    from plant_sim import tanker as tk
     from plant_sim.wind.dryden import frozen_field, sigma_and_scale
     from plant_sim.wind.wake import wake_strength
 
     w = scenario.wind
     rho, _nu = scenario.air()
-    tp = TK.tanker_params(scenario)
-    wind = TK.steady_wind_N(scenario)
-    psi, vg = TK.heading_and_ground_speed(tp, wind)
-    chi = tp[TK.TP_TRACK]
+    tp = tk.tanker_params(scenario)
+    wind = tk.steady_wind_N(scenario)
+    psi, vg = tk.heading_and_ground_speed(tp, wind)
+    chi = tp[tk.TP_TRACK]
     v = scenario.tanker.tas_m_s
     wp = np.zeros(N_WP)
     wp[W_STEADY : W_STEADY + 3] = wind
@@ -158,14 +169,14 @@ def pack_wind(
         margin = 500.0  # m behind the tanker at t = 0 (hose, helicopter: < 100 m)
         n = int(math.ceil((length + margin) / dx)) + 2
         grid = frozen_field(rng, sigma, L, dx, n)
-        p0 = tp[TK.TP_P0 : TK.TP_P0 + 3]
+        p0 = tp[tk.TP_P0 : tk.TP_P0 + 3]
         wp[W_TURB_ON] = 1.0
         wp[W_XI0] = p0[0] * math.cos(psi) + p0[1] * math.sin(psi) - margin
         wp[W_DX] = dx
     if w.wake.enabled:
         gam, b0 = wake_strength(scenario.tanker.mass_kg, rho, v, scenario.tanker.span_m)
         wp[W_WAKE_ON] = 1.0
-        wp[W_TP0 : W_TP0 + 3] = tp[TK.TP_P0 : TK.TP_P0 + 3]
+        wp[W_TP0 : W_TP0 + 3] = tp[tk.TP_P0 : tk.TP_P0 + 3]
         wp[W_TV : W_TV + 3] = (vg * math.cos(chi), vg * math.sin(chi), 0.0)
         wp[W_GAM] = gam * w.wake.scale
         wp[W_B0] = b0
