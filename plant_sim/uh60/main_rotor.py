@@ -37,7 +37,7 @@ acc_S      (3,)   inertial acceleration of the hub minus gravity, S axes (m/s^2)
 theta0..   -      swashplate blade pitch before the phase angle (rad)
 rho, a_sound      air density (kg/m^3), speed of sound (m/s)
 out        (24,)  filled, see below
-packed...         ``RotorData.packed`` (geom, seg_r, seg_dr, seg_twist, cl_s, cd_s, cl_f, cd_f)
+packed...         ``RotorData.packed`` (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, tables)
 =========  =====  ===================================================================
 
 ``out``: 0-2 F_S force of the rotor on the airframe at the hub (N, S axes; aerodynamic and
@@ -59,6 +59,13 @@ attack and the GenHel alpha transformation with ACL1..4 (stall delay in yawed fl
 CL from the small-alpha table (|alpha| <= 32 deg, bilinear in alpha and Mach) or the +-180
 deg table; CD likewise on the yawed-flow alpha, plus delta CD. Segment loads follow GenHel's
 yawed-flow form (normal, in-plane drag, radial).
+
+Elastic ("dynamic") twist, GenHel as in [JGH] (uh60.md 2.3, optional there; switch
+``dynamic_twist`` in the TOML): segment pitch += K(Veq) F_b mode(r), K = clamp(1.4e-4 - 4.4e-6
+Veq[kt], -5.2e-4, -3e-4) deg/lb, mode 0.28 + 0.72 sin(pi/2 (r - e)/R). [JGH] filters the
+blade load F_b with a 0.05 s lag state; having no state for it, the kernel takes F_b =
+T_inflow/NB, the thrust the Pitt-Peters state is in equilibrium with (equal to the thrust in
+steady flight, lagged by the inflow time constant, 0.04-0.09 s, in manoeuvres) [EST].
 
 Flap (rigid blade, offset hinge, no spring or damper): I_beta beta_ddot = M_aero -
 int rho e_n . (acc_S + wdot x p + w x (w x p) + 2 w x v_rel + a_rel) dm, the relative terms
@@ -97,6 +104,12 @@ from plant_sim.uh60.rotor_data import (
     G_C,
     G_DCD,
     G_DSP,
+    G_DT_K0,
+    G_DT_K1,
+    G_DT_KMAX,
+    G_DT_KMIN,
+    G_DT_ON,
+    G_DT_RHO0,
     G_E,
     G_IB,
     G_M1,
@@ -107,6 +120,7 @@ from plant_sim.uh60.rotor_data import (
     G_RHO1,
     G_RHO2,
     G_TD3,
+    KT_M_S,
     RotorData,
 )
 
@@ -184,7 +198,8 @@ def section_coeffs(
 def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
                       v_S, w_S, wdot_S, acc_S, theta0, theta1c, theta1s,
                       rho, a_sound, out,
-                      geom, seg_r, seg_dr, seg_twist, cl_s, cd_s, cl_f, cd_f):  # fmt: skip
+                      geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                      cl_s, cd_s, cl_f, cd_f):  # fmt: skip
     """Main-rotor loads, flap accelerations and inflow rates (module docstring)."""
     R = geom[G_R]
     chord = geom[G_C]
@@ -257,6 +272,52 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
     q1c = 0.0
     q1s = 0.0
     qd = 0.0
+    # --- Pitt-Peters geometry in wind axes (inputs only) ---
+    mux = vx * inv_or
+    muy = vy * inv_or
+    muz = vz * inv_or
+    mu = math.sqrt(mux * mux + muy * muy)
+    if mu > 1e-9:
+        cw = mux / mu
+        sw = muy / mu
+    else:
+        cw = 1.0
+        sw = 0.0
+    ln = l0 - muz
+    vt = math.sqrt(mu * mu + ln * ln)
+    if vt < 1e-6:
+        vt = 1e-6
+    vm = (mu * mu + ln * (ln + l0)) / vt
+    if vm < 1e-6:
+        vm = 1e-6
+    chi = math.atan2(mu, ln)
+    X = math.tan(0.5 * min(chi, 0.5 * math.pi))
+    # shaft -> wind: [l0, l1s, l1c] and the forcing [CT, -CL, -CM]
+    l1s_w = l1s * cw + l1c * sw
+    l1c_w = l1c * cw - l1s * sw
+    # Lt^-1 for the (0, 2) block [[1/2, -kX], [kX, 2(1-X^2)]] and the (1, 1) entry
+    kx = _K_PP * X
+    det = (1.0 - X * X) + kx * kx
+    i00 = 2.0 * (1.0 - X * X) / det
+    i02 = kx / det
+    i20 = -kx / det
+    i22 = 0.5 / det
+    i11 = 1.0 / (2.0 * (1.0 + X * X))
+    # thrust in equilibrium with the inflow state (the steady Pitt-Peters relation)
+    g0 = vt * (i00 * l0 + i02 * l1c_w)
+    area_q = rho * math.pi * R * R * OR * OR
+    if area_q < 1e-12:
+        area_q = 1e-12
+
+    # --- elastic (dynamic) twist, GenHel: tip twist = K(Veq) x blade load, the load taken
+    # from the inflow state (filtered by the inflow dynamics, as GenHel filters it) ---
+    th_dt_tip = 0.0
+    if geom[G_DT_ON] > 0.0:
+        veq_kt = math.sqrt(vx * vx + vy * vy + vz * vz) * math.sqrt(rho / geom[G_DT_RHO0]) / KT_M_S
+        kdt = geom[G_DT_K0] + geom[G_DT_K1] * veq_kt
+        kdt = min(max(kdt, geom[G_DT_KMIN]), geom[G_DT_KMAX])  # rad per N
+        th_dt_tip = kdt * g0 * area_q / 4.0
+
     half_rho_c = 0.5 * rho * chord * OR * OR * R  # x (nondim velocity)^2 x d(r/R) -> N
 
     for ib in range(4):
@@ -309,7 +370,7 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
                 utr = 1e-9
             cg = abs(ut) / utr
             utot = math.sqrt(utr2 + up * up)
-            th = theta_b + seg_twist[j]
+            th = theta_b + seg_twist[j] + th_dt_tip * seg_dt_mode[j]
             tth = math.tan(th)
             alpha_y = _R2D * math.atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
             mach = math.sqrt(ut * ut + up * up) * OR / a_sound
@@ -447,51 +508,17 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
     Mz += MAz
 
     # --- rotor coefficients (aerodynamic loads only) ---
-    area_q = rho * math.pi * R * R * OR * OR
-    if area_q < 1e-12:
-        area_q = 1e-12
     thrust = -FAz
     ct = thrust / area_q
     c_l = MAx / (area_q * R)
     c_m = MAy / (area_q * R)
     q_aero = MAz
 
-    # --- Pitt-Peters in wind axes ---
-    mux = vx * inv_or
-    muy = vy * inv_or
-    muz = vz * inv_or
-    mu = math.sqrt(mux * mux + muy * muy)
-    if mu > 1e-9:
-        cw = mux / mu
-        sw = muy / mu
-    else:
-        cw = 1.0
-        sw = 0.0
-    ln = l0 - muz
-    vt = math.sqrt(mu * mu + ln * ln)
-    if vt < 1e-6:
-        vt = 1e-6
-    vm = (mu * mu + ln * (ln + l0)) / vt
-    if vm < 1e-6:
-        vm = 1e-6
-    chi = math.atan2(mu, ln)
-    X = math.tan(0.5 * min(chi, 0.5 * math.pi))
-    # shaft -> wind: [l0, l1s, l1c] and the forcing [CT, -CL, -CM]
-    l1s_w = l1s * cw + l1c * sw
-    l1c_w = l1c * cw - l1s * sw
+    # --- Pitt-Peters rates: forcing [CT, -CL, -CM] rotated to wind axes ---
     fs = -c_l
     fc = -c_m
     fs_w = fs * cw + fc * sw
     fc_w = fc * cw - fs * sw
-    # Lt^-1 for the (0, 2) block [[1/2, -kX], [kX, 2(1-X^2)]] and the (1, 1) entry
-    kx = _K_PP * X
-    det = (1.0 - X * X) + kx * kx
-    i00 = 2.0 * (1.0 - X * X) / det
-    i02 = kx / det
-    i20 = -kx / det
-    i22 = 0.5 / det
-    i11 = 1.0 / (2.0 * (1.0 + X * X))
-    g0 = vt * (i00 * l0 + i02 * l1c_w)
     g1 = vm * i11 * l1s_w
     g2 = vm * (i20 * l0 + i22 * l1c_w)
     ld0 = omega * _MINV0 * (ct - g0)

@@ -8,12 +8,13 @@ Sources: ``plant_sim/data/uh60_rotor.toml`` (every number tagged, uh60.md sectio
 ``load_rotor(path=None) -> RotorData``; ``RotorData.packed`` is the tuple passed as the
 trailing arguments of :func:`plant_sim.uh60.main_rotor.main_rotor_kernel`::
 
-    packed = (geom, seg_r, seg_dr, seg_twist, cl_small, cd_small, cl_full, cd_full)
+    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, cl_small, cd_small, cl_full, cd_full)
 
 - ``geom`` (float64, ``N_GEOM``): scalars, SI, indices ``G_*`` below.
 - ``seg_r`` (N,): segment mid radius r/R measured from the shaft (equal annulus area
   from (e + spar)/R to 1, mid point at the area centre); ``seg_dr`` (N,): widths (of R);
-  ``seg_twist`` (N,): twist at ``seg_r`` (rad).
+  ``seg_twist`` (N,): twist at ``seg_r`` (rad); ``seg_dt_mode`` (N,): elastic-twist mode
+  shape 0.28 + 0.72 sin(pi/2 (r - e)/R) [JGH] (tip twist x mode = segment twist).
 - ``cl_small``/``cd_small`` (11, 33): rows Mach 0..1 step 0.1, columns alpha -32..32 deg
   step 2; ``cl_full``/``cd_full`` (181,): alpha -180..180 deg step 2. The grid origins and
   steps are in ``geom`` (checked uniform on load).
@@ -43,7 +44,9 @@ FT = 0.3048  # m per ft (exact)
 IN = 0.0254  # m per in (exact)
 LB = 0.45359237  # kg per lb (mass, exact)
 SLUG = 14.593902937  # kg per slug
-RHO0_KG_M3 = 1.225  # ISA sea-level density, for the nominal Lock number
+LBF = 4.4482216152605  # N per lbf (exact)
+KT_M_S = 1852.0 / 3600.0  # m/s per kt (exact)
+RHO0_KG_M3 = 1.225  # ISA sea-level density: nominal Lock number, equivalent airspeed
 
 # indices into geom
 G_NB = 0  # number of blades (4)
@@ -71,7 +74,13 @@ G_MSD = 21  # small-alpha table: Mach step
 G_AF0 = 22  # full-range table: alpha origin (deg)
 G_AFD = 23  # full-range table: alpha step (deg)
 G_AMAX = 24  # |alpha| limit of the small-alpha table (deg)
-N_GEOM = 25
+G_DT_ON = 25  # 1.0: elastic (dynamic) twist on
+G_DT_K0 = 26  # tip twist gain K = K0 + K1 Veq(kt), clamped to [KMIN, KMAX] (rad/N)
+G_DT_K1 = 27  # (rad/N per kt)
+G_DT_KMIN = 28
+G_DT_KMAX = 29
+G_DT_RHO0 = 30  # sea-level density of the equivalent airspeed (kg/m^3)
+N_GEOM = 31
 
 
 @dataclass(frozen=True)
@@ -121,6 +130,21 @@ class MainRotorParams:
     )
     lift_slope_nominal_per_rad: float = field(
         default=5.73, metadata=spec("1/rad", 1.0, 10.0, "nominal lift slope (Lock number)")
+    )
+    dynamic_twist: bool = field(
+        default=False, metadata=spec("", None, None, "elastic twist proportional to blade load")
+    )
+    dyn_twist_k0_deg_per_lb: float = field(
+        default=1.4e-4, metadata=spec("deg/lb", -0.01, 0.01, "tip twist gain at 0 kt")
+    )
+    dyn_twist_k1_deg_per_lb_kt: float = field(
+        default=-4.4e-6, metadata=spec("deg/lb/kt", -1e-3, 1e-3, "tip twist gain slope")
+    )
+    dyn_twist_k_limits_deg_per_lb: tuple[float, float] = field(
+        default=(-5.2e-4, -3.0e-4), metadata=spec("deg/lb", -0.01, 0.01, "tip gain clamp")
+    )
+    dyn_twist_mode: tuple[float, float] = field(
+        default=(0.28, 0.72), metadata=spec("", -2.0, 2.0, "mode a + b sin(pi/2 (r - e)/R)")
     )
 
 
@@ -312,5 +336,16 @@ def load_rotor(path: str | Path | None = None, tables: str | Path | None = None)
     geom[G_AF0], geom[G_AFD] = af0, afd
     geom[G_AMAX] = min(-alpha_s[0], alpha_s[-1])
 
-    packed = (geom, seg_r, seg_dr, seg_twist, cl_s, cd_s, cl_f, cd_f)
+    geom[G_DT_ON] = 1.0 if p.dynamic_twist else 0.0
+    d2r_per_lbf = math.radians(1.0) / LBF
+    geom[G_DT_K0] = p.dyn_twist_k0_deg_per_lb * d2r_per_lbf
+    geom[G_DT_K1] = p.dyn_twist_k1_deg_per_lb_kt * d2r_per_lbf
+    geom[G_DT_KMIN] = min(p.dyn_twist_k_limits_deg_per_lb) * d2r_per_lbf
+    geom[G_DT_KMAX] = max(p.dyn_twist_k_limits_deg_per_lb) * d2r_per_lbf
+    geom[G_DT_RHO0] = RHO0_KG_M3
+    # mode shape over the span measured from the hinge, as [JGH] evaluates it
+    a_m, b_m = p.dyn_twist_mode
+    seg_dt_mode = a_m + b_m * np.sin(0.5 * math.pi * (seg_r - e / R))
+
+    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, cl_s, cd_s, cl_f, cd_f)
     return RotorData(params=p, packed=packed)

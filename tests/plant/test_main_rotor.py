@@ -12,6 +12,7 @@ flap frequencies nu Omega and Omega (nu -+ 1) in multiblade coordinates, hub mom
 from __future__ import annotations
 
 import math
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -205,7 +206,7 @@ def test_yawed_flow_transform_is_identity_unyawed_and_continuous():
 
 def test_section_coefficients_follow_the_tables(rotor):
     geom, *_rest = rotor.packed
-    cl_s, cd_s, cl_f, cd_f = rotor.packed[4:8]
+    cl_s, cd_s, cl_f, cd_f = rotor.packed[5:9]
     # a table node (alpha 4 deg = column 18, Mach 0.3 = row 3): exact, plus delta CD on CD
     cl, cd = section_coeffs(4.0, 1.0, 0.3, geom, cl_s, cd_s, cl_f, cd_f)
     assert cl == pytest.approx(cl_s[3, 18], abs=1e-12)
@@ -404,6 +405,21 @@ def test_hover_inflow_against_momentum_theory(rotor):
         # coning of a few degrees: Lock-number estimate gamma/8 (theta_75 - 4/3 lambda)
         # - weight term, about 3 deg
         assert 2.0 <= math.degrees(b0) <= 4.5
+
+
+def test_elastic_twist_option_raises_the_hover_collective(rotor, tmp_path: Path):
+    # GenHel's elastic twist (uh60.md 2.3 [JGH]): tip twist K F_b with K = -3e-4 deg/lb in
+    # hover and F_b = W/4 = 4000 lb, i.e. -1.2 deg at the tip; thrust-weighted over the mode
+    # shape (0.28 + 0.72 sin, ~0.9 outboard) the collective rises by about 1.1 deg. The band
+    # 0.8-1.4 deg allows for the mode weighting (r^2 versus the actual lift distribution).
+    text = (resources.files("plant_sim") / "data" / "uh60_rotor.toml").read_text()
+    toml = tmp_path / "rotor_dt.toml"
+    toml.write_text(text.replace("dynamic_twist = false", "dynamic_twist = true"))
+    rotor_dt = load_rotor(toml)
+    assert rotor_dt.params.dynamic_twist and not rotor.params.dynamic_twist
+    th_off = _hover_trim(rotor, 1.225)[0]
+    th_on = _hover_trim(rotor_dt, 1.225)[0]
+    assert 0.8 <= math.degrees(th_on - th_off) <= 1.4
 
 
 def test_hover_signs_and_magnitudes(rotor):
