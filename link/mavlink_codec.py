@@ -52,6 +52,7 @@ import os
 import struct
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 # pymavlink reads these at import time (mavutil): MAVLink 2, common dialect (mavlink_zenoh.md
 # TL;DR). The codec itself imports the v20 common module directly.
@@ -80,7 +81,25 @@ FTP_OP_OPEN_FILE_RO = 4
 FTP_ERR_UNKNOWN_COMMAND = 7
 FTP_ERR_FILE_NOT_FOUND = 10
 _FTP_HDR = struct.Struct("<HBBBBBBI")  # seq, session, opcode, size, req_opcode, burst, pad, offset
-_NAN_COV = [math.nan] + [0.0] * 20
+_NAN_COV = (math.nan,) + (0.0,) * 20
+_ZEROS49 = (0.0,) * 49
+_ZEROS11 = (0.0,) * 11
+_ODO = mavlink.MAVLink_odometry_message
+_DFA = mavlink.MAVLink_debug_float_array_message
+_HAC = mavlink.MAVLink_hil_actuator_controls_message
+_OWN_NAME = b"aar_own"
+_HDR_V2 = struct.Struct("<BBBBBBBHB")
+_CRC = struct.Struct("<H")
+_V1, _V2 = 0xFE, 0xFD
+
+
+def _crc(body: bytes | bytearray, crc_extra: int) -> int:
+    """MAVLink CRC over everything after the magic, then crc_extra (pymavlink's x25crc)."""
+    c = mavlink.x25crc(bytes(body[1:]))
+    c.accumulate(bytes((crc_extra,)))
+    return int(c.crc)
+
+
 _F32 = struct.Struct("<f")
 # WGS-84 (NIMA TR8350.2): semi-major axis and first eccentricity squared.
 _WGS84_A = 6378137.0
@@ -337,52 +356,84 @@ class MavlinkEncoder:
 
     # -- HIL link -----------------------------------------------------------------------
 
+    def _fast(self, cls: type[mavlink.MAVLink_message], payload: bytes) -> bytes:
+        """MAVLink 2 framing done here for the hot HIL messages (same bytes as pymavlink's
+        ``pack``: trailing zero bytes trimmed, CRC-16/MCRF4XX with the message's crc_extra;
+        a test checks byte equality), at a quarter of the cost."""
+        plen = len(payload)
+        while plen > 1 and payload[plen - 1] == 0:
+            plen -= 1
+        mav = self._mav
+        msg_id = cls.id
+        body = (
+            _HDR_V2.pack(
+                _V2,
+                plen,
+                0,
+                0,
+                mav.seq,
+                mav.srcSystem,
+                mav.srcComponent,
+                msg_id & 0xFFFF,
+                msg_id >> 16,
+            )
+            + payload[:plen]
+        )
+        mav.seq = (mav.seq + 1) % 256
+        return body + _CRC.pack(_crc(body, cls.crc_extra))
+
     def own_ship(self, s: OwnShipState, origin_N_m: Sequence[float] = (0.0, 0.0, 0.0)) -> bytes:
         """OwnShipState -> ODOMETRY + DEBUG_FLOAT_ARRAY (one datagram; see module doc)."""
-        p = s.p_N_m
-        odo = mavlink.MAVLink_odometry_message(
+        p, v, w = s.p_N_m, s.v_N_m_s, s.omega_B_rad_s
+        odo = _ODO.unpacker.pack(  # wire order: common.xml fields sorted by type size
             s.time_us,
-            mavlink.MAV_FRAME_LOCAL_NED,
-            mavlink.MAV_FRAME_LOCAL_NED,
             p[0] - origin_N_m[0],
             p[1] - origin_N_m[1],
             p[2] - origin_N_m[2],
-            list(euler_to_quat(s.euler_rad)),
-            s.v_N_m_s[0],
-            s.v_N_m_s[1],
-            s.v_N_m_s[2],
-            s.omega_B_rad_s[0],
-            s.omega_B_rad_s[1],
-            s.omega_B_rad_s[2],
-            _NAN_COV,
-            _NAN_COV,
+            *euler_to_quat(s.euler_rad),
+            v[0],
+            v[1],
+            v[2],
+            w[0],
+            w[1],
+            w[2],
+            *_NAN_COV,
+            *_NAN_COV,
+            mavlink.MAV_FRAME_LOCAL_NED,
+            mavlink.MAV_FRAME_LOCAL_NED,
             0,
             mavlink.MAV_ESTIMATOR_TYPE_MOCAP,
             100,
         )
         step = s.step & 0xFFFFFFFF
-        data = [float(step & 0xFFFF), float(step >> 16), *s.a_N_m_s2, *s.v_air_B_m_s]
-        data.append(s.rotor_speed_rad_s)
-        data.extend([0.0] * (58 - len(data)))
-        extra = mavlink.MAVLink_debug_float_array_message(
-            s.time_us, OWNSHIP_EXTRAS_NAME.encode(), OWNSHIP_EXTRAS_VERSION, data
+        extra = _DFA.unpacker.pack(
+            s.time_us,
+            OWNSHIP_EXTRAS_VERSION,
+            _OWN_NAME,
+            float(step & 0xFFFF),
+            float(step >> 16),
+            *s.a_N_m_s2,
+            *s.v_air_B_m_s,
+            s.rotor_speed_rad_s,
+            *_ZEROS49,
         )
-        return self.pack(odo) + self.pack(extra)
+        return self._fast(_ODO, odo) + self._fast(_DFA, extra)
 
     def actuators(self, c: ActuatorCommand, *, armed: bool = True, lockstep: bool = True) -> bytes:
         """ActuatorCommand -> HIL_ACTUATOR_CONTROLS (channels and flags: module doc)."""
-        controls = [
+        flags = (LOCKSTEP_FLAG if lockstep else 0) | ((c.step & 0xFFFFFFFF) << 32)
+        payload = _HAC.unpacker.pack(
+            c.time_us,
+            flags,
             (c.lat_pct - 50.0) / 50.0,
             (c.lon_pct - 50.0) / 50.0,
             c.col_pct / 100.0,
             (c.ped_pct - 50.0) / 50.0,
             c.throttle_pct / 100.0,
-        ] + [0.0] * 11
-        flags = (LOCKSTEP_FLAG if lockstep else 0) | ((c.step & 0xFFFFFFFF) << 32)
-        msg = mavlink.MAVLink_hil_actuator_controls_message(
-            c.time_us, controls, MODE_ARMED if armed else MODE_DISARMED, flags
+            *_ZEROS11,
+            MODE_ARMED if armed else MODE_DISARMED,
         )
-        return self.pack(msg)
+        return self._fast(_HAC, payload)
 
     def statustext(self, text: str, severity: int = mavlink.MAV_SEVERITY_INFO) -> bytes:
         """STATUSTEXT; text longer than 50 chars is sent in 50-char chunks sharing an id
@@ -692,7 +743,7 @@ class DecoderCounts:
         return self.bad_crc + self.truncated + self.malformed + self.unknown_id + self.unpaired
 
 
-_V1, _V2 = 0xFE, 0xFD
+_FAST_CLASSES: dict[int, Any] = {cls.id: cls for cls in (_ODO, _DFA, _HAC)}
 
 
 class MavlinkDecoder:
@@ -706,9 +757,10 @@ class MavlinkDecoder:
     ``feed`` keeps an incomplete tail for the next call (a byte stream);
     ``feed_datagram`` treats its input as self-contained (UDP: use this one, so a corrupt
     datagram can never delay the next good one): an incomplete tail is counted as truncated
-    and dropped; ``flush()`` does the same for a stream's end. ``on_frame(raw)`` is called with the bytes of every CRC-valid
-    frame of a known type (for a .tlog). Own-ship state needs both of its frames (ODOMETRY
-    then DEBUG_FLOAT_ARRAY "aar_own" with the same time_usec from the same source).
+    and dropped; ``flush()`` does the same for a stream's end. ``on_frame(raw)`` is called
+    with the bytes of every CRC-valid frame of a known type (for a .tlog). Own-ship state
+    needs both of its frames (ODOMETRY then DEBUG_FLOAT_ARRAY "aar_own" with the same
+    time_usec from the same source).
     """
 
     def __init__(
@@ -720,13 +772,15 @@ class MavlinkDecoder:
         self._mav = mavlink.MAVLink(None)
         self._buf = bytearray()
         self._on_frame = on_frame
-        self._pending_odo: dict[tuple[int, int], mavlink.MAVLink_odometry_message] = {}
+        self._pending_odo: dict[tuple[int, int], tuple[Any, ...]] = {}
         self._next_seq: dict[tuple[int, int], int] = {}
         self._c = dict.fromkeys(DecoderCounts.__slots__, 0)
+        self._fast: dict[int, Callable[[tuple[Any, ...], int, int], Decoded | None]] = {
+            _ODO.id: self._odometry,
+            _DFA.id: self._extras,
+            _HAC.id: _actuators,
+        }
         self._handlers: dict[int, Callable[[mavlink.MAVLink_message, int, int], Decoded | None]] = {
-            mavlink.MAVLINK_MSG_ID_ODOMETRY: self._odometry,
-            mavlink.MAVLINK_MSG_ID_DEBUG_FLOAT_ARRAY: self._extras,
-            mavlink.MAVLINK_MSG_ID_HIL_ACTUATOR_CONTROLS: _actuators,
             mavlink.MAVLINK_MSG_ID_HEARTBEAT: _heartbeat,
             mavlink.MAVLINK_MSG_ID_STATUSTEXT: _statustext,
             mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT: _named_value_float,
@@ -791,9 +845,14 @@ class MavlinkDecoder:
     def _frame(self, frame: bytearray, out: list[Decoded]) -> bool:
         """Decode one delimited frame; False if it was rejected (caller resyncs)."""
         c = self._c
-        if frame[0] == _V2 and frame[2] & ~1:
+        v2 = frame[0] == _V2
+        if v2 and frame[2] & ~1:
             c["malformed"] += 1
             return False
+        msg_id = frame[7] | frame[8] << 8 | frame[9] << 16 if v2 else frame[5]
+        fast = self._fast.get(msg_id)
+        if fast is not None:
+            return self._fast_frame(frame, v2, msg_id, fast, out)
         try:
             msg = self._mav.decode(frame)
         except mavlink.MAVError as exc:
@@ -805,23 +864,64 @@ class MavlinkDecoder:
         if isinstance(msg, mavlink.MAVLink_unknown):
             c["unknown_id"] += 1
             return False
-        c["frames"] += 1
         hdr = msg.get_header()
-        src = (hdr.srcSystem, hdr.srcComponent)
-        exp = self._next_seq.get(src)
-        if exp is not None and hdr.seq != exp:
-            c["seq_lost"] += (hdr.seq - exp) % 256
-        self._next_seq[src] = (hdr.seq + 1) % 256
-        if self._on_frame is not None:
-            self._on_frame(bytes(frame))
-        handler = self._handlers.get(msg.get_msgId())
+        self._accept(frame, hdr.srcSystem, hdr.srcComponent, hdr.seq)
+        handler = self._handlers.get(msg_id)
         if handler is None:
             c["unhandled"] += 1
             return True
         try:
             rec = handler(msg, hdr.srcSystem, hdr.srcComponent)
         except (ValueError, TypeError, IndexError, OverflowError):
-            rec = None
+            c["malformed"] += 1
+            return True
+        if rec is not None:
+            c["records"] += 1
+            out.append(rec)
+        return True
+
+    def _accept(self, frame: bytearray, sys: int, comp: int, seq: int) -> None:
+        """Book-keeping of a CRC-valid frame: counts, sequence gaps, the raw-frame hook."""
+        self._c["frames"] += 1
+        src = (sys, comp)
+        exp = self._next_seq.get(src)
+        if exp is not None and seq != exp:
+            self._c["seq_lost"] += (seq - exp) % 256
+        self._next_seq[src] = (seq + 1) % 256
+        if self._on_frame is not None:
+            self._on_frame(bytes(frame))
+
+    def _fast_frame(
+        self,
+        frame: bytearray,
+        v2: bool,
+        msg_id: int,
+        handler: Callable[[tuple[Any, ...], int, int], Decoded | None],
+        out: list[Decoded],
+    ) -> bool:
+        """The hot HIL messages: CRC check and ``struct`` unpack here, no message objects."""
+        c = self._c
+        cls = _FAST_CLASSES[msg_id]
+        sig = 13 if v2 and frame[2] & 1 else 0
+        end = len(frame) - 2 - sig
+        if _CRC.unpack_from(frame, end)[0] != _crc(frame[:end], cls.crc_extra):
+            c["bad_crc"] += 1
+            return False
+        hdr = 10 if v2 else 6
+        payload = bytes(frame[hdr:end])
+        size = cls.unpacker.size
+        if len(payload) > size:
+            c["malformed"] += 1
+            return False
+        if v2:
+            seq, sys, comp = frame[4], frame[5], frame[6]
+        else:
+            seq, sys, comp = frame[2], frame[3], frame[4]
+        self._accept(frame, sys, comp, seq)
+        fields = cls.unpacker.unpack(payload + bytes(size - len(payload)))
+        try:
+            rec = handler(fields, sys, comp)
+        except (ValueError, TypeError, IndexError, OverflowError):
             c["malformed"] += 1
             return True
         if rec is not None:
@@ -830,55 +930,48 @@ class MavlinkDecoder:
         return True
 
     # own-ship pairing ------------------------------------------------------------------
-    def _odometry(self, m: mavlink.MAVLink_odometry_message, sys: int, comp: int) -> None:
+    # ODOMETRY wire tuple: time_usec, x, y, z, q[4], vx, vy, vz, p, q, r, cov[21], cov[21],
+    # frame_id, child_frame_id, reset_counter, estimator_type, quality.
+    # DEBUG_FLOAT_ARRAY wire tuple: time_usec, array_id, name, data[58].
+    def _odometry(self, f: tuple[Any, ...], sys: int, comp: int) -> None:
         if (sys, comp) in self._pending_odo:
             self._c["unpaired"] += 1
-        self._pending_odo[(sys, comp)] = m
+        self._pending_odo[(sys, comp)] = f
         return None
 
-    def _extras(
-        self, m: mavlink.MAVLink_debug_float_array_message, sys: int, comp: int
-    ) -> OwnShipState | None:
-        if _s(m.name) != OWNSHIP_EXTRAS_NAME:
+    def _extras(self, f: tuple[Any, ...], sys: int, comp: int) -> OwnShipState | None:
+        if _s(f[2]) != OWNSHIP_EXTRAS_NAME:
             self._c["unhandled"] += 1
             return None
         odo = self._pending_odo.pop((sys, comp), None)
-        if odo is None or odo.time_usec != m.time_usec or m.array_id != OWNSHIP_EXTRAS_VERSION:
+        if odo is None or odo[0] != f[0] or f[1] != OWNSHIP_EXTRAS_VERSION:
             self._c["unpaired"] += 1
             return None
-        s = own_ship_from_frames(odo, m, self._origin)
+        s = _own_ship(odo, f[3:12], self._origin)
         if s is None:
             self._c["malformed"] += 1
         return s
 
 
-def own_ship_from_frames(
-    odo: mavlink.MAVLink_odometry_message,
-    extra: mavlink.MAVLink_debug_float_array_message,
-    origin_N_m: Sequence[float] = (0.0, 0.0, 0.0),
+def _own_ship(
+    odo: tuple[Any, ...], d: tuple[float, ...], origin: tuple[float, float, float]
 ) -> OwnShipState | None:
-    """Assemble an OwnShipState from its two pymavlink messages (None if any number is not
-    finite or the step halves are not integers); ``origin_N_m`` is added back to the
-    float32 positions in float64."""
-    d = list(extra.data) + [0.0] * 58
+    """Assemble an OwnShipState from the two wire tuples (None if a number is not finite or
+    the step halves are not integers); the origin is added back in float64."""
+    nums = odo[1:14] + d
+    if not _finite(nums):
+        return None
     lo, hi = d[0], d[1]
-    nums = [odo.x, odo.y, odo.z, *odo.q, odo.vx, odo.vy, odo.vz]
-    nums += [odo.rollspeed, odo.pitchspeed, odo.yawspeed, *d[:9]]
-    if (
-        not _finite(nums)
-        or lo != int(lo)
-        or hi != int(hi)
-        or not (0 <= lo < 65536 and 0 <= hi < 65536)
-    ):
+    if lo != int(lo) or hi != int(hi) or not (0 <= lo < 65536 and 0 <= hi < 65536):
         return None
     return OwnShipState(
-        time_us=int(odo.time_usec),
+        time_us=int(odo[0]),
         step=int(lo) | (int(hi) << 16),
-        p_N_m=(odo.x + origin_N_m[0], odo.y + origin_N_m[1], odo.z + origin_N_m[2]),
-        v_N_m_s=(odo.vx, odo.vy, odo.vz),
+        p_N_m=(odo[1] + origin[0], odo[2] + origin[1], odo[3] + origin[2]),
+        v_N_m_s=(odo[8], odo[9], odo[10]),
         a_N_m_s2=(d[2], d[3], d[4]),
-        euler_rad=quat_to_euler(odo.q),
-        omega_B_rad_s=(odo.rollspeed, odo.pitchspeed, odo.yawspeed),
+        euler_rad=quat_to_euler(odo[4:8]),
+        omega_B_rad_s=(odo[11], odo[12], odo[13]),
         v_air_B_m_s=(d[5], d[6], d[7]),
         rotor_speed_rad_s=d[8],
     )
@@ -903,15 +996,14 @@ def quantize_own_ship(
 # --------------------------------------------------------------------------- handlers
 
 
-def _actuators(
-    m: mavlink.MAVLink_hil_actuator_controls_message, sys: int, comp: int
-) -> ActuatorFrame | None:
-    u = m.controls
-    if not _finite(u[:5]):
+def _actuators(f: tuple[Any, ...], sys: int, comp: int) -> ActuatorFrame:
+    # HIL_ACTUATOR_CONTROLS wire tuple: time_usec, flags, controls[16], mode
+    u = f[2:7]
+    if not _finite(u):
         raise ValueError("non-finite actuator channel")
-    flags = int(m.flags)
+    flags = int(f[1])
     cmd = ActuatorCommand(
-        time_us=int(m.time_usec),
+        time_us=int(f[0]),
         step=flags >> 32,
         lat_pct=50.0 + 50.0 * u[0],
         lon_pct=50.0 + 50.0 * u[1],
@@ -921,7 +1013,7 @@ def _actuators(
     )
     return ActuatorFrame(
         cmd=cmd,
-        armed=bool(m.mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED),
+        armed=bool(f[18] & mavlink.MAV_MODE_FLAG_SAFETY_ARMED),
         lockstep=bool(flags & LOCKSTEP_FLAG),
     )
 

@@ -338,13 +338,13 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
     ]
 
     def zhead(magic: str, flags: str) -> list[tuple[str, ...]]:
-        out = []
+        out: list[tuple[str, ...]] = []
         for f, t, u, fr, c in head:
             c = {"magic": magic, "flags": flags}.get(f, c)
             out.append((f, t, u, fr, str(c)))
         return out
 
-    vec = [
+    vec: list[tuple[str, ...]] = [
         (f"{name}[{i}]", "f64", unit, "NED", f"drogue {what}")
         for name, unit, what in (
             ("p_N_m", "m", "position"),

@@ -203,13 +203,14 @@ class TankerPublisher:
 
     def drogue_matched(self) -> bool:
         """True once at least one subscriber matches the drogue key."""
-        return bool(self._drogue.matching_status.matching)
+        status: object = self._drogue.matching_status  # MatchingStatus (the stub says bool)
+        return bool(getattr(status, "matching", status))
 
     def close(self) -> None:
-        self._drogue.undeclare()
-        self._event.undeclare()
+        self._drogue.undeclare()  # type: ignore[no-untyped-call]
+        self._event.undeclare()  # type: ignore[no-untyped-call]
         if self._own:
-            self._session.close()
+            self._session.close()  # type: ignore[no-untyped-call]
 
     def __enter__(self) -> TankerPublisher:
         return self
@@ -302,9 +303,9 @@ class _Subscriber:
         return self._session
 
     def close(self) -> None:
-        self._sub.undeclare()
+        self._sub.undeclare()  # type: ignore[no-untyped-call]
         if self._own:
-            self._session.close()
+            self._session.close()  # type: ignore[no-untyped-call]
 
     def __enter__(self) -> _Subscriber:
         return self
@@ -327,8 +328,9 @@ class DrogueSubscriber(_Subscriber):
         return st, pub, rx
 
     def _store(self, item: object) -> None:
-        st, pub, rx = item  # type: ignore[misc]
-        self._latest = DrogueSample(st, pub, rx, self._valid)
+        assert isinstance(item, tuple)
+        st, pub, rx = item
+        self._latest = DrogueSample(st, int(pub), int(rx), self._valid)
 
     def latest(self) -> DrogueSample | None:
         """The newest valid sample, or None before the first one."""

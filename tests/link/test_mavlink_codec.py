@@ -71,7 +71,9 @@ def test_own_ship_round_trip_and_precision(s):
             # float32, half an ulp; below the float32 normal range (1.2e-38) the absolute
             # error is at most that range, hence the floor.
             assert abs(a - b) <= abs(a) * 2.0**-24 + 1.2e-38
-    assert abs(s.rotor_speed_rad_s - r.rotor_speed_rad_s) <= s.rotor_speed_rad_s * 2.0**-24 + 1.2e-38
+    assert (
+        abs(s.rotor_speed_rad_s - r.rotor_speed_rad_s) <= s.rotor_speed_rad_s * 2.0**-24 + 1.2e-38
+    )
     # Attitude via a float32 quaternion: each component within 2^-25, which moves an angle by
     # ~1e-7 rad, amplified up to 1/cos(pitch) ~ 5.6 at |pitch| = 1.39 rad: 5e-6 rad bounds it.
     for a, b in zip(s.euler_rad, r.euler_rad, strict=True):
@@ -278,3 +280,42 @@ def test_euler_quaternion_identity_cases():
     assert mc.euler_to_quat((0.0, 0.0, 0.0)) == (1.0, 0.0, 0.0, 0.0)
     r, p, y = mc.quat_to_euler(mc.euler_to_quat((0.0, 0.0, math.pi / 2)))
     assert abs(y - math.pi / 2) < 1e-15 and abs(r) < 1e-15 and abs(p) < 1e-15
+
+
+def test_fast_framing_equals_pymavlink_pack_byte_for_byte():
+    s = OwnShipState(
+        123_456,
+        70_000,
+        (1234.5, -3.25, -1000.0),
+        (56.6, 0.1, -0.2),
+        (0.01, 0.0, -0.03),
+        (0.05, 0.03, 1.2),
+        (0.01, -0.02, 0.03),
+        (56.0, 1.0, 2.0),
+        27.0,
+    )
+    c = ActuatorCommand(5_000, 99, 50.5, 40.0, 60.0, 45.0, 100.0)
+    ours = mc.MavlinkEncoder(2, 1)
+    ref = mc.MavlinkEncoder(2, 1)
+    q = list(mc.euler_to_quat(s.euler_rad))
+    cov = [math.nan] + [0.0] * 20
+    odo = mavlink.MAVLink_odometry_message(
+        s.time_us, 1, 1, *s.p_N_m, q, *s.v_N_m_s, *s.omega_B_rad_s, cov, cov, 0, 6, 100
+    )
+    data = [70_000 & 0xFFFF, 70_000 >> 16, *s.a_N_m_s2, *s.v_air_B_m_s, 27.0] + [0.0] * 49
+    dfa = mavlink.MAVLink_debug_float_array_message(s.time_us, b"aar_own", 1, data)
+    assert ours.own_ship(s) == ref.pack(odo) + ref.pack(dfa)
+    u = [0.01, -0.2, 0.6, -0.1, 1.0] + [0.0] * 11
+    hac = mavlink.MAVLink_hil_actuator_controls_message(5_000, u, 129, 1 | (99 << 32))
+    assert ours.actuators(c) == ref.pack(hac)
+
+
+def test_signed_frames_decode_on_the_fast_path():
+    # a signing peer appends 13 bytes; we do not verify signatures (no key on this link)
+    mav = mavlink.MAVLink(None, 1, 1)
+    mav.signing.secret_key = bytes(32)
+    mav.signing.sign_outgoing = True
+    u = [0.0] * 16
+    raw = mavlink.MAVLink_hil_actuator_controls_message(7, u, 129, 1 | (3 << 32)).pack(mav)
+    (f,) = mc.decode_one(bytes(raw))
+    assert f.cmd.step == 3 and f.cmd.time_us == 7 and f.lockstep

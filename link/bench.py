@@ -1,0 +1,177 @@
+"""Link benchmarks: codec cost per own-ship datagram and zenoh one-way latency.
+
+``python -m link.bench codec [--n N]`` and ``python -m link.bench zenoh [--n N] [--hz HZ]
+[--same-process]``, JSON on stdout. Same ``register(p)`` / ``run(args)`` shape as the
+``aar bench`` targets, so ``tools/bench_cmd.py`` can list it as ``link``.
+
+The zenoh figure is publisher -> subscriber callback, one way, measured with the shared
+CLOCK_MONOTONIC: the tanker side in this process, the FCS side in a child process (as in
+SIL) unless ``--same-process``; both on loopback with free ports.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import socket
+import statistics
+import sys
+import time
+from typing import Any
+
+from link.messages import ActuatorCommand, DrogueState, OwnShipState
+from link.settings import ZenohSettings, load_settings
+
+
+def _pct(xs: list[float], q: float) -> float:
+    s = sorted(xs)
+    return s[min(len(s) - 1, int(q * len(s)))]
+
+
+def bench_codec(n: int) -> dict[str, Any]:
+    from link.mavlink_codec import MavlinkDecoder, MavlinkEncoder
+
+    enc, dec = MavlinkEncoder(2, 1), MavlinkDecoder()
+    s = OwnShipState(
+        0,
+        0,
+        (1234.5, 2.0, -1000.0),
+        (56.6, 0.1, 0.0),
+        (0.0, 0.1, 0.0),
+        (0.01, 0.05, 0.0),
+        (0.0, 0.0, 0.01),
+        (56.6, 0.0, 3.0),
+        27.0,
+    )
+    c = ActuatorCommand(0, 0, 50.0, 48.0, 55.0, 51.0, 100.0)
+    out: dict[str, Any] = {"n": n}
+    for name, make in (
+        ("own_ship", lambda k: enc.own_ship(s)),
+        ("actuators", lambda k: enc.actuators(c)),
+    ):
+        t_enc, t_dec = [], []
+        for k in range(n):
+            t0 = time.perf_counter_ns()
+            raw = make(k)
+            t1 = time.perf_counter_ns()
+            recs = dec.feed_datagram(raw)
+            t2 = time.perf_counter_ns()
+            assert len(recs) == 1
+            t_enc.append((t1 - t0) / 1e3)
+            t_dec.append((t2 - t1) / 1e3)
+        out[name] = {
+            "bytes": len(raw),
+            "encode_us_p50": round(statistics.median(t_enc), 2),
+            "decode_us_p50": round(statistics.median(t_dec), 2),
+            "encode_decode_us_p50": round(
+                statistics.median(a + b for a, b in zip(t_enc, t_dec, strict=True)), 2
+            ),
+            "encode_decode_us_p99": round(
+                _pct([a + b for a, b in zip(t_enc, t_dec, strict=True)], 0.99), 2
+            ),
+        }
+    return out
+
+
+def _free_tcp_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _subscriber_proc(z: ZenohSettings, n: int, conn: Any) -> None:
+    from link.zenoh_link import DrogueSubscriber
+
+    lat: list[int] = []
+    with DrogueSubscriber(z) as sub:
+        conn.send("ready")
+        seq = 0
+        deadline = time.monotonic() + 120.0
+        while len(lat) < n and time.monotonic() < deadline:
+            smp = sub.wait_newer(seq, 2.0)
+            if smp is None:
+                break
+            seq = smp.seq
+            lat.append(smp.latency_ns)
+        conn.send((lat, sub.counts.valid))
+
+
+def bench_zenoh(n: int, hz: int, same_process: bool) -> dict[str, Any]:
+    from link.zenoh_link import DrogueSubscriber, TankerPublisher
+
+    ep = f"tcp/127.0.0.1:{_free_tcp_port()}"
+    z = load_settings(overrides={"zenoh": {"tanker_listen": ep, "fcs_connect": ep}}).zenoh
+    period = 1.0 / hz
+    with TankerPublisher(z) as pub:
+        if same_process:
+            sub = DrogueSubscriber(z)
+            proc = None
+        else:
+            ctx = mp.get_context("spawn")
+            parent, child = ctx.Pipe()
+            proc = ctx.Process(target=_subscriber_proc, args=(z, n, child), daemon=True)
+            proc.start()
+            if not parent.poll(30.0):
+                raise RuntimeError("subscriber process did not start")
+            parent.recv()
+        t_end = time.monotonic() + 10.0
+        while not pub.drogue_matched() and time.monotonic() < t_end:
+            time.sleep(0.001)
+        time.sleep(0.05)
+        lat_ns: list[int] = []
+        nxt = time.monotonic()
+        for k in range(n + 50):  # deadline loop; the first 50 are warm-up
+            pub.publish_drogue(
+                DrogueState(k, (float(k), 0.0, -1000.0), (56.6, 0.0, 0.0), (0.0,) * 3)
+            )
+            if same_process:
+                smp = sub.wait_newer(k, 1.0)
+                if smp is not None and k >= 50:
+                    lat_ns.append(smp.latency_ns)
+            nxt += period
+            time.sleep(max(0.0, nxt - time.monotonic()))
+        if same_process:
+            sub.close()
+        else:
+            assert proc is not None
+            if parent.poll(30.0):
+                got, _ = parent.recv()
+                lat_ns = got[50:]
+            proc.join(10.0)
+            if proc.is_alive():
+                proc.terminate()
+    us = [x / 1e3 for x in lat_ns]
+    return {
+        "n": len(us),
+        "rate_hz": hz,
+        "processes": 1 if same_process else 2,
+        "one_way_us_p50": round(statistics.median(us), 1) if us else None,
+        "one_way_us_p99": round(_pct(us, 0.99), 1) if us else None,
+        "one_way_us_max": round(max(us), 1) if us else None,
+    }
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    p.add_argument("what", choices=["codec", "zenoh"], help="which figure")
+    p.add_argument("--n", type=int, default=2000, help="samples (default 2000)")
+    p.add_argument("--hz", type=int, default=200, help="zenoh publish rate (default 200)")
+    p.add_argument("--same-process", action="store_true", help="zenoh subscriber in this process")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.n < 1 or args.hz < 1:
+        print("link.bench: --n and --hz must be positive", file=sys.stderr)
+        return 2
+    if args.what == "codec":
+        res = bench_codec(args.n)
+    else:
+        res = bench_zenoh(args.n, args.hz, args.same_process)
+    print(json.dumps(res, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser(prog="python -m link.bench", description=__doc__)
+    register(ap)
+    sys.exit(run(ap.parse_args()))
