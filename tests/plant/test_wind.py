@@ -182,3 +182,29 @@ def test_bow_wave_pushes_the_drogue_off_the_probe():
     d = eq.drogue_T_m - base.eq.drogue_T_m
     assert d[2] < 0.0 and d[1] > 0.0
     assert np.linalg.norm(d) < 0.3
+
+
+def test_tanker_crabs_and_holds_its_track():
+    # DESIGN.md: in a crosswind the tanker holds its ground track and crabs, so its
+    # air-relative velocity lies along its body axis: heading = track - asin(w_c / V),
+    # ground speed V cos(crab). 1e-12: closed form, same arithmetic.
+    s = load_scenario("kc130j-110kt").with_overrides(crosswind_kt=5.0)
+    tp = tk.tanker_params(s)
+    wind = tk.steady_wind_N(s)
+    assert wind[1] > 0.0 and abs(wind[0]) < 1e-12  # north track: crosswind to the right = east
+    v = s.tanker.tas_m_s
+    crab = np.arcsin(wind[1] / v)
+    p, vel, a = tk.tow_point(10.0, tp, wind)
+    psi, vg = tk.heading_and_ground_speed(tp, wind)
+    assert abs(psi - (0.0 - crab)) < 1e-12
+    np.testing.assert_allclose(vel, [v * np.cos(crab), 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(a, 0.0, atol=0.0)
+    air = vel - wind
+    np.testing.assert_allclose(
+        air / np.linalg.norm(air), [np.cos(psi), np.sin(psi), 0.0], atol=1e-12
+    )
+    # tow point = reference point + body offset rotated by the heading; altitude from the TOML
+    bx, by, bz = s.tanker.tow_point_B_m
+    ref = np.array([vg * 10.0, 0.0, -s.tanker.alt_m])
+    off = np.array([np.cos(psi) * bx - np.sin(psi) * by, np.sin(psi) * bx + np.cos(psi) * by, bz])
+    np.testing.assert_allclose(p, ref + off, atol=1e-9)
