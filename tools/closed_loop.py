@@ -1,17 +1,23 @@
 """In-process closed loop: the full plant and the FCS cores wired directly, at the rates of
 DESIGN.md (plant 200 Hz, FCS 100 Hz, drogue telemetry 50 Hz). The same cores run in the SIL
-processes. (The lead writes ``fly_docking``; the result types here are the contract.)
+processes.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from link.messages import RefuelPhase
+
 from plant_sim.runs import RunDraw
 
 CONTROLLERS = ("standard", "probe")
+OMEGA_DOT_WINDOW_S = 0.06  # ~ one blade passage, 2 pi / (4 x 27 rad/s) = 0.058 s
 
 
 @dataclass(frozen=True)
@@ -41,6 +47,157 @@ class RunResult:
     history: dict[str, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
 
 
-def fly_docking(draw: RunDraw, controller: str, **options: object) -> RunResult:
-    """Fly run ``draw`` with ``controller`` ('standard' or 'probe'); see module doc."""
-    raise NotImplementedError("fly_docking is wired by the lead once the plant and FCS exist")
+def make_fcs(controller: str, **overrides: object):  # noqa: ANN201
+    """An FcsCore with the default parameters, ``controller`` selected."""
+    from fcs.core import FcsCore
+    from fcs.params import load_params
+    from link.params import ParamError
+
+    if controller not in CONTROLLERS:
+        raise ParamError("controller", f"unknown controller {controller!r} (known: "
+                         f"{', '.join(CONTROLLERS)})")
+    prm = load_params()
+    prm = dataclasses.replace(prm, outer=dataclasses.replace(prm.outer, controller=controller))
+    for pid, value in overrides.items():
+        prm = prm.set(pid, float(value))  # type: ignore[arg-type]
+    return FcsCore(params=prm)
+
+
+def fly_docking(
+    draw: RunDraw,
+    controller: str,
+    max_time_s: float | None = None,
+    scenario: str | None = None,
+    record: bool = True,
+    **fcs_params: object,
+) -> RunResult:
+    """Fly run ``draw`` with ``controller`` ('standard' or 'probe') in-process: PlantCore
+    and FcsCore wired directly, the plant stepping one FCS period per FCS step, the drogue
+    telemetry handed over on the steps the plant publishes it (50 Hz), exactly as the SIL
+    processes exchange them. ``fcs_params``: FCS parameter overrides by MAVLink param id.
+
+    delta_D = max_t ||xdd_D - xdd_D*|| with xdd_D* = 0 (the planned drogue moves at constant
+    velocity); delta_R = max_t ||(Rdd* - Rdd) xbar|| with Rdd* = 0 (constant planned
+    attitude), Rdd xbar = R ([wdot]x + [w]x[w]x) xbar from the plant's true rates, with wdot
+    the mean angular acceleration over the last ``OMEGA_DOT_WINDOW_S`` (one blade passage):
+    the individual-blade rotor shakes the airframe at 4/rev (17 Hz, about 2.5 rad/s^2, i.e.
+    ~25 m/s^2 at the probe tip but only ~2 mm of displacement), which is not the attitude
+    motion the paper's delta_R bounds; the window average removes it. e(t) from the plant's
+    truth and the FCS's planned closure. Both maxima are taken while the FCS tracks
+    (STATION_KEEP, APPROACH).
+    """
+    from plant_sim.plant import PlantConfig, PlantCore
+
+    t_wall = time.perf_counter()
+    cfg_kw: dict[str, object] = {}
+    if max_time_s is not None:
+        cfg_kw["max_time_s"] = float(max_time_s)
+    if scenario is not None:
+        cfg_kw["scenario"] = scenario
+    plant = PlantCore(PlantConfig(**cfg_kw))  # type: ignore[arg-type]
+    fcs = make_fcs(controller, **fcs_params)
+    own, drogue = plant.reset(draw)
+    dt = plant.config.fcs_period_us * 1e-6
+    xbar = np.asarray(fcs.params.probe.xbar_B_m, dtype=float)
+    hist: dict[str, list] = {k: [] for k in ("t_s", "e_m", "e_dot_m_s", "p_PD_N_m",
+                                             "a_D_N_m_s2", "rdd_xbar_N_m_s2", "euler_rad",
+                                             "u_pct", "phase")}
+    d_D = d_R = e_max = 0.0
+    n_win = max(1, round(OMEGA_DOT_WINDOW_S / dt))
+    omegas: list[np.ndarray] = []
+    event = None
+    pending_drogue: object = drogue
+    while True:
+        cmd, tel = fcs.step(own, pending_drogue, dt)  # type: ignore[arg-type]
+        info = plant.info
+        assert info is not None
+        omegas.append(plant.x[3:6].copy())
+        if len(omegas) > n_win + 1:
+            omegas.pop(0)
+        wdot = (omegas[-1] - omegas[0]) / ((len(omegas) - 1) * dt) if len(omegas) > 1 else None
+        rdd = _rdd_xbar(plant, xbar, wdot)
+        e_true = np.asarray(tel.c_ref_N_m) - (info.p_probe_N - info.p_drogue_N)
+        tracking = tel.phase in (RefuelPhase.APPROACH, RefuelPhase.STATION_KEEP)
+        if tracking:
+            d_D = max(d_D, float(np.linalg.norm(info.a_drogue_N)))
+            d_R = max(d_R, float(np.linalg.norm(rdd)))
+            e_max = max(e_max, float(np.linalg.norm(e_true)))
+        if record:
+            hist["t_s"].append(plant.t_s)
+            hist["e_m"].append(e_true)
+            hist["e_dot_m_s"].append(tel.e_dot_N_m_s)
+            hist["p_PD_N_m"].append(info.p_probe_N - info.p_drogue_N)
+            hist["a_D_N_m_s2"].append(info.a_drogue_N)
+            hist["rdd_xbar_N_m_s2"].append(rdd)
+            hist["euler_rad"].append(own.euler_rad)
+            hist["u_pct"].append((cmd.lat_pct, cmd.lon_pct, cmd.col_pct, cmd.ped_pct))
+            hist["phase"].append(int(tel.phase))
+        if plant.done:
+            break
+        own, pending_drogue, event = plant.step(cmd)
+        if event is not None or plant.done:
+            if record:
+                info = plant.info
+                hist["t_s"].append(plant.t_s)
+                hist["e_m"].append(hist["e_m"][-1])
+                hist["e_dot_m_s"].append(hist["e_dot_m_s"][-1])
+                hist["p_PD_N_m"].append(info.p_probe_N - info.p_drogue_N)
+                hist["a_D_N_m_s2"].append(info.a_drogue_N)
+                hist["rdd_xbar_N_m_s2"].append(hist["rdd_xbar_N_m_s2"][-1])
+                hist["euler_rad"].append(own.euler_rad)
+                hist["u_pct"].append(hist["u_pct"][-1])
+                hist["phase"].append(hist["phase"][-1])
+            break
+    if event is not None:
+        err = np.asarray(event.error_N_m)
+        docked, t_dock = True, event.time_us * 1e-6
+        closure, lat, vert = (event.closure_rate_m_s, event.lateral_rel_vel_m_s,
+                              event.vertical_rel_vel_m_s)
+        inside, norm = event.inside_basket, event.error_norm_m
+    else:
+        info = plant.info
+        err = info.p_probe_N - info.p_drogue_N
+        docked, t_dock, closure, lat, vert, inside = False, -1.0, 0.0, 0.0, 0.0, False
+        norm = float(np.linalg.norm(err))
+    history = {k: np.asarray(v, dtype=np.int8 if k == "phase" else float)
+               for k, v in hist.items()} if record else {}
+    return RunResult(
+        index=draw.index,
+        root_seed=draw.root_seed,
+        controller=controller,
+        crosswind_kt=draw.crosswind_kt,
+        delta0_m=draw.delta0_m,
+        docked=docked,
+        success=bool(docked and norm <= plant.scenario.contact.success_radius_m),
+        docking_time_s=float(t_dock),
+        error_m=float(norm),
+        error_N_m=(float(err[0]), float(err[1]), float(err[2])),
+        closure_rate_m_s=float(closure),
+        lateral_rel_vel_m_s=float(lat),
+        vertical_rel_vel_m_s=float(vert),
+        inside_basket=bool(inside),
+        delta_D_m_s2=d_D,
+        delta_R_m_s2=d_R,
+        e_norm_max_m=e_max,
+        wall_s=time.perf_counter() - t_wall,
+        history=history,
+    )
+
+
+def _rdd_xbar(plant, xbar: np.ndarray, wdot: np.ndarray | None) -> np.ndarray:  # noqa: ANN001
+    """R'' xbar = R ([wdot]x + [w]x [w]x) xbar (NED) from the plant's true state; ``wdot``
+    (body, rad/s^2) given, or the instantaneous one when None."""
+    from plant_sim.uh60 import states as S
+
+    x, xd = plant.x, plant.k1x
+    w = x[S.IP : S.IR + 1]
+    wd = xd[S.IP : S.IR + 1] if wdot is None else wdot
+    phi, th, psi = x[S.IPHI], x[S.ITHETA], x[S.IPSI]
+    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(th), math.sin(th),
+                              math.cos(psi), math.sin(psi))
+    C = np.array([
+        [ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
+        [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
+        [-st, sf * ct, cf * ct],
+    ])  # fmt: skip
+    return C @ (np.cross(wd, xbar) + np.cross(w, np.cross(w, xbar)))
