@@ -43,8 +43,20 @@ idx        meaning
 8..8+N-1   link tensions T_1 (tow point) .. T_N (drogue) (N)
 =========  =====================================================
 
+Kernels (numba, ``cache=True``, no allocation)::
+
+    hose_nodes(xh, tow_p_N, tow_v_N, p_out (N+1, 3), v_out (N+1, 3), *packed)
+    hose_deriv(xh, tow_p_N, tow_v_N, tow_a_N, wind_mid_N (N, 3), wind_drogue_N (3,),
+               f_contact_N (3,), rho, nu, xh_dot_out, diag_out, *packed)
+
 ``packed`` = (lengths (N,), hp (N_HP,), work3 (8, N+1, 3), work1 (8, N+1)), built by
-:func:`pack`; ``hp`` indices are the ``HP_*`` constants below. work arrays are scratch.
+:func:`pack`: nominal link lengths (tow point first; the first one is overridden by the
+state's l_1), the ``HP_*`` parameter vector below (``Scenario.hose_hp`` fills it), and scratch
+arrays (one set per concurrent caller). Per derivative call the plant does: hose_nodes ->
+wind at the link midpoints (p[i] + p[i+1]) / 2 and at p[N] -> hose_deriv.
+
+Not modelled: slack. A negative tension (the rigid links carrying compression) is only
+flagged (``diag_out[DG_SLACK]``); the slack-hose whip model of drogue.md §3.7 is not here.
 """
 
 from __future__ import annotations
