@@ -307,3 +307,42 @@ def test_turbulent_run_stays_taut_and_bounded():
     assert np.all(np.isfinite(log))
     rms = log.std(axis=0)
     assert np.all((rms > 0.05) & (rms < 3.0))
+
+
+def _deriv(x, hp, lengths, tow_v, tow_a, wind, rho=1.1):
+    n = len(lengths)
+    xd = np.zeros_like(x)
+    diag = np.zeros(hm.n_diag(n))
+    wm = np.tile(wind, (n, 1))
+    hm.hose_deriv(
+        x, np.zeros(3), np.asarray(tow_v, float), np.asarray(tow_a, float), wm,
+        np.asarray(wind, float), np.zeros(3), rho, 1.5e-5, xd, diag, *hm.pack(lengths, hp),
+    )  # fmt: skip
+    return xd, diag
+
+
+def test_galilean_and_equivalence_invariance():
+    # (1) only the air velocity relative to the hose matters: tow point at V in still air ==
+    # tow point at rest in a wind -V. (2) in vacuum, a tow point accelerating upward at a is
+    # gravity g + a (Einstein's elevator): this checks the tow-acceleration terms of the
+    # tension solve (§3.2 row 1). Both identities hold to round-off (1e-9 relative).
+    s = load_scenario("kc130j-110kt")
+    lengths = s.hose.lengths()
+    hp = s.hose_hp()
+    hp[hm.HP_DR_AXMODE] = 0.0  # a fixed axis would not be Galilean-rotated; use the last link
+    n = len(lengths)
+    rng = np.random.default_rng(11)
+    x = _chain_state(lengths, np.radians(30.0) + 0.1 * rng.standard_normal(n))
+    x[n : 2 * n] = 0.05 * rng.standard_normal(n)
+    x[2 * n : 4 * n] = 0.2 * rng.standard_normal(2 * n)
+    v = np.array([56.6, 3.0, -1.0])
+    a, _ = _deriv(x, hp, lengths, v, np.zeros(3), np.zeros(3))
+    b, _ = _deriv(x, hp, lengths, np.zeros(3), np.zeros(3), -v)
+    np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
+    up = 2.5
+    c, dc = _deriv(x, hp, lengths, np.zeros(3), np.array([0.0, 0.0, -up]), np.zeros(3), rho=0.0)
+    hp2 = hp.copy()
+    hp2[hm.HP_G] += up
+    d, dd = _deriv(x, hp2, lengths, np.zeros(3), np.zeros(3), np.zeros(3), rho=0.0)
+    np.testing.assert_allclose(c[: 4 * n], d[: 4 * n], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(dc[hm.DG_T :], dd[hm.DG_T :], rtol=1e-9)
