@@ -342,35 +342,49 @@ class PlantCore:
         self.ws = make_workspace(self.n_links)
         self.track_N = track_unit(self.tp[TK.TP_TRACK])
 
-        # helicopter: trimmed at the tanker's TAS, rotated onto the tanker's air direction
+        # helicopter: trimmed at the tanker's TAS in still air, then rotated so that its
+        # air-relative velocity lies along the local air-relative velocity at its fuselage
+        # (ground velocity = the tanker's, minus the crosswind and tanker wake there): heading
+        # by the course difference, pitch by the air-relative flight-path angle. The wake's
+        # sidewash and downwash at the pre-contact position are a few m/s, so this puts the
+        # helicopter close to steady formation flight instead of sideslipping into it.
         x_tr, u_tr = _trim_cached(float(sc.tanker.tas_kt), float(sc.tanker.alt_m),
                                   float(cfg.weight_lb))
-        x = x_tr.copy()
-        C = np.empty((3, 3))
-        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
-        v_air_N = C @ x[S.IU : S.IW + 1]  # trim: no wind, so earth velocity = air velocity
-        course = math.atan2(v_air_N[1], v_air_N[0])
-        x[S.IPSI] = x[S.IPSI] + (psi_t - course)
-        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
-        v_air_rot_N = np.array([math.cos(psi_t), math.sin(psi_t), 0.0]) * np.hypot(
-            v_air_N[0], v_air_N[1]
-        )
-        v_air_rot_N[2] = v_air_N[2]
-        x[S.IU : S.IW + 1] = C.T @ (v_air_rot_N + self.wind_steady)
-        tow_p, _tow_v, _ = TK.tow_point(0.0, self.tp, self.wind_steady)
-        p_d = np.asarray(tow_p) + eq.p_T_m[-1]
         probe = np.asarray(cfg.probe_B_m, dtype=float)
-        p_cg = p_d - cfg.start_gap_m * self.track_N - C @ probe + np.asarray(draw.delta0_m)
-        x[S.IX : S.IZ + 1] = p_cg
-        self.x = x
-        self.u = u_tr.copy()
-        self.u_trim = u_tr.copy()
         af = self.model.packed[0][0]
         from plant_sim.uh60.airframe_data import p_index
 
         self.r_pts_B = np.array(
             [[af[p_index(k + "_X") + i] for i in range(3)] for k in ("HUB", "FUS", "TR")]
         )
+        tow_p, tow_v, _ = TK.tow_point(0.0, self.tp, self.wind_steady)
+        v_ground = np.asarray(tow_v, dtype=float)
+        p_d = np.asarray(tow_p) + eq.p_T_m[-1]
+        x = x_tr.copy()
+        C = np.empty((3, 3))
+        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+        v_trim_N = C @ x[S.IU : S.IW + 1]  # still-air trim: earth velocity = air velocity
+        course_trim = math.atan2(v_trim_N[1], v_trim_N[0])
+        gamma_trim = math.atan2(-v_trim_N[2], math.hypot(v_trim_N[0], v_trim_N[1]))
+        w_fus = self.wind_steady.copy()
+        for _ in range(3):  # the sample point moves with the attitude: iterate
+            _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+            p_cg = p_d - cfg.start_gap_m * self.track_N - C @ probe + np.asarray(draw.delta0_m)
+            pts = np.ascontiguousarray(p_cg + (C @ self.r_pts_B.T).T)
+            w_pts = np.zeros((3, 3))
+            wind_at(pts, 0.0, w_pts, np.zeros(N_HELI), *self.wind_packed)
+            w_fus = w_pts[S.WIND_FUS]
+            v_air_N = v_ground - w_fus
+            course = math.atan2(v_air_N[1], v_air_N[0])
+            gamma = math.atan2(-v_air_N[2], math.hypot(v_air_N[0], v_air_N[1]))
+            x[S.IPSI] = x_tr[S.IPSI] + (course - course_trim)
+            x[S.ITHETA] = x_tr[S.ITHETA] + (gamma - gamma_trim)
+        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+        x[S.IU : S.IW + 1] = C.T @ v_ground
+        x[S.IX : S.IZ + 1] = p_cg
+        self.x = x
+        self.u = u_tr.copy()
+        self.u_trim = u_tr.copy()
         self.probe_B = probe
         self.k1x = np.zeros(S.N_X)
         self.k1h = np.zeros(len(self.xh))
