@@ -4,8 +4,8 @@ integrator at 200 Hz. Prints sim_s, wall_s, real_time_factor, step_hz. Compilati
 cache) and the trim are done before the clock starts; the steps run in chunks of one
 simulated second per numba call (``plant_sim.integrator.uh60_rk4_steps``).
 
-``--full`` (the whole plant with tanker, hose and drogue) is accepted but needs the hose
-model wired in; until then it fails with a one-line message.
+``--full``: the whole plant (UH-60 + tanker + hose-drogue + wind, turbulence on), same
+keys; see :mod:`tools.bench_full`.
 """
 
 from __future__ import annotations
@@ -28,14 +28,14 @@ def register(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds (default 20)")  # fmt: skip
     p.add_argument("--dt", type=float_in("dt", 1e-4, 0.01), default=0.005,
                    help="integration step, s (default 0.005)")  # fmt: skip
-    p.add_argument("--full", action="store_true", help="the whole plant (needs the hose model)")
+    p.add_argument("--full", action="store_true",
+                   help="the whole plant: UH-60 + tanker + hose-drogue + wind")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def run(args: argparse.Namespace) -> int:
     if args.full:
-        print("aar bench plant: --full needs the hose model")
-        return 2
+        return _run_full(args)
     from plant_sim.atmosphere import isa
     from plant_sim.integrator import uh60_rk4_steps
     from plant_sim.uh60 import states as S
@@ -81,3 +81,21 @@ def run(args: argparse.Namespace) -> int:
             f"{out['real_time_factor']:.0f}x real time, {out['step_hz']:.0f} steps/s"
         )
     return 0
+
+
+def _run_full(args: argparse.Namespace) -> int:
+    from tools.bench_full import bench_full
+
+    if abs(float(args.dt) - 0.005) > 1e-12:
+        print("aar bench plant: --full runs at the plant's 200 Hz step (drop --dt)")
+        return 2
+    out = bench_full(float(args.seconds))
+    if args.json:
+        print_json(out)
+    else:
+        print(
+            f"whole plant ({out['scenario']}): {out['sim_s']:g} s simulated in "
+            f"{out['wall_s']:.3f} s wall, {out['real_time_factor']:.1f}x real time, "
+            f"{out['step_hz']:.0f} steps/s"
+        )
+    return 0 if out["final_finite"] else 1
