@@ -18,6 +18,7 @@ import socket
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from typing import Any
 
 from link.messages import ActuatorCommand, DrogueState, OwnShipState
@@ -46,14 +47,15 @@ def bench_codec(n: int) -> dict[str, Any]:
     )
     c = ActuatorCommand(0, 0, 50.0, 48.0, 55.0, 51.0, 100.0)
     out: dict[str, Any] = {"n": n}
+    make: Callable[[], bytes]
     for name, make in (
-        ("own_ship", lambda k: enc.own_ship(s)),
-        ("actuators", lambda k: enc.actuators(c)),
+        ("own_ship", lambda: enc.own_ship(s)),
+        ("actuators", lambda: enc.actuators(c)),
     ):
         t_enc, t_dec = [], []
         for k in range(n):
             t0 = time.perf_counter_ns()
-            raw = make(k)
+            raw = make()
             t1 = time.perf_counter_ns()
             recs = dec.feed_datagram(raw)
             t2 = time.perf_counter_ns()
@@ -97,11 +99,12 @@ def _subscriber_proc(z: ZenohSettings, n: int, conn: Any) -> None:
         conn.send((lat, sub.counts.valid))
 
 
-def bench_zenoh(n: int, hz: int, same_process: bool) -> dict[str, Any]:
+def bench_zenoh(n: int, hz: int, same_process: bool, express: bool = True) -> dict[str, Any]:
     from link.zenoh_link import DrogueSubscriber, TankerPublisher
 
     ep = f"tcp/127.0.0.1:{_free_tcp_port()}"
-    z = load_settings(overrides={"zenoh": {"tanker_listen": ep, "fcs_connect": ep}}).zenoh
+    over = {"tanker_listen": ep, "fcs_connect": ep, "express": express}
+    z = load_settings(overrides={"zenoh": over}).zenoh
     period = 1.0 / hz
     with TankerPublisher(z) as pub:
         if same_process:
@@ -110,7 +113,7 @@ def bench_zenoh(n: int, hz: int, same_process: bool) -> dict[str, Any]:
         else:
             ctx = mp.get_context("spawn")
             parent, child = ctx.Pipe()
-            proc = ctx.Process(target=_subscriber_proc, args=(z, n, child), daemon=True)
+            proc = ctx.Process(target=_subscriber_proc, args=(z, n + 50, child), daemon=True)
             proc.start()
             if not parent.poll(30.0):
                 raise RuntimeError("subscriber process did not start")
@@ -146,6 +149,7 @@ def bench_zenoh(n: int, hz: int, same_process: bool) -> dict[str, Any]:
         "n": len(us),
         "rate_hz": hz,
         "processes": 1 if same_process else 2,
+        "express": express,
         "one_way_us_p50": round(statistics.median(us), 1) if us else None,
         "one_way_us_p99": round(_pct(us, 0.99), 1) if us else None,
         "one_way_us_max": round(max(us), 1) if us else None,
@@ -157,6 +161,7 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--n", type=int, default=2000, help="samples (default 2000)")
     p.add_argument("--hz", type=int, default=200, help="zenoh publish rate (default 200)")
     p.add_argument("--same-process", action="store_true", help="zenoh subscriber in this process")
+    p.add_argument("--no-express", action="store_true", help="zenoh batching on (express off)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -166,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
     if args.what == "codec":
         res = bench_codec(args.n)
     else:
-        res = bench_zenoh(args.n, args.hz, args.same_process)
+        res = bench_zenoh(args.n, args.hz, args.same_process, not args.no_express)
     print(json.dumps(res, indent=2))
     return 0
 

@@ -483,12 +483,13 @@ class MavlinkEncoder:
         custom_mode: int,
         armed: bool,
         system_status: int = mavlink.MAV_STATE_ACTIVE,
-        hil: bool = True,
+        hil: bool = False,
         mav_type: int = mavlink.MAV_TYPE_HELICOPTER,
         autopilot: int = mavlink.MAV_AUTOPILOT_GENERIC,
     ) -> bytes:
         """HEARTBEAT (default MAV_TYPE_HELICOPTER / MAV_AUTOPILOT_GENERIC, mavlink_zenoh §1.5);
-        base_mode = CUSTOM_MODE_ENABLED | SAFETY_ARMED if armed | HIL_ENABLED if hil."""
+        base_mode = CUSTOM_MODE_ENABLED | SAFETY_ARMED if armed | HIL_ENABLED if hil (off by
+        default: to PX4-minded tools HIL_ENABLED means "actuators blocked")."""
         base = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
         if armed:
             base |= mavlink.MAV_MODE_FLAG_SAFETY_ARMED

@@ -140,7 +140,13 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
         [
             ("type", "uint8", "-", "-", "MAV_TYPE_HELICOPTER (4)"),
             ("autopilot", "uint8", "-", "-", "MAV_AUTOPILOT_GENERIC (0)"),
-            ("base_mode", "uint8", "-", "-", "CUSTOM_MODE_ENABLED | SAFETY_ARMED if armed | HIL"),
+            (
+                "base_mode",
+                "uint8",
+                "-",
+                "-",
+                "CUSTOM_MODE_ENABLED (1) | SAFETY_ARMED (128) if armed",
+            ),
             ("custom_mode", "uint32", "-", "-", "RefuelPhase value"),
             ("system_status", "uint8", "-", "-", "MAV_STATE_STANDBY (3) / ACTIVE (4)"),
         ],

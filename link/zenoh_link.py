@@ -31,7 +31,7 @@ import threading
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Self
 
 import zenoh
 
@@ -307,7 +307,7 @@ class _Subscriber:
         if self._own:
             self._session.close()  # type: ignore[no-untyped-call]
 
-    def __enter__(self) -> _Subscriber:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:
