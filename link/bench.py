@@ -53,7 +53,7 @@ def bench_codec(n: int) -> dict[str, Any]:
         ("actuators", lambda: enc.actuators(c)),
     ):
         t_enc, t_dec = [], []
-        for k in range(n):
+        for _ in range(n):
             t0 = time.perf_counter_ns()
             raw = make()
             t1 = time.perf_counter_ns()
