@@ -164,6 +164,22 @@ def yawed_alpha_transform(
     return a0
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def _coeffs(alpha_y, cg, mach, a1, a2, a3, a4, amax, ms0, msd, as0, asd, af0, afd, dcd,
+            cl_s, cd_s, cl_f, cd_f):  # fmt: skip
+    at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
+    m = min(max(mach, 0.0), 1.0)
+    if abs(at) <= amax:
+        cl = interp2_uniform(ms0, msd, as0, asd, cl_s, m, at)
+    else:
+        cl = interp1_uniform(af0, afd, cl_f, at)
+    if abs(alpha_y) <= amax:
+        cd = interp2_uniform(ms0, msd, as0, asd, cd_s, m, alpha_y)
+    else:
+        cd = interp1_uniform(af0, afd, cd_f, alpha_y)
+    return cl, cd + dcd
+
+
 @njit(cache=True, fastmath=False)
 def section_coeffs(
     alpha_y_deg: float,
@@ -175,23 +191,15 @@ def section_coeffs(
     cl_f: np.ndarray,
     cd_f: np.ndarray,
 ) -> tuple[float, float]:
-    """(CL, CD) of the main-rotor section at yawed-flow alpha (deg), cos(yaw) and Mach."""
-    amax = geom[G_AMAX]
-    at = yawed_alpha_transform(
-        alpha_y_deg, cg, geom[G_ACL1], geom[G_ACL2], geom[G_ACL3], geom[G_ACL4]
-    )
-    m = min(max(mach, 0.0), 1.0)
-    if abs(at) <= amax:
-        cl = interp2_uniform(geom[G_MS0], geom[G_MSD], geom[G_AS0], geom[G_ASD], cl_s, m, at)
-    else:
-        cl = interp1_uniform(geom[G_AF0], geom[G_AFD], cl_f, at)
-    if abs(alpha_y_deg) <= amax:
-        cd = interp2_uniform(
-            geom[G_MS0], geom[G_MSD], geom[G_AS0], geom[G_ASD], cd_s, m, alpha_y_deg
-        )
-    else:
-        cd = interp1_uniform(geom[G_AF0], geom[G_AFD], cd_f, alpha_y_deg)
-    return cl, cd + geom[G_DCD]
+    """(CL, CD) of the main-rotor section at yawed-flow alpha (deg), cos(yaw) and Mach.
+
+    CL from the small-alpha table (bilinear in Mach and alpha, both clamped) at the
+    yawed-flow-transformed alpha when that is within +-32 deg, else from the +-180 deg table;
+    CD likewise at the untransformed yawed-flow alpha, plus delta CD (GenHel, [JGH])."""
+    return _coeffs(alpha_y_deg, cg, mach, geom[G_ACL1], geom[G_ACL2], geom[G_ACL3],
+                   geom[G_ACL4], geom[G_AMAX], geom[G_MS0], geom[G_MSD], geom[G_AS0],
+                   geom[G_ASD], geom[G_AF0], geom[G_AFD], geom[G_DCD],
+                   cl_s, cd_s, cl_f, cd_f)  # fmt: skip
 
 
 @njit(cache=True, fastmath=False)
@@ -374,18 +382,8 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
             tth = math.tan(th)
             alpha_y = _R2D * math.atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
             mach = math.sqrt(ut * ut + up * up) * OR / a_sound
-            # section coefficients (inlined section_coeffs)
-            at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
-            mc = min(max(mach, 0.0), 1.0)
-            if abs(at) <= amax:
-                cl = interp2_uniform(ms0, msd, as0, asd, cl_s, mc, at)
-            else:
-                cl = interp1_uniform(af0, afd, cl_f, at)
-            if abs(alpha_y) <= amax:
-                cd = interp2_uniform(ms0, msd, as0, asd, cd_s, mc, alpha_y)
-            else:
-                cd = interp1_uniform(af0, afd, cd_f, alpha_y)
-            cd += dcd
+            cl, cd = _coeffs(alpha_y, cg, mach, a1, a2, a3, a4, amax, ms0, msd, as0, asd,
+                             af0, afd, dcd, cl_s, cd_s, cl_f, cd_f)  # fmt: skip
             k = half_rho_c * seg_dr[j] * utot
             sgn_ut = 1.0 if ut >= 0.0 else -1.0
             f_n = k * (cl * sgn_ut * utr + cd * up)  # along e_n (up)
