@@ -381,6 +381,7 @@ class PlantCore:
             x[S.ITHETA] = x_tr[S.ITHETA] + (gamma - gamma_trim)
         _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
         x[S.IU : S.IW + 1] = C.T @ v_ground
+        p_cg = p_d - cfg.start_gap_m * self.track_N - C @ probe + np.asarray(draw.delta0_m)
         x[S.IX : S.IZ + 1] = p_cg
         self.x = x
         self.u = u_tr.copy()
