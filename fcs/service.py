@@ -69,6 +69,9 @@ EXIT_OK = 0
 EXIT_LINK_LOST = 3
 
 MODES = ("lockstep", "realtime")
+#: the plant's end-of-run STATUSTEXT prefix (plant_sim.server.RUN_END_TEXT; fcs never
+#: imports plant_sim, so the convention is repeated here and in docs/ICD.md's plant rows)
+RUN_END_TEXT = "RUN END"
 
 
 class LinkLostError(RuntimeError):
@@ -121,9 +124,11 @@ class FcsService:
         self._drogue_sub: Any = None
 
         self._stop = False
+        self.run_over = False
         self._pending: list[OwnShipState] = []
         self._last_step = -1
         self._last_rx_ns = 0
+        self._last_step_end_ns = 0
         self._last_hb_ns = 0
         self._last_drogue_seq = 0
         self._last_phase: RefuelPhase | None = None
@@ -132,6 +137,7 @@ class FcsService:
         self._last_cmd: ActuatorCommand | None = None
         self._steps = 0
         self._drogue_age_ns: list[int] = []
+        self._drogue_lat_ns: list[int] = []
         self.repeated_frames = 0
         self.missed_ticks = 0
         self.drogue_timeouts = 0
@@ -164,6 +170,10 @@ class FcsService:
                     self._pending.append(rec)
                     self._last_rx_ns = now
                 elif isinstance(rec, StatusText):
+                    if rec.text.startswith(RUN_END_TEXT):
+                        self.run_over = True
+                        self.exit_reason = f"plant: {rec.text}"
+                        continue
                     self.plant_texts.append(rec.text)
                     self._say(f"plant: {rec.text}")
                     self._send_gcs(self.enc.statustext(rec.text, rec.severity))
@@ -309,9 +319,10 @@ class FcsService:
             self._last_drogue_seq = drogue_sample.seq
             drogue = drogue_sample.state
             self._drogue_age_ns.append(time.monotonic_ns() - drogue_sample.pub_mono_ns)
+            self._drogue_lat_ns.append(drogue_sample.latency_ns)
         cmd, tel = self.core.step(own, drogue, self.dt_s)
         self.hil.send(self.enc.actuators(cmd, armed=True, lockstep=self.mode == "lockstep"))
-        self.ex.step_end(realtime=self.mode == "realtime")
+        self._last_step_end_ns = self.ex.step_end(realtime=self.mode == "realtime")
         self._last_step = own.step
         self._last_own, self._last_cmd, self._last_tel = own, cmd, tel
         self._steps += 1
@@ -354,7 +365,11 @@ class FcsService:
         return None
 
     def _check_alive(self) -> None:
-        silent = time.monotonic_ns() - self._last_rx_ns
+        self._drain_hil()  # what arrived while we were busy counts
+        if self._pending or self.run_over:
+            return
+        # silence counts from the later of the last frame and the end of our own last step
+        silent = time.monotonic_ns() - max(self._last_rx_ns, self._last_step_end_ns)
         if silent > self.link_loss_ns:
             raise LinkLostError(
                 f"plant dead: no own-ship state for {silent / 1e9:.2f} s "
@@ -365,27 +380,41 @@ class FcsService:
         # a due drogue sample is published before its state; allow the link-loss time for it
         drogue_wait = self.link_loss_ns / NS_PER_S
         own = self._wait_first_state()
-        while own is not None and not self._stop:
+        while own is not None and not self._stop and not self.run_over:
             self.ex.tick_now()
             sample = self._drogue_for(own, drogue_wait if self._steps else self.startup_timeout_s)
             self._step(own, sample)
             own = None
-            while own is None and not self._stop:
+            while own is None and not self._stop and not self.run_over:
                 self._heartbeat_due()
                 own = self._take_state()
                 if own is None:
                     self._check_alive()
-                    self._wait_hil(0.02)
+                    if not self._pending:
+                        self._wait_hil(0.02)
 
     def _run_realtime(self) -> None:
         first = self._wait_first_state()
         if first is None:
             return
-        self.ex.start(self._last_rx_ns + self.ex.period_ns - self.rt_lead_ns)
         self._step(first, self._drogue_for(first, self.startup_timeout_s))
+        # The plant starts its deadline grid when it has our answer to step 0: lock the
+        # FCS grid to the arrival of step 1 (deadline = expected arrival - lead).
+        own = None
+        while own is None and not self._stop and not self.run_over:
+            self._heartbeat_due()
+            own = self._take_state()
+            if own is None:
+                self._check_alive()
+                if not self._pending:
+                    self._wait_hil(0.02)
+        if own is None:
+            return
+        self.ex.start(self._last_rx_ns + self.ex.period_ns - self.rt_lead_ns)
+        self._step(own, self._drogue_for(own, self.rt_drogue_wait_s))
         budget_ns = self.ex.period_ns // 2
         poll: Callable[[float], None] = self._wait_hil
-        while not self._stop:
+        while not self._stop and not self.run_over:
             wake = self.ex.wait_next(poll)
             self._heartbeat_due()
             own = self._take_state()
@@ -393,6 +422,8 @@ class FcsService:
                 self._wait_hil((budget_ns - (time.monotonic_ns() - wake)) / NS_PER_S)
                 own = self._take_state()
             if own is None:
+                if self.run_over:
+                    break
                 self.missed_ticks += 1
                 self._check_alive()
                 continue
@@ -459,7 +490,13 @@ class FcsService:
                 "n": len(ages),
                 "p50": percentile_ms(ages, 50),
                 "p99": percentile_ms(ages, 99),
+                "p90": percentile_ms(ages, 90),
                 "max": max(ages) / 1e6 if ages else 0.0,
+            },
+            "drogue_transport_ms": {
+                "p50": percentile_ms(self._drogue_lat_ns, 50),
+                "p90": percentile_ms(self._drogue_lat_ns, 90),
+                "p99": percentile_ms(self._drogue_lat_ns, 99),
             },
             "repeated_frames": self.repeated_frames,
             "missed_ticks": self.missed_ticks,

@@ -45,6 +45,9 @@ from link.settings import LinkSettings, period_us, ratio
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
+EXIT_DIVERGED = 4
+#: STATUSTEXT prefix the plant sends to the FCS when a run ends normally.
+RUN_END_TEXT = "RUN END"
 MODES = ("lockstep", "realtime")
 NS_PER_S = 1_000_000_000
 
@@ -107,6 +110,7 @@ class PlantServer:
         self._stop = False
         self._sent_ns: dict[int, int] = {}
         self._latency_ns: list[int] = []
+        self._core_ns: list[int] = []
         self._last_rx_ns = 0
         self._expected_time_us = 0
         self.steps = 0
@@ -174,7 +178,7 @@ class PlantServer:
         if ev is not None:
             self._report(ev)
             return True
-        if own.time_us - self.t0_us >= self.max_sim_us:
+        if own.time_us - self.t0_us >= self.max_sim_us or getattr(self.core, "done", False):
             self._say(f"no docking within {self.max_sim_us * 1e-6:g} s of simulation time")
             return True
         return False
@@ -205,7 +209,9 @@ class PlantServer:
             if cmd is None:
                 return
             first = False
+            t0 = time.monotonic_ns()
             own, drogue, ev = self.core.step(cmd)
+            self._core_ns.append(time.monotonic_ns() - t0)
             self.own = own
             self.steps += 1
             if self._done(own, ev):
@@ -301,6 +307,11 @@ class PlantServer:
                 f"{self.s.mavlink.plant_port} -> {self.s.mavlink.fcs_port}, tanker "
                 f"{self.s.zenoh.tanker_listen} {self.s.zenoh.drogue_key}"
             )
+            # let the zenoh route to the FCS form before the first sample (bounded; the
+            # freewheeling start re-publishes anyway)
+            t_match = time.monotonic() + min(self.startup_timeout_s, 10.0)
+            while not self.tanker.drogue_matched() and time.monotonic() < t_match:
+                time.sleep(0.01)
             t_wall0 = time.monotonic()
             if self.mode == "lockstep":
                 self._run_lockstep(own, drogue)
@@ -309,10 +320,16 @@ class PlantServer:
             self.exit_reason = self.exit_reason or (
                 "docking judged" if self.event else "time limit"
             )
+            # tell the FCS the run is over, so that silence from now on is not a dead plant
+            self.hil.send(self.enc.statustext(f"{RUN_END_TEXT}: {self.exit_reason}"[:50]))
         except LinkLostError as exc:
             self.exit_reason = str(exc)
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
             status = EXIT_LINK_LOST
+        except FloatingPointError as exc:  # the core's divergence check
+            self.exit_reason = str(exc)
+            print(f"aar plant: error: {exc}", file=self.log, flush=True)
+            status = EXIT_DIVERGED
         finally:
             self.wall_s = time.monotonic() - t_wall0
             for s, h in old.items():
@@ -370,8 +387,11 @@ class PlantServer:
                 "n": len(self._latency_ns),
                 "p50": _pct(self._latency_ns, 50),
                 "p99": _pct(self._latency_ns, 99),
+                "p90": _pct(self._latency_ns, 90),
+                "mean": float(np.mean(self._latency_ns)) / 1e6 if self._latency_ns else 0.0,
                 "max": max(self._latency_ns) / 1e6 if self._latency_ns else 0.0,
             },
+            "core_step_ms": {"p50": _pct(self._core_ns, 50), "p99": _pct(self._core_ns, 99)},
             "loop": rt,
             "stale_frames": self.stale_frames,
             "late_frames": self.late_frames,

@@ -19,11 +19,12 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--run", type=int, default=0, help="run index within the seed")
     p.add_argument(
         "--max-sim-s",
-        type=float_in("--max-sim-s", 0.1, 3600.0),
+        type=float_in("--max-sim-s", 1.0, 3600.0),
         default=120.0,
         help="end the run after this much simulation time",
     )
     p.add_argument("--stats", default=None, metavar="PATH", help="write statistics (JSON)")
+    p.add_argument("--plant-config", default=None, metavar="TOML", help="plant parameters")
     p.add_argument(
         "--startup-timeout-s",
         type=float,
@@ -33,10 +34,10 @@ def register(p: argparse.ArgumentParser) -> None:
     add_settings_args(p)
 
 
-def build_core():  # noqa: ANN201
-    from plant_sim.plant import PlantCore
+def build_core(max_sim_s: float, config_path: str | None = None):  # noqa: ANN201
+    from plant_sim.plant import PlantCore, load_plant_config
 
-    return PlantCore()
+    return PlantCore(load_plant_config(config_path, max_time_s=max_sim_s))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -50,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     settings = load_link_settings(args)
     server = PlantServer(
         settings,
-        build_core(),
+        build_core(args.max_sim_s, args.plant_config),
         args.mode,
         max_sim_s=args.max_sim_s,
         startup_timeout_s=args.startup_timeout_s,
