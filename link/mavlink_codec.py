@@ -978,6 +978,16 @@ def _own_ship(
     )
 
 
+_TLOG_T = struct.Struct(">Q")
+
+
+def tlog_entry(frame: bytes, t_unix_us: int) -> bytes:
+    """One .tlog record (the MAVProxy/QGC telemetry-log format pymavlink reads): the 8-byte
+    big-endian wall-clock time in microseconds since 1970, then the raw frame. Feed it the
+    frames of ``MavlinkDecoder(on_frame=...)`` or of an encoder, one frame per record."""
+    return _TLOG_T.pack(t_unix_us) + frame
+
+
 def decode_one(data: bytes) -> list[Decoded]:
     """Decode a self-contained byte string with a fresh decoder (tests, tools)."""
     return MavlinkDecoder().feed_datagram(data)

@@ -319,3 +319,20 @@ def test_signed_frames_decode_on_the_fast_path():
     raw = mavlink.MAVLink_hil_actuator_controls_message(7, u, 129, 1 | (3 << 32)).pack(mav)
     (f,) = mc.decode_one(bytes(raw))
     assert f.cmd.step == 3 and f.cmd.time_us == 7 and f.lockstep
+
+
+def test_tlog_records_read_back_with_mavutil(tmp_path):
+    from pymavlink import mavutil
+
+    enc = mc.MavlinkEncoder(1, 1)
+    frames: list[bytes] = []
+    dec = mc.MavlinkDecoder(on_frame=frames.append)
+    dec.feed_datagram(enc.heartbeat(custom_mode=1, armed=False) + enc.statustext("APPROACH"))
+    path = tmp_path / "run.tlog"
+    t0 = 1_700_000_000_000_000
+    path.write_bytes(b"".join(mc.tlog_entry(f, t0 + 1000 * k) for k, f in enumerate(frames)))
+    log = mavutil.mavlink_connection(str(path))
+    got = []
+    while (m := log.recv_match()) is not None:
+        got.append((m.get_type(), round(m._timestamp, 3)))
+    assert got == [("HEARTBEAT", 1_700_000_000.0), ("STATUSTEXT", 1_700_000_000.001)]
