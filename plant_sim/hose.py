@@ -48,8 +48,9 @@ Kernels (numba, ``cache=True``, no allocation)::
     hose_nodes(xh, tow_p_N, tow_v_N, p_out (N+1, 3), v_out (N+1, 3), *packed)
     hose_deriv(xh, tow_p_N, tow_v_N, tow_a_N, wind_mid_N (N, 3), wind_drogue_N (3,),
                f_contact_N (3,), rho, nu, xh_dot_out, diag_out, *packed)
+    hose_deriv_after_nodes(same arguments)   # reuses hose_nodes' kinematics (same xh)
 
-``packed`` = (lengths (N,), hp (N_HP,), work3 (8, N+1, 3), work1 (8, N+1)), built by
+``packed`` = (lengths (N,), hp (N_HP,), work3 (8, N+1, 3), work1 (12, N+1)), built by
 :func:`pack`: nominal link lengths (tow point first; the first one is overridden by the
 state's l_1), the ``HP_*`` parameter vector below (``Scenario.hose_hp`` fills it), and scratch
 arrays (one set per concurrent caller). Per derivative call the plant does: hose_nodes ->
@@ -104,7 +105,7 @@ N_DIAG_BASE = 8
 # work3 slots
 _E, _ED, _P, _V, _Q, _A, _ETH, _EPS = range(8)
 # work1 slots
-_M, _L, _TA, _TB, _TC, _TD, _CP, _T = range(8)
+_M, _L, _TA, _TB, _TC, _TD, _CP, _T, _CT, _ST, _CPS, _SPS = range(12)
 
 
 def n_state(n_links: int) -> int:
@@ -125,7 +126,7 @@ def pack(
     if hp.shape != (N_HP,):
         raise ValueError(f"hp must have {N_HP} entries")
     n = lengths.shape[0]
-    return lengths, hp, np.zeros((8, n + 1, 3)), np.zeros((8, n + 1))
+    return lengths, hp, np.zeros((8, n + 1, 3)), np.zeros((12, n + 1))
 
 
 @njit(cache=True)
@@ -157,8 +158,12 @@ def cf_ro_kamman(re: float) -> float:
 
 
 @njit(cache=True)
-def _link_vectors(th: float, ps: float, e: np.ndarray, eth: np.ndarray, eps: np.ndarray) -> None:
+def _link_vectors(i, th, ps, e, eth, eps, work1) -> None:  # noqa: ANN001
     ct, st, cp, sp = math.cos(th), math.sin(th), math.cos(ps), math.sin(ps)
+    work1[_CT, i] = ct
+    work1[_ST, i] = st
+    work1[_CPS, i] = cp
+    work1[_SPS, i] = sp
     e[0] = ct * cp
     e[1] = sp
     e[2] = -st * cp
@@ -186,7 +191,7 @@ def _kinematics(xh, tow_p_N, tow_v_N, lengths, hp, work3, work1) -> None:
         P[0, k] = tow_p_N[k]
         V[0, k] = tow_v_N[k]
     for i in range(n):
-        _link_vectors(xh[i], xh[n + i], E[i], ETH[i], EPS[i])
+        _link_vectors(i, xh[i], xh[n + i], E[i], ETH[i], EPS[i], work1)
         thd = xh[2 * n + i]
         psd = xh[3 * n + i]
         li = lengths[i]
@@ -248,8 +253,79 @@ def hose_deriv(
     work1,
 ) -> None:
     """Time derivative of the hose state (see the module docstring for all layouts)."""
-    n = lengths.shape[0]
     _kinematics(xh, tow_p_N, tow_v_N, lengths, hp, work3, work1)
+    _dynamics(
+        xh,
+        tow_a_N,
+        wind_mid_N,
+        wind_drogue_N,
+        f_contact_N,
+        rho,
+        nu,
+        xh_dot_out,
+        diag_out,
+        lengths,
+        hp,
+        work3,
+        work1,
+    )
+
+
+@njit(cache=True)
+def hose_deriv_after_nodes(
+    xh,
+    tow_p_N,
+    tow_v_N,
+    tow_a_N,
+    wind_mid_N,
+    wind_drogue_N,
+    f_contact_N,
+    rho,
+    nu,
+    xh_dot_out,
+    diag_out,
+    lengths,
+    hp,
+    work3,
+    work1,
+) -> None:
+    """As :func:`hose_deriv`, but reuses the kinematics that :func:`hose_nodes` has just left
+    in ``work3``/``work1`` for the SAME ``xh``, tow point and packed arrays (saves about a
+    third of the cost). tow_p_N, tow_v_N are unused here (kept for the same signature)."""
+    _dynamics(
+        xh,
+        tow_a_N,
+        wind_mid_N,
+        wind_drogue_N,
+        f_contact_N,
+        rho,
+        nu,
+        xh_dot_out,
+        diag_out,
+        lengths,
+        hp,
+        work3,
+        work1,
+    )
+
+
+@njit(cache=True)
+def _dynamics(
+    xh,
+    tow_a_N,
+    wind_mid_N,
+    wind_drogue_N,
+    f_contact_N,
+    rho,
+    nu,
+    xh_dot_out,
+    diag_out,
+    lengths,
+    hp,
+    work3,
+    work1,
+) -> None:
+    n = lengths.shape[0]
     E = work3[_E]
     ED = work3[_ED]
     V = work3[_V]
@@ -477,8 +553,8 @@ def hose_deriv(
     for i in range(n):
         thd = xh[2 * n + i]
         psd = xh[3 * n + i]
-        ct, st = math.cos(xh[i]), math.sin(xh[i])
-        cps, sps = math.cos(xh[n + i]), math.sin(xh[n + i])
+        ct, st = work1[_CT, i], work1[_ST, i]
+        cps, sps = work1[_CPS, i], work1[_SPS, i]
         # d/dt e_th = e_thth thd + e_thps psd ; d/dt e_ps = e_thps thd + e_psps psd
         e_thth0, e_thth2 = -ct * cps, st * cps
         e_thps0, e_thps2 = st * sps, ct * sps

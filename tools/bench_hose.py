@@ -97,7 +97,7 @@ def run_hose(
                     wmid[i, k] = W[i, k]
             for k in range(3):
                 wdr[k] = W[n, k]
-            hm.hose_deriv(
+            hm.hose_deriv_after_nodes(
                 xs, pt, vt, at, wmid, wdr, fc, rho, nu, kout, diag, lengths, hp, work3, work1
             )
         for i in range(nx):

@@ -346,3 +346,25 @@ def test_galilean_and_equivalence_invariance():
     d, dd = _deriv(x, hp2, lengths, np.zeros(3), np.zeros(3), np.zeros(3), rho=0.0)
     np.testing.assert_allclose(c[: 4 * n], d[: 4 * n], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(dc[hm.DG_T :], dd[hm.DG_T :], rtol=1e-9)
+
+
+def test_deriv_after_nodes_matches_deriv():
+    # hose_deriv_after_nodes reuses hose_nodes' kinematics: bit-identical results expected
+    s = load_scenario("kc130j-110kt")
+    lengths = s.hose.lengths()
+    n = len(lengths)
+    packed = hm.pack(lengths, s.hose_hp())
+    rng = np.random.default_rng(5)
+    x = _chain_state(lengths, np.radians(30.0) + 0.1 * rng.standard_normal(n))
+    x[2 * n : 4 * n] = 0.1 * rng.standard_normal(2 * n)
+    tp, tv, ta = np.array([1.0, 2.0, -990.0]), np.array([56.6, 0.0, 0.0]), np.zeros(3)
+    wm = rng.standard_normal((n, 3))
+    wd = rng.standard_normal(3)
+    fc = np.array([10.0, -5.0, 3.0])
+    out1, out2 = np.zeros_like(x), np.zeros_like(x)
+    d1, d2 = np.zeros(hm.n_diag(n)), np.zeros(hm.n_diag(n))
+    hm.hose_deriv(x, tp, tv, ta, wm, wd, fc, 1.1, 1.5e-5, out1, d1, *packed)
+    p, v = np.zeros((n + 1, 3)), np.zeros((n + 1, 3))
+    hm.hose_nodes(x, tp, tv, p, v, *packed)
+    hm.hose_deriv_after_nodes(x, tp, tv, ta, wm, wd, fc, 1.1, 1.5e-5, out2, d2, *packed)
+    assert np.array_equal(out1, out2) and np.array_equal(d1, d2)
