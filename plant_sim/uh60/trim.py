@@ -2,7 +2,11 @@
 and ``trimInit.jl``).
 
 Method: Newton iteration on the azimuth-averaged state derivative. The derivative is
-averaged over NAZ = 10 azimuths of blade 1 within one blade passage (2 pi / 4), the
+averaged over NAZ = 10 azimuths of blade 1 per blade passage (2 pi / 4), taken over the
+whole revolution (40 azimuths): with the differential-collective flap betad held, the
+derivative is periodic in pi, not in pi/2 (a quarter-turn flips the sign of betad's
+contribution at every azimuth), so J-GenHel's one-passage average would leave its share
+(about 0.01 m/s^2 in du/dt at 100 kt) in the residual. The
 Jacobian of the averaged derivative is built by central differences (perturbation 0.01 x
 the per-variable scale, 1 % for the sticks), and the step is -0.5 pinv(J) err. Converged
 when max |err_i| / scale_i < 5e-4 (at most 80 iterations).
@@ -67,8 +71,8 @@ class TrimError(RuntimeError):
 
 @njit(cache=True)
 def uh60_deriv_avg(x, u, wind_N, xdot_prev, rho, a_sound, naz, xd_out, dg_out, *packed):
-    """Average of ``uh60_deriv`` over ``naz`` azimuths of blade 1 in one blade passage
-    (psi = k pi / (2 naz)); ``x[27]`` is ignored."""
+    """Average of ``uh60_deriv`` over ``naz`` azimuths of blade 1 per blade passage, over
+    the whole revolution (psi = k pi / (2 naz), k < 4 naz); ``x[27]`` is ignored."""
     n = x.shape[0]
     xa = x.copy()
     xd = np.empty(n)
@@ -77,13 +81,14 @@ def uh60_deriv_avg(x, u, wind_N, xdot_prev, rho, a_sound, naz, xd_out, dg_out, *
         xd_out[i] = 0.0
     for i in range(dg_out.shape[0]):
         dg_out[i] = 0.0
-    for k in range(naz):
+    nk = 4 * naz
+    for k in range(nk):
         xa[S.IAZ] = k * (0.5 * math.pi) / naz
         uh60_deriv(xa, u, wind_N, xdot_prev, rho, a_sound, xd, dg, *packed)
         for i in range(n):
-            xd_out[i] += xd[i] / naz
+            xd_out[i] += xd[i] / nk
         for i in range(dg.shape[0]):
-            dg_out[i] += dg[i] / naz
+            dg_out[i] += dg[i] / nk
 
 
 @njit(cache=True)

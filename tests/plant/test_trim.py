@@ -1,0 +1,167 @@
+"""Level-flight trim of the UH-60 plant against GenHel's trim in NASA TM-85890 Table 4
+(K. B. Hilbert, *A Mathematical Model of the UH-60 Helicopter*, 1984), as transcribed in
+uh60.md §4.1, and the trends of uh60.md §4.4.
+
+TM-85890's conditions are those of its Table 1 (16,400 lb, sea level), so the comparison
+trims at 16,400 lb; its sticks are in inches with 10 in of travel for the collective, so
+collective % = 10 x inches from the bottom. Tolerances (issue 2 §4): pitch within 1 deg,
+collective within 5 % of travel.
+
+Known gap, kept visible (xfail, not tuned): at 100 kt the collective trims 8-9 % of travel
+below GenHel's (35.6 % against 44.25 %), while pitch matches and 140 kt matches both. The
+rotor is the J-GenHel data set (chain, twist, SC1095-like tables): in hover it needs a
+root collective of 16.8 deg (7.2 deg at 0.75 R) where GenHel's table needs 5.72 in
+(about 8.8 deg at 0.75 R), an independent blade-element integration of the same tables
+agrees with the kernel, and a tip-loss of B = 0.97 only adds 1.5 %. The gap is therefore in
+the rotor data set (lift per unit pitch), not in the airframe.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from plant_sim.atmosphere import isa
+from plant_sim.integrator import uh60_rk4_steps
+from plant_sim.uh60 import states as S
+from plant_sim.uh60.airframe_data import p_index
+from plant_sim.uh60.empennage import stabilator_deg
+from plant_sim.uh60.model import N_DIAG, UH60Model
+from plant_sim.uh60.trim import NAZ, TrimError, trim, uh60_deriv_avg
+
+# TM-85890 Table 4 (uh60.md §4.1): kt -> (pitch deg, collective in)
+TM85890 = {100.0: (2.47, 4.425), 140.0: (-0.30, 5.718)}
+SPEEDS = (0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 120.0, 140.0)
+
+
+@pytest.fixture(scope="module")
+def tm_model():
+    return UH60Model.load(weight_lb=16400.0)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return UH60Model.load()
+
+
+@pytest.fixture(scope="module")
+def sweep(model):
+    return {v: trim(model, v) for v in SPEEDS}
+
+
+@pytest.mark.parametrize("speed", [100.0, 140.0])
+def test_pitch_against_tm85890(tm_model, speed):
+    tr = trim(tm_model, speed)
+    assert abs(tr.pitch_deg - TM85890[speed][0]) < 1.0
+
+
+@pytest.mark.parametrize(
+    "speed",
+    [
+        pytest.param(
+            100.0,
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="rotor data set trims 8-9 % of travel low at 100 kt (module docstring)",
+            ),
+        ),
+        140.0,
+    ],
+)
+def test_collective_against_tm85890(tm_model, speed):
+    tr = trim(tm_model, speed)
+    assert abs(tr.controls_pct["col"] - 10.0 * TM85890[speed][1]) < 5.0
+
+
+def test_power_minimum_near_60_to_80_kt(sweep):
+    power = {v: tr.power_kw for v, tr in sweep.items()}
+    v_min = min(power, key=power.get)
+    assert 60.0 <= v_min <= 80.0
+    # the bucket: hover and 140 kt both need clearly more (at least 30 %)
+    assert power[0.0] > 1.3 * power[v_min] and power[140.0] > 1.3 * power[v_min]
+
+
+def test_pedal_moves_right_with_speed(sweep):
+    ped = [sweep[v].controls_pct["ped"] for v in SPEEDS]
+    # right pedal = higher %; TM-85890 goes from -1.28 in (1 kt) to -0.01 in (140 kt)
+    assert ped[-1] - ped[0] > 10.0
+    assert all(b > a - 0.5 for a, b in zip(ped, ped[1:]))  # monotone to 0.5 % of travel
+
+
+def test_stabilator_schedule(model, sweep):
+    P = model.packed[0][0]
+    for v, tr in sweep.items():
+        # sea level: Veq = V; the lateral specific force of the banked low-speed trims enters
+        expected = stabilator_deg(tr.controls_pct["col"], v, tr.diag["ay_g"], 0.0, P)
+        assert tr.stabilator_deg == pytest.approx(expected, abs=1e-6)
+    assert sweep[0.0].stabilator_deg == pytest.approx(39.0)  # uh60.md §4.4: 39 deg in hover
+    tr110 = trim(model, 110.0)
+    assert -1.0 <= tr110.stabilator_deg <= 2.5  # uh60.md §4.4: about 0-2 deg at 110 kt
+
+
+def test_hover_attitude(sweep):
+    # uh60.md §4.4 / TM-85890 at 1 kt: theta 5.05 deg, phi -2.34 deg (left wing down);
+    # 1 deg covers the 16,000 vs 16,400 lb and CG differences
+    tr = sweep[0.0]
+    assert abs(tr.pitch_deg - 5.05) < 1.0
+    assert abs(tr.roll_deg + 2.34) < 1.0
+
+
+def test_trim_holds_over_one_revolution(model, sweep):
+    tr = sweep[100.0]
+    rho, _, _, a, _ = isa(0.0)
+    wind = np.zeros((3, 3))
+    # derivative averaged 4x more finely over the revolution (160 azimuths): what the
+    # trim's 40-azimuth average leaves out (aliasing of the high harmonics of the table
+    # lookups) stays below 2e-3 m/s^2 and 2e-3 rad/s^2 (about 13 N m of roll moment)
+    xd = np.zeros(S.N_X)
+    dg = np.zeros(N_DIAG)
+    uh60_deriv_avg(tr.x, tr.u, wind, np.zeros(S.N_X), rho, a, 4 * NAZ, xd, dg, *model.packed)
+    assert np.max(np.abs(xd[0:3])) < 2e-3
+    assert np.max(np.abs(xd[3:6])) < 2e-3
+    # fly one revolution open loop: the trim (made of azimuth-averaged MBC states) starts a
+    # small 4/rev flap transient; the airframe must stay put to well within what a
+    # controller notices (0.05 m/s, 0.3 deg, 0.05 rad/s)
+    n = int(round(2.0 * math.pi / tr.rotor_speed_rad_s / 0.005))
+    x1 = uh60_rk4_steps(tr.x, tr.u, wind, 0.005, n, rho, a, *model.packed)
+    assert np.max(np.abs(x1[0:3] - tr.x[0:3])) < 0.05
+    assert np.max(np.abs(x1[3:6] - tr.x[3:6])) < 0.05
+    assert np.max(np.abs(np.degrees(x1[6:9] - tr.x[6:9]))) < 0.3
+    assert abs(x1[S.IOMEGA] - tr.x[S.IOMEGA]) < 0.01
+
+
+def test_collective_step_droops_rotor_speed_and_governor_recovers(model, sweep):
+    tr = sweep[100.0]
+    rho, _, _, a, _ = isa(0.0)
+    wind = np.zeros((3, 3))
+    u = tr.u.copy()
+    u[S.UCOL] += 10.0  # one inch of collective
+    x = tr.x.copy()
+    om = []
+    for _ in range(100):  # 5 s in 50 ms chunks
+        x = uh60_rk4_steps(x, u, wind, 0.005, 10, rho, a, *model.packed)
+        om.append(x[S.IOMEGA])
+    om = np.array(om)
+    om0 = tr.rotor_speed_rad_s
+    droop = (om0 - om.min()) / om0
+    # the torque demand rises faster than the engine lag (1.25 s) follows: a droop of some
+    # tenths of a percent with the stiff TM-85890 governor gains (0.75 % seen), then back to
+    # within 0.2 % at 5 s (isochronous PID)
+    assert 0.003 < droop < 0.05
+    assert abs(om[-1] - om0) < 0.002 * om0
+    assert np.argmin(om) < 40  # the minimum comes within the first 2 s
+
+
+def test_non_convergence_reports_the_residual(model):
+    with pytest.raises(TrimError, match="residual"):
+        trim(model, 100.0, itmax=2)
+
+
+def test_engine_torque_matches_power(model, sweep):
+    tr = sweep[80.0]
+    P = model.packed[0][0]
+    # in trim the engine torque balances the main-rotor plus geared tail-rotor torque
+    q_load = tr.diag["q_mr_Nm"] + P[p_index("TR_GEAR")] * tr.diag["q_tr_Nm"]
+    assert tr.x[S.IQENG] == pytest.approx(q_load, rel=1e-3)
