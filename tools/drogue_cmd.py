@@ -17,6 +17,7 @@ HELP = "hose-drogue static equilibrium and lowest modes"
 
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", default="kc130j-110kt", help="scenario name")
+    p.add_argument("--scenario-file", default=None, help="a scenario TOML instead of a name")
     p.add_argument("--speed-kt", type=float_in("speed_kt", 40.0, 400.0), default=None)
     p.add_argument("--crosswind-kt", type=float_in("crosswind_kt", -50.0, 50.0), default=None)
     p.add_argument("--no-wake", action="store_true", help="leave the tanker wake out")
@@ -26,9 +27,14 @@ def register(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from plant_sim.equilibrium import solve_scenario
-    from plant_sim.scenario import load_scenario
+    from plant_sim.scenario import load_scenario, load_scenario_file
 
-    sc = load_scenario(args.scenario).with_overrides(args.speed_kt, args.crosswind_kt)
+    base = (
+        load_scenario_file(args.scenario_file)
+        if args.scenario_file
+        else load_scenario(args.scenario)
+    )
+    sc = base.with_overrides(args.speed_kt, args.crosswind_kt)
     res = solve_scenario(sc, wake=False if args.no_wake else None, n_modes=args.modes)
     out = {
         "scenario": sc.name,

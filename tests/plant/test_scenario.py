@@ -65,6 +65,20 @@ def test_cli_bad_input_exits_2(capsys):
     assert "speed_kt" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        ("[hose]\nlenght_m = 10.0\n", "hose.lenght_m"),
+        ("[hose]\nlength_m = -3.0\n", "hose.length_m"),
+    ],
+)
+def test_cli_bad_scenario_file_exits_2(tmp_path, capsys, text, field):
+    p = _write(tmp_path, text)
+    assert main(["drogue", "--scenario-file", str(p), "--json"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and field in err[0]
+
+
 def test_cli_drogue_json(capsys):
     import json
 
