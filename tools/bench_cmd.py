@@ -1,7 +1,7 @@
 """``aar bench TARGET``: benchmarks that print figures (ratios, rates) measured in one run.
 
 Targets: ``plant`` (UH-60 open loop; ``--full`` for the whole plant), ``hose`` (hose-drogue
-alone), ``sil`` (lockstep and realtime SIL timing). Each lives in ``tools/bench_<target>.py``
+alone), ``sil`` (lockstep and realtime SIL timing), ``link`` (codec and zenoh latency). Each lives in ``tools/bench_<target>.py``
 with ``register(p)`` and ``run(args)`` like any subcommand.
 """
 
@@ -15,6 +15,7 @@ TARGETS = {
     "plant": ("tools.bench_plant", "UH-60 open loop at 110 kt (--full: whole plant)"),
     "hose": ("tools.bench_hose", "hose-drogue alone"),
     "sil": ("tools.bench_sil", "lockstep and realtime SIL timing"),
+    "link": ("link.bench", "MAVLink codec and zenoh latency"),
 }
 
 
