@@ -16,7 +16,8 @@ Frames and conventions (SI):
   normal, up). MBC: beta_i = beta0 + beta1c cos psi_i + beta1s sin psi_i + betad (-1)^i.
   beta1c > 0: disc tilted forward (blade high over the tail); a1f = -beta1c.
 - Blade pitch: theta_i(r) = theta0 + theta1c cos(psi_i + dsp) + theta1s sin(psi_i + dsp)
-  - tan(delta3) beta_i + twist(r). theta1s < 0 tilts the disc forward.
+  - tan(delta3) beta_i + twist(r), twist tabulated on r/R from the shaft. theta1s < 0 tilts
+  the disc forward.
 - Inflow lambda = lambda0 + (lambda1c cos psi + lambda1s sin psi) x/R, x the in-plane
   distance of the element from the shaft; lambda positive down through the disc, normalised
   by Omega R. lambda1c > 0: more downwash over the tail (Glauert, forward flight).
@@ -40,16 +41,23 @@ out        (24,)  filled, see below
 packed...         ``RotorData.packed`` (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, tables)
 =========  =====  ===================================================================
 
-``out``: 0-2 F_S force of the rotor on the airframe at the hub (N, S axes; aerodynamic and
-blade inertial/gravity shears; in hover about (0, 0, -T)); 3-5 M_S moment on the airframe
-about the hub (N m, S axes; hinge-offset shear moments, the in-plane (lag) moments the rigid
-lag hinge carries, so M_S[2] is the rotor-torque reaction, > 0 = nose right, including
-the blades' Omega_dot inertia); 6 Q_aero aerodynamic torque the drive must supply (N m);
-7-10 MBC flap accelerations (rad/s^2); 11-13 [lambda0, lambda1s, lambda1c] rates (1/s);
-14 CT, 15 CL = L_aero/(rho pi Omega^2 R^5), 16 CM = M_aero/(rho pi Omega^2 R^5) (aerodynamic
-hub roll and pitch moments, S axes; the inflow forcing is [CT, -CL, -CM]); 17 wake skew chi
-(rad); 18 mu; 19 mu_z (= v_S[2]/(Omega R)); 20 aerodynamic thrust T (N, along -z_S);
-21 aerodynamic power Q_aero Omega (W); 22 a1f = -beta1c (rad, disc tilted aft > 0); 23 0.
+``out`` (24,):
+
+- 0-2 F_S: force of the rotor on the airframe at the hub (N, S axes): aerodynamic plus the
+  blades' inertial and gravity shears; in hover about (0, 0, -T + blade weight).
+- 3-5 M_S: moment on the airframe about the hub (N m, S axes): hinge-offset shear moments
+  and the in-plane (lag) moments the rigid lag hinge carries; M_S[2] is the rotor-torque
+  reaction (> 0 = nose right) including the blades' inertial reaction J_b (Omega_dot -
+  wdot_S[2]), so the rigid body must carry neither the blades' mass nor their polar inertia.
+- 6 Q_aero: aerodynamic torque the drive must supply (N m, > 0 in flight).
+- 7-10 MBC flap accelerations [beta0, beta1c, beta1s, betad] (rad/s^2).
+- 11-13 [lambda0, lambda1s, lambda1c] rates (1/s).
+- 14 CT, 15 CL = L_aero/(rho pi Omega^2 R^5), 16 CM = M_aero/(rho pi Omega^2 R^5): the
+  aerodynamic thrust and hub roll and pitch moments (S axes); the inflow forcing is
+  [CT, -CL, -CM].
+- 17 wake skew chi (rad), 18 mu, 19 mu_z = v_S[2]/(Omega R), 20 aerodynamic thrust T (N,
+  along -z_S), 21 aerodynamic power Q_aero Omega (W), 22 a1f = -beta1c (rad, disc tilted
+  aft > 0), 23 spare (0).
 
 Blade element (per blade, per segment, uh60.md 3.1): the element velocity relative to the
 air, V = v_S + w_S x p + (e + rho cos beta) Omega e_t + rho beta_dot e_n, and the induced
@@ -61,11 +69,12 @@ deg table; CD likewise on the yawed-flow alpha, plus delta CD. Segment loads fol
 yawed-flow form (normal, in-plane drag, radial).
 
 Elastic ("dynamic") twist, GenHel as in [JGH] (uh60.md 2.3, optional there; switch
-``dynamic_twist`` in the TOML): segment pitch += K(Veq) F_b mode(r), K = clamp(1.4e-4 - 4.4e-6
-Veq[kt], -5.2e-4, -3e-4) deg/lb, mode 0.28 + 0.72 sin(pi/2 (r - e)/R). [JGH] filters the
-blade load F_b with a 0.05 s lag state; having no state for it, the kernel takes F_b =
-T_inflow/NB, the thrust the Pitt-Peters state is in equilibrium with (equal to the thrust in
-steady flight, lagged by the inflow time constant, 0.04-0.09 s, in manoeuvres) [EST].
+``dynamic_twist`` in the TOML, off by default): segment pitch += K(Veq) F_b mode(r),
+K = clamp(1.4e-4 - 4.4e-6 Veq[kt], -5.2e-4, -3e-4) deg/lb, Veq = |v_S| sqrt(rho/1.225),
+mode 0.28 + 0.72 sin(pi/2 (r - e)/R). [JGH] filters the blade load F_b with a 0.05 s lag
+state; having no state for it, the kernel takes F_b = T_inflow/NB, the thrust the
+Pitt-Peters state is in equilibrium with (equal to the thrust in steady flight, lagged by
+the inflow time constant, 0.04-0.09 s, in manoeuvres) [EST].
 
 Flap (rigid blade, offset hinge, no spring or damper): I_beta beta_ddot = M_aero -
 int rho e_n . (acc_S + wdot x p + w x (w x p) + 2 w x v_rel + a_rel) dm, the relative terms
