@@ -19,7 +19,9 @@ Modes (DESIGN.md "Time"):
 - ``realtime``: a monotonic deadline loop at the FCS rate (``next += period``): at each
   deadline the plant sends the state it has ready; the actuator frame answering it is applied
   as soon as it arrives (the physics for the next period is computed then); a frame that has
-  not arrived by the next deadline is counted as late and the last command is held. No
+  not arrived by the next deadline is counted as late and the last command is held. A due
+  drogue state is published ``drogue_lead_ms`` before the deadline of its own-ship frame
+  (zenoh's one-way latency is a few tenths of a ms above UDP's), so the FCS does not wait. No
   actuator frame for ``mavlink.link_loss_timeout_s`` ends the process (status 3).
 
 Latency = own-ship frame sent -> matching actuator frame received (CLOCK_MONOTONIC), p50/p99
@@ -80,6 +82,7 @@ class PlantServer:
         max_sim_s: float = 120.0,
         startup_timeout_s: float = 300.0,
         resend_s: float = 0.1,
+        drogue_lead_ms: float = 1.0,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
     ) -> None:
@@ -95,6 +98,7 @@ class PlantServer:
         self.max_sim_us = int(round(max_sim_s * 1e6))
         self.startup_timeout_s = startup_timeout_s
         self.resend_s = resend_s
+        self.drogue_lead_ns = int(drogue_lead_ms * 1e6)
         self.stats_path = Path(stats_path) if stats_path else None
         m, r = settings.mavlink, settings.rates
         ratio(r.plant_hz, r.fcs_hz)  # integer multiples only (DESIGN.md "Time")
@@ -243,6 +247,7 @@ class PlantServer:
         next_ns = time.monotonic_ns()
         last_cmd = cmd
         ready = True  # the state for the next deadline has been computed
+        published = False  # its drogue state (if due) has been published
         while not self._stop:
             # 1. the deadline: send the state that is ready
             now = time.monotonic_ns()
@@ -255,8 +260,8 @@ class PlantServer:
                     return
             self._wake_ns.append(now)
             self._expected_time_us = own.time_us
-            self._send_state(own, drogue)
-            ready = False
+            self._send_state(own, None if published else drogue)
+            ready = published = False
             late = now - next_ns
             if late >= self.period_ns:
                 missed = late // self.period_ns
@@ -269,6 +274,16 @@ class PlantServer:
                 if left <= 0:
                     break
                 if ready:
+                    # publish the drogue state drogue_lead before its own-ship frame, so it
+                    # is at the FCS when the frame is (zenoh is slower than UDP: ICD)
+                    if drogue is not None and not published:
+                        wait_ns = left - self.drogue_lead_ns
+                        if wait_ns <= 0:
+                            self.tanker.publish_drogue(drogue)
+                            published = True
+                        else:
+                            time.sleep(wait_ns / NS_PER_S)
+                        continue
                     time.sleep(left / NS_PER_S)
                     continue
                 for c, rx in self._frames(left / NS_PER_S):
