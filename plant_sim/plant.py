@@ -13,7 +13,8 @@ loads or derivatives, only the integrator (:func:`full_rk4_steps`) advances the 
    fuselage, empennage, rigid body);
 5. wind at the hose link midpoints and the drogue, now including the helicopter's bow wave
    (its position, velocity, heading and rotor thrust from step 4);
-6. hose and drogue (``hose.hose_deriv``, tensions solved in the call).
+6. hose and drogue (``hose.hose_deriv_after_nodes``: the kinematics of step 5 reused,
+   tensions solved in the call).
 
 Contact (``contact.detect_docking``) is judged after every integration step from the probe
 tip and the drogue positions at the step ends (interpolated inside the step). The run ends
@@ -172,8 +173,8 @@ def full_deriv(t, x, xh, u, xdot_prev, cfg, tp, wind_steady, r_pts_B, xd_out, xh
     for i in range(3):
         pts_hose[n, i] = p_nodes[n, i]
     wind_at(pts_hose, t, w_hose, bw, *wind_packed)
-    H.hose_deriv(xh, tow_p, tow_v, tow_a, w_hose[:n], w_hose[n], f_contact, cfg[0], cfg[1],
-                 xhd_out, hdg, *hose_packed)
+    H.hose_deriv_after_nodes(xh, tow_p, tow_v, tow_a, w_hose[:n], w_hose[n], f_contact, cfg[0],
+                             cfg[1], xhd_out, hdg, *hose_packed)
 
 
 @njit(cache=True)
