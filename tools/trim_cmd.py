@@ -37,7 +37,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     c = tr.controls_pct
     print(
-        f"trim {tr.speed_kt:g} kt, {tr.alt_m:g} m, {tr.weight_lb:g} lb: pitch {tr.pitch_deg:.2f} deg, "
+        f"trim {tr.speed_kt:g} kt, {tr.alt_m:g} m, {tr.weight_lb:g} lb: "
+        f"pitch {tr.pitch_deg:.2f} deg, "
         f"roll {tr.roll_deg:.2f} deg, sideslip {tr.sideslip_deg:.2f} deg; sticks lat "
         f"{c['lat']:.1f} lon {c['lon']:.1f} col {c['col']:.1f} ped {c['ped']:.1f} %; power "
         f"{tr.power_kw:.0f} kW; stabilator {tr.stabilator_deg:.1f} deg; residual {tr.residual:.2g}"

@@ -343,7 +343,7 @@ def pack_airframe(af: Airframe, rotor: RotorData | None = None) -> tuple[np.ndar
     cg = af.station_cg_in
     if blade_mass_kg > 0.0:
         w_b = n_blades * blade_mass_kg
-        cg = tuple((af.mass_kg * c - w_b * h) / m_rb for c, h in zip(cg, hub))  # type: ignore
+        cg = tuple((af.mass_kg * c - w_b * h) / m_rb for c, h in zip(cg, hub, strict=True))  # type: ignore
     P = np.zeros(N_P)
     P[P_MASS] = m_rb
     P[P_IXX : P_IXZ + 1] = af.inertia_kgm2
@@ -478,7 +478,9 @@ def _bracket(xs: np.ndarray, x: float) -> tuple[int, float]:
 
 
 @njit(cache=True)
-def interp2_k(ys: np.ndarray, xs: np.ndarray, k: np.ndarray, which: int, y: float, x: float) -> float:
+def interp2_k(
+    ys: np.ndarray, xs: np.ndarray, k: np.ndarray, which: int, y: float, x: float
+) -> float:
     """Bilinear, clamped: ``k[which, iy, ix]`` on grids ys (rows) and xs (columns)."""
     iy, ty = _bracket(ys, y)
     ix, tx = _bracket(xs, x)

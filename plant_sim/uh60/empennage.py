@@ -29,7 +29,8 @@ from plant_sim.uh60.airframe_data import interp1, interp1_row, p_index
 _BIAS, _MIN, _MAX = p_index("ST_BIAS"), p_index("ST_MIN"), p_index("ST_MAX")
 _VG, _V0, _VSPAN = p_index("ST_VG"), p_index("ST_V0"), p_index("ST_VSPAN")
 _C0, _CSPAN, _CG, _CB = p_index("ST_C0"), p_index("ST_CSPAN"), p_index("ST_CG"), p_index("ST_CB")
-_C1, _C1S, _C2, _C2S = p_index("ST_C1"), p_index("ST_C1SPAN"), p_index("ST_C2"), p_index("ST_C2SPAN")
+_C1, _C1S = p_index("ST_C1"), p_index("ST_C1SPAN")
+_C2, _C2S = p_index("ST_C2"), p_index("ST_C2SPAN")
 _QG, _AYG, _AY0, _AYS, _AYL = (p_index("ST_QG"), p_index("ST_AYG"), p_index("ST_AY0"),
                                p_index("ST_AYSPAN"), p_index("ST_AYLIM"))  # fmt: skip
 _R2D = 180.0 / math.pi

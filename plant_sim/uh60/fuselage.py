@@ -97,4 +97,3 @@ def fuselage_loads(
     out[6] = alf
     out[7] = bet
     out[8] = q
-

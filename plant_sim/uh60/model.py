@@ -75,7 +75,7 @@ import numpy as np
 from numba import njit
 
 from plant_sim.atmosphere import isa
-from plant_sim.uh60 import states as S
+from plant_sim.uh60 import states as S  # noqa: N812
 from plant_sim.uh60.airframe_data import (
     P_IXX,
     P_IXZ,
@@ -85,8 +85,8 @@ from plant_sim.uh60.airframe_data import (
     P_SHAFT_TILT,
     Airframe,
     load_airframe,
-    pack_airframe,
     p_index,
+    pack_airframe,
 )
 from plant_sim.uh60.controls import blade_angles
 from plant_sim.uh60.empennage import stabilator_deg, surface_loads, tail_flow

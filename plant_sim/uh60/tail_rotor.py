@@ -29,7 +29,8 @@ from numba import njit
 from plant_sim.uh60.airframe_data import p_index
 
 _X, _R, _NB, _C = p_index("TR_X"), p_index("TR_R"), p_index("TR_NB"), p_index("TR_CHORD")
-_CANT, _TW, _TD3, _A0 = p_index("TR_CANT"), p_index("TR_TWIST"), p_index("TR_TAND3"), p_index("TR_A0")
+_CANT, _TW = p_index("TR_CANT"), p_index("TR_TWIST")
+_TD3, _A0 = p_index("TR_TAND3"), p_index("TR_A0")
 _B, _D0, _D1, _D2 = p_index("TR_B"), p_index("TR_D0"), p_index("TR_D1"), p_index("TR_D2")
 _IB, _BIAS, _CON = p_index("TR_IB"), p_index("TR_BIAS"), p_index("TR_CONING")
 _BLK0, _BLKV, _CD = p_index("TR_BLK0"), p_index("TR_BLK_V"), p_index("TR_CD")

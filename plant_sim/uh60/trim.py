@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from plant_sim.atmosphere import isa
-from plant_sim.uh60 import states as S
+from plant_sim.uh60 import states as S  # noqa: N812
 from plant_sim.uh60.airframe_data import KT, p_index
 from plant_sim.uh60.model import (
     D_POWER,
@@ -46,8 +46,8 @@ from plant_sim.uh60.model import (
     D_THETA1S,
     D_THETA_TR,
     D_THETA_TR_EFF,
-    N_DIAG,
     DIAG_NAMES,
+    N_DIAG,
     UH60Model,
     uh60_deriv,
 )
@@ -314,5 +314,5 @@ def trim(
         iterations=it,
         stabilator_deg=math.degrees(dg[D_STAB]),
         tail_pitch_eff_deg=math.degrees(dg[D_THETA_TR_EFF]),
-        diag={n: float(v) for n, v in zip(DIAG_NAMES, dg)},
+        diag={n: float(v) for n, v in zip(DIAG_NAMES, dg, strict=True)},
     )

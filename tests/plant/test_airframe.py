@@ -103,7 +103,7 @@ def test_governor_recovers_a_load_step():
     dt = 0.005
     om_min = om0
     hist = []
-    for k in range(int(10.0 / dt)):
+    for _ in range(int(10.0 / dt)):
         q_load = (1.2 * q0) * (x[0] / om0) ** 2
         engine_deriv(x[0], x[1], x[2], q_load, 0.0, 100.0, P, out)
         x = x + dt * out[:3]

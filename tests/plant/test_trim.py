@@ -25,7 +25,7 @@ import pytest
 
 from plant_sim.atmosphere import isa
 from plant_sim.integrator import uh60_rk4_steps
-from plant_sim.uh60 import states as S
+from plant_sim.uh60 import states as S  # noqa: N812
 from plant_sim.uh60.airframe_data import p_index
 from plant_sim.uh60.empennage import stabilator_deg
 from plant_sim.uh60.model import N_DIAG, UH60Model
@@ -75,6 +75,18 @@ def test_collective_against_tm85890(tm_model, speed):
     assert abs(tr.controls_pct["col"] - 10.0 * TM85890[speed][1]) < 5.0
 
 
+def test_80_kt_against_jgenhel(sweep):
+    # J-GenHel's own trim at 80 kt, 16,000 lb, sea level (uh60.md §3.2, §3.6): lambda0 =
+    # 0.01475, lambda1c = 0.0206, v = 8.9 ft/s, heading -3.8 deg. Quoted to 2-3 digits; 3 % on
+    # the inflow, 2 ft/s and 1 deg on the free sideslip (ours carries the full-revolution
+    # average of betad's contribution, see plant_sim.uh60.trim)
+    tr = sweep[80.0]
+    assert tr.inflow["lambda0"] == pytest.approx(0.01475, rel=0.03)
+    assert tr.inflow["lambda1c"] == pytest.approx(0.0206, rel=0.03)
+    assert abs(tr.x[S.IV] / 0.3048 - 8.9) < 2.0
+    assert abs(tr.heading_deg + 3.8) < 1.0
+
+
 def test_power_minimum_near_60_to_80_kt(sweep):
     power = {v: tr.power_kw for v, tr in sweep.items()}
     v_min = min(power, key=power.get)
@@ -87,7 +99,8 @@ def test_pedal_moves_right_with_speed(sweep):
     ped = [sweep[v].controls_pct["ped"] for v in SPEEDS]
     # right pedal = higher %; TM-85890 goes from -1.28 in (1 kt) to -0.01 in (140 kt)
     assert ped[-1] - ped[0] > 10.0
-    assert all(b > a - 0.5 for a, b in zip(ped, ped[1:]))  # monotone to 0.5 % of travel
+    # monotone to 0.5 % of travel
+    assert all(b > a - 0.5 for a, b in zip(ped, ped[1:], strict=False))
 
 
 def test_stabilator_schedule(model, sweep):
