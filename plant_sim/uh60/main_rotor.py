@@ -337,10 +337,16 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
 
     half_rho_c = 0.5 * rho * chord * OR * OR * R  # x (nondim velocity)^2 x d(r/R) -> N
 
+    # blade azimuths psi1 + i pi/2 by exact quarter-turn rotations; swashplate phase likewise
+    cps_next = math.cos(psi1)
+    sps_next = math.sin(psi1)
+    cdsp = math.cos(dsp)
+    sdsp = math.sin(dsp)
     for ib in range(4):
-        psi = psi1 + 0.5 * math.pi * ib
-        cps = math.cos(psi)
-        sps = math.sin(psi)
+        cps = cps_next
+        sps = sps_next
+        cps_next = -sps
+        sps_next = cps
         sgn = 1.0 if ib % 2 == 0 else -1.0
         bet = b0 + b1c * cps + b1s * sps + bd * sgn
         dbet = db0 + db1c * cps + db1s * sps + dbd * sgn + omega * (-b1c * sps + b1s * cps)
@@ -357,7 +363,9 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
         enx = -sb * erx
         eny = -sb * ery
         enz = -cb
-        theta_b = theta0 + theta1c * math.cos(psi + dsp) + theta1s * math.sin(psi + dsp) - td3 * bet
+        cpd = cps * cdsp - sps * sdsp  # cos(psi + dsp)
+        spd = sps * cdsp + cps * sdsp  # sin(psi + dsp)
+        theta_b = theta0 + theta1c * cpd + theta1s * spd - td3 * bet
         lam_h = l1c * cps + l1s * sps  # harmonic inflow per unit in-plane radius (of R)
 
         # --- aerodynamics over the segments ---
