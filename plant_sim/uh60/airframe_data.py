@@ -434,56 +434,49 @@ AIRFRAME_PACK_ORDER = (
 
 
 # ----------------------------------------------------------------------------- lookups
+@njit(cache=True, inline="always")
+def _locate(xs: np.ndarray, x: float) -> tuple[int, float]:
+    """Interval i (0..n-2) and fraction t in [0, 1] of ``x`` on the increasing grid ``xs``
+    (clamped at the ends); binary search."""
+    n = xs.shape[0]
+    if x <= xs[0]:
+        return 0, 0.0
+    if x >= xs[n - 1]:
+        return n - 2, 1.0
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if xs[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo, (x - xs[lo]) / (xs[lo + 1] - xs[lo])
+
+
 @njit(cache=True)
 def interp1(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
     """Linear interpolation on an increasing grid, clamped at the ends (as the source)."""
-    n = xs.shape[0]
-    if x <= xs[0]:
-        return ys[0]
-    if x >= xs[n - 1]:
-        return ys[n - 1]
-    i = 0
-    while xs[i + 1] < x:
-        i += 1
-    t = (x - xs[i]) / (xs[i + 1] - xs[i])
+    i, t = _locate(xs, x)
     return ys[i] + t * (ys[i + 1] - ys[i])
 
 
 @njit(cache=True)
 def interp1_row(xs: np.ndarray, table: np.ndarray, row: int, x: float) -> float:
     """interp1 on ``table[row, :]`` (no copy)."""
-    n = xs.shape[0]
-    if x <= xs[0]:
-        return table[row, 0]
-    if x >= xs[n - 1]:
-        return table[row, n - 1]
-    i = 0
-    while xs[i + 1] < x:
-        i += 1
-    t = (x - xs[i]) / (xs[i + 1] - xs[i])
+    i, t = _locate(xs, x)
     return table[row, i] + t * (table[row, i + 1] - table[row, i])
 
 
 @njit(cache=True)
-def _bracket(xs: np.ndarray, x: float) -> tuple[int, float]:
-    n = xs.shape[0]
-    if x <= xs[0]:
-        return 0, 0.0
-    if x >= xs[n - 1]:
-        return n - 2, 1.0
-    i = 0
-    while xs[i + 1] < x:
-        i += 1
-    return i, (x - xs[i]) / (xs[i + 1] - xs[i])
-
-
-@njit(cache=True)
-def interp2_k(
-    ys: np.ndarray, xs: np.ndarray, k: np.ndarray, which: int, y: float, x: float
-) -> float:
-    """Bilinear, clamped: ``k[which, iy, ix]`` on grids ys (rows) and xs (columns)."""
-    iy, ty = _bracket(ys, y)
-    ix, tx = _bracket(xs, x)
-    a = k[which, iy, ix] + tx * (k[which, iy, ix + 1] - k[which, iy, ix])
-    b = k[which, iy + 1, ix] + tx * (k[which, iy + 1, ix + 1] - k[which, iy + 1, ix])
-    return a + ty * (b - a)
+def interp2_k4(
+    ys: np.ndarray, xs: np.ndarray, k: np.ndarray, y: float, x: float, out: np.ndarray
+) -> None:
+    """Bilinear, clamped, for every layer: ``out[w] = k[w](y, x)`` on grids ys (rows) and
+    xs (columns), w < k.shape[0]."""
+    iy, ty = _locate(ys, y)
+    ix, tx = _locate(xs, x)
+    for w in range(k.shape[0]):
+        a = k[w, iy, ix] + tx * (k[w, iy, ix + 1] - k[w, iy, ix])
+        b = k[w, iy + 1, ix] + tx * (k[w, iy + 1, ix + 1] - k[w, iy + 1, ix])
+        out[w] = a + ty * (b - a)

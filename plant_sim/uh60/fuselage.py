@@ -23,7 +23,7 @@ import math
 
 from numba import njit
 
-from plant_sim.uh60.airframe_data import interp1_row, interp2_k, p_index
+from plant_sim.uh60.airframe_data import interp1_row, interp2_k4, p_index
 
 _FX = p_index("FUS_X")
 N_OUT_FUS = 9
@@ -33,15 +33,12 @@ N_OUT_FUS = 9
 def wake_interference(mu_x, mu_z, lam0, a1f, v_tip, if_chi, if_a1f, if_k, out):
     """Fill ``out[0:4]`` = (dvx_fus, dvz_fus, dvx_tail, dvz_tail) in m/s."""
     chi = math.atan2(mu_x, abs(lam0 - mu_z)) + a1f
-    kxf = interp2_k(if_a1f, if_chi, if_k, 0, a1f, chi)
-    kzf = interp2_k(if_a1f, if_chi, if_k, 1, a1f, chi)
-    kxt = interp2_k(if_a1f, if_chi, if_k, 2, a1f, chi)
-    kzt = interp2_k(if_a1f, if_chi, if_k, 3, a1f, chi)
+    interp2_k4(if_a1f, if_chi, if_k, a1f, chi, out)  # kx_f, kz_f, kx_t, kz_t
     s = lam0 * v_tip
-    out[0] = kxf * s
-    out[1] = -kzf * s
-    out[2] = kxt * s
-    out[3] = -kzt * s
+    out[0] = out[0] * s
+    out[1] = -out[1] * s
+    out[2] = out[2] * s
+    out[3] = -out[3] * s
 
 
 @njit(cache=True)
