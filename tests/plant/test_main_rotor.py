@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import fsolve
 
 from link.params import ParamError
@@ -532,3 +534,67 @@ def test_glauert_limit_of_the_inflow(forward_flight):
         assert ratio == pytest.approx(glauert, rel=0.10)
         assert l1c > 0.0  # more downwash over the tail (psi = 0 aft)
         assert math.radians(70.0) < chi < math.radians(90.0)  # wake skew in cruise
+
+
+# --- frame invariance -------------------------------------------------------------------
+
+
+def _rot_vec(v, d):
+    """Turn the in-plane part of an S-axes vector by d in the direction of rotation."""
+    c, s = math.cos(d), math.sin(d)
+    return np.array([v[0] * c + v[1] * s, -v[0] * s + v[1] * c, v[2]])
+
+
+def _rot_harm(cos_part, sin_part, d):
+    """Harmonics a cos(psi) + b sin(psi) of a pattern turned by d (psi -> psi + d)."""
+    c, s = math.cos(d), math.sin(d)
+    return cos_part * c - sin_part * s, sin_part * c + cos_part * s
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    d=st.floats(-math.pi, math.pi),
+    psi1=st.floats(0.0, 2.0 * math.pi),
+    vx=st.floats(-60.0, 80.0),
+    vy=st.floats(-30.0, 30.0),
+)
+def test_turning_the_whole_case_about_the_shaft_turns_the_answer(rotor, d, psi1, vx, vy):
+    # The rotor is axisymmetric: turning flight condition, blade azimuths, cyclic flap,
+    # cyclic pitch and cyclic inflow by the same angle about the shaft must turn the loads
+    # and the MBC/inflow rates by that angle and leave CT, chi, mu, power unchanged. This
+    # checks the wind-axes rotation of Pitt-Peters (hub sideslip) against the blade-element
+    # geometry. Only rounding differs: 1e-9 relative to the largest component.
+    beta = np.array([0.05, 0.02, -0.03, 0.004])
+    bdot = np.array([0.1, -0.2, 0.3, 0.05])
+    lam = np.array([0.03, 0.004, 0.012])  # [l0, l1s, l1c]
+    th = (0.3, 0.02, -0.05)
+    v = np.array([vx, vy, -2.0])
+    w = np.array([0.05, -0.03, 0.02])
+    wd = np.array([0.2, 0.1, -0.1])
+    acc = np.array([0.5, -0.7, -9.6])
+    kw = dict(w_S=w, wdot_S=wd, acc_S=acc, rho=1.1, a_sound=336.0, omega_dot=0.4)
+    o1 = rotor_loads(rotor, beta, bdot, lam, psi1, 27.0, v, th, **kw)
+
+    b2 = beta.copy()
+    b2[1], b2[2] = _rot_harm(beta[1], beta[2], d)
+    bd2 = bdot.copy()
+    bd2[1], bd2[2] = _rot_harm(bdot[1], bdot[2], d)
+    l2 = lam.copy()
+    l2[2], l2[1] = _rot_harm(lam[2], lam[1], d)
+    t1c, t1s = _rot_harm(th[1], th[2], d)
+    kw2 = dict(w_S=_rot_vec(w, d), wdot_S=_rot_vec(wd, d), acc_S=_rot_vec(acc, d), rho=1.1,
+               a_sound=336.0, omega_dot=0.4)  # fmt: skip
+    o2 = rotor_loads(rotor, b2, bd2, l2, psi1 + d, 27.0, _rot_vec(v, d), (th[0], t1c, t1s),
+                     **kw2)  # fmt: skip
+
+    exp = o1.copy()
+    exp[O_F : O_F + 3] = _rot_vec(o1[O_F : O_F + 3], d)
+    exp[O_M : O_M + 3] = _rot_vec(o1[O_M : O_M + 3], d)
+    exp[O_BDD + 1], exp[O_BDD + 2] = _rot_harm(o1[O_BDD + 1], o1[O_BDD + 2], d)
+    exp[O_LDOT + 2], exp[O_LDOT + 1] = _rot_harm(o1[O_LDOT + 2], o1[O_LDOT + 1], d)
+    cl_cm = _rot_vec(np.array([o1[O_CT + 1], o1[O_CT + 2], 0.0]), d)
+    exp[O_CT + 1], exp[O_CT + 2] = cl_cm[0], cl_cm[1]
+    exp[O_A1F] = -b2[1]
+    for lo, hi in ((0, 3), (3, 7), (7, 11), (11, 14), (14, 17), (17, 24)):
+        scale = max(np.abs(exp[lo:hi]).max(), 1e-12)
+        assert np.allclose(o2[lo:hi], exp[lo:hi], rtol=0.0, atol=1e-9 * scale), (lo, hi)
