@@ -88,8 +88,11 @@ v_x)), lambda_dot = Omega M^-1 ([CT, -CL, -CM] - V Lt^-1 lambda) with M = diag(1
 Lt = [[1/2, 0, -15 pi X/64], [0, 2 (1 + X^2), 0], [15 pi X/64, 0, 2 (1 - X^2)]]. In these
 axes the forcing [CT, -CL, -CM] is the work conjugate of [lambda0, lambda1s, lambda1c];
 Lt31 > 0 gives Glauert's lambda1c = (15 pi/32) tan(chi/2) lambda0 at zero pitch moment,
-Lt13 < 0 keeps det(Lt) > 0 (J-GenHel's signs). The rate of the wind-axes rotation is
-omitted (the kernel has no dv/dt; it is zero in steady flight).
+Lt13 < 0 keeps det(Lt) > 0 (J-GenHel's signs). V_T = sqrt(mu^2 + (lambda0 - mu_z)^2),
+V_m = (mu^2 + (lambda0 - mu_z)(2 lambda0 - mu_z))/V_T and chi = atan2(mu, lambda0 - mu_z)
+use the lambda0 state (J-GenHel iterates a quasi-steady lambda0 from CT for them; the two
+agree in trim). The rate of the wind-axes rotation is omitted (the kernel has no dv/dt; it
+is zero in steady flight).
 """
 
 from __future__ import annotations
