@@ -1,0 +1,129 @@
+"""Realtime SIL: both processes paced by deadline loops; timing against issue 5's bands
+(from mavlink_zenoh.md section 2.5: rate within 0.5 %, period jitter p99 < 1 ms, HIL latency
+p99 < 2 ms, drogue age p99 < 5 ms), then the same flight with garbage and malformed MAVLink
+at every UDP endpoint and malformed / wrong-version zenoh samples on the drogue key: all
+counted and dropped while the loops keep their rate."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+
+from tests.sil.conftest import SEED
+from tools.sil_cmd import fly
+from tools.sil_launch import free_port
+
+pytestmark = pytest.mark.sil
+
+
+def _check_rate(sil: dict) -> None:
+    f = sil["fcs"]
+    # the mean rate of an absolute-deadline loop is exact (mavlink_zenoh.md 2.3: 100.00 Hz
+    # at every load); 0.5 % is issue 5's band
+    assert abs(f["rate_hz"] - 100.0) < 0.5
+    assert abs(sil["plant_stats"]["loop"]["rate_hz"] - 100.0) < 0.5
+
+
+def test_realtime_timing(tmp_path, ports) -> None:
+    sil = fly("realtime", "probe", SEED, overrides=ports, log_dir=tmp_path, timeout_s=240.0)
+    assert sil["plant_stats"]["judged"], sil["plant_stats"]["exit_reason"]
+    _check_rate(sil)
+    # real time: sim time advances with the wall clock (the run's wall_s starts at step 0)
+    assert abs(sil["real_time_factor"] - 1.0) < 0.01
+    assert sil["fcs"]["period_jitter_p99_ms"] < 1.0
+    assert sil["latency_ms"]["p99"] < 2.0
+    assert sil["drogue_age_ms"]["p99"] < 5.0
+    assert sil["exit_status"] == {"plant": 0, "fcs": 0}
+
+
+def _injector_session(z):  # noqa: ANN001, ANN202
+    """A third zenoh peer that listens on its own free port and connects to the tanker: the
+    FCS (which only connects to the tanker) learns of it by gossip and connects to it, so
+    its samples reach the FCS directly (peers do not forward each other's samples). The
+    link's publisher only sends valid payloads, hence a raw session here."""
+    import dataclasses
+    import json
+    import socket
+
+    import zenoh
+
+    from link.zenoh_link import zenoh_config
+
+    own = f"tcp/127.0.0.1:{free_port(socket.SOCK_STREAM)}"
+    c = zenoh_config(dataclasses.replace(z, tanker_listen=own), "listen")
+    c.insert_json5("connect/endpoints", json.dumps([z.fcs_connect]))
+    return zenoh.open(c)
+
+
+def _inject(stop: threading.Event, ports: list[str], fcs_gcs_port: int, done: list[int]) -> None:
+    """Until ``stop``, every 5 ms: random garbage, a frame with a broken CRC, a truncated
+    frame and a frame with an impossible length to the plant's and the FCS's HIL ports and
+    to the FCS's ground-station port; a malformed and a wrong-version sample (and a short
+    one) on the drogue key."""
+    import random
+
+    from link.mavlink_codec import MavlinkEncoder
+    from link.messages import ActuatorCommand, DrogueState
+    from link.settings import load_settings
+    from link.udp import UdpEndpoint
+    from link.zenoh_link import encode_drogue
+    from tools.sil_launch import parse_overrides
+
+    rng = random.Random(1)
+    s = load_settings(overrides=parse_overrides(ports))
+    m = s.mavlink
+    targets = [m.plant_addr, m.fcs_addr, ("127.0.0.1", fcs_gcs_port)]
+    enc = MavlinkEncoder(200, 1)
+    good = enc.actuators(ActuatorCommand(0, 0, 50.0, 50.0, 50.0, 50.0, 100.0))
+    bad_crc = good[:-2] + bytes([good[-2] ^ 0xFF, good[-1]])
+    truncated = good[: len(good) // 2]
+    bad_len = b"\xfd\xff\x00\x00\x00\x01\x01\x5d\x00\x00" + b"\x00" * 20
+    sample = DrogueState(0, (1.0, 2.0, 3.0), (0.0,) * 3, (0.0,) * 3)
+    wrong_version = encode_drogue(sample, 0, version=2)
+    session = _injector_session(s.zenoh)
+    n = 0
+    try:
+        with UdpEndpoint() as ep:
+            while not stop.is_set():
+                junk = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 300)))
+                for t in targets:
+                    for data in (junk, bad_crc, truncated, bad_len):
+                        ep.send_to(data, t)
+                # raw samples: the link's own publisher only sends valid payloads
+                session.put(s.zenoh.drogue_key, b"garbage")
+                session.put(s.zenoh.drogue_key, wrong_version)
+                session.put(s.zenoh.drogue_key, encode_drogue(sample, 0)[:50])
+                n += 1
+                time.sleep(0.005)
+    finally:
+        session.close()
+        done.append(n)
+
+
+def test_realtime_drops_malformed_input_and_keeps_its_rate(tmp_path, ports) -> None:
+    gcs_bind = free_port()
+    sets = [*ports, f"mavlink.fcs_gcs_bind_port={gcs_bind}"]
+    stop = threading.Event()
+    done: list[int] = []
+    th = threading.Thread(target=_inject, args=(stop, sets, gcs_bind, done), daemon=True)
+    th.start()
+    try:
+        sil = fly("realtime", "probe", SEED, overrides=sets, log_dir=tmp_path, timeout_s=240.0)
+    finally:
+        stop.set()
+        th.join(5.0)
+    assert done and done[0] > 100  # > 0.5 s of injection at 5 ms intervals
+    ps, fs = sil["plant_stats"], sil["fcs_stats"]
+    assert ps["judged"], ps["exit_reason"]
+    for dec in (ps["hil_decoder"], fs["hil_decoder"], fs["gcs_decoder"]):
+        assert dec["garbage_bytes"] > 0
+        assert dec["bad_crc"] > 0
+        assert dec["truncated"] + dec["malformed"] > 0
+    z = fs["zenoh"]
+    assert z["malformed"] > 0 and z["wrong_version"] > 0
+    # every valid drogue sample is the tanker's (50 Hz over the run), none of ours got in
+    assert z["valid"] <= ps["steps"] // 2 + 2
+    _check_rate(sil)
+    assert sil["exit_status"] == {"plant": 0, "fcs": 0}
