@@ -178,3 +178,39 @@ def test_engine_torque_matches_power(model, sweep):
     # in trim the engine torque balances the main-rotor plus geared tail-rotor torque
     q_load = tr.diag["q_mr_Nm"] + P[p_index("TR_GEAR")] * tr.diag["q_tr_Nm"]
     assert tr.x[S.IQENG] == pytest.approx(q_load, rel=1e-3)
+
+
+def test_aar_trim_json_keys(capsys):
+    import json
+
+    from tools.cli import main
+
+    assert main(["trim", "--speed-kt", "100", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert list(out) == [
+        "speed_kt", "alt_m", "pitch_deg", "roll_deg", "sideslip_deg", "controls_pct",
+        "blade_deg", "flap_deg", "inflow", "power_kw", "rotor_speed_rad_s", "residual",
+    ]  # fmt: skip
+    assert list(out["controls_pct"]) == ["lat", "lon", "col", "ped"]
+    assert list(out["blade_deg"]) == ["theta0", "theta1c", "theta1s", "tail"]
+    assert list(out["flap_deg"]) == ["beta0", "beta1c", "beta1s", "betad"]
+    assert list(out["inflow"]) == ["lambda0", "lambda1s", "lambda1c", "tail"]
+    assert out["residual"] < 5e-4
+
+
+def test_aar_trim_bad_input_and_non_convergence(capsys, monkeypatch):
+    from plant_sim.uh60 import trim as trim_mod
+    from tools.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["trim", "--speed-kt", "150"])
+    assert exc.value.code == 2
+    assert "speed_kt" in capsys.readouterr().err
+
+    def no_trim(*args, **kwargs):
+        raise TrimError("trim at 100 kt did not converge: scaled residual 0.3 after 80", 0.3, 80)
+
+    monkeypatch.setattr(trim_mod, "trim", no_trim)
+    assert main(["trim", "--speed-kt", "100"]) == 1
+    msg = capsys.readouterr().out.strip()
+    assert "residual 0.3" in msg and "\n" not in msg
