@@ -16,8 +16,12 @@ only the integrator advances the state):
    vertical q-loss, ``tail_rotor.tail_rotor``;
 6. engine: rotor-speed, governor and engine-torque derivatives from the main-rotor and
    (geared) tail-rotor torques, ``engine.engine_deriv``;
-7. fuselage: tables with the rotor-wake increment, ``fuselage.fuselage_loads``;
-8. empennage: scheduled stabilator and fin with washes and q-loss, ``empennage``;
+7. fuselage: tables with the rotor-wake increment, ``fuselage.fuselage_loads``; the local
+   flow includes omega x r at the fuselage reference (J-GenHel omits it: a small extra
+   rate damping, zero in trim);
+8. empennage: scheduled stabilator and fin with washes and q-loss, ``empennage``; the
+   schedule's lateral-acceleration term uses the lateral specific force at the CG from
+   ``xdot_prev`` (dv/dt + r u - p w)/g - cos(theta) sin(phi) (J-GenHel reads du/dt there);
 9. rigid body: sum of loads, 6-DoF derivatives, ``rigid_body.rigid_body_deriv``.
 
 Acceleration-dependent loads (J-GenHel style): the rotor's inertial hub loads and flap
