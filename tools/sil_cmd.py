@@ -61,6 +61,12 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-sim-s", type=float, default=120.0, help="plant's time limit (sim s)")
     p.add_argument("--timeout-s", type=float, default=900.0, help="wall-clock limit of the run")
     p.add_argument(
+        "--gcs-forward",
+        default=None,
+        metavar="HOST:PORT",
+        help="also forward every ground-station datagram there (e.g. to aar monitor)",
+    )
+    p.add_argument(
         "--free-ports",
         action="store_true",
         help="put every link on free loopback ports instead of the settings'",
@@ -72,7 +78,9 @@ class GcsTap:
     """The launcher's ground-station socket: sees the FCS HEARTBEAT, tracks the phase and
     sim time it reports, and writes every frame to a tlog."""
 
-    def __init__(self, settings: Any, tlog_path: Path) -> None:
+    def __init__(
+        self, settings: Any, tlog_path: Path, forward: tuple[str, int] | None = None
+    ) -> None:
         from link.mavlink_codec import MavlinkDecoder
         from link.udp import UdpEndpoint
 
@@ -86,6 +94,7 @@ class GcsTap:
         self.texts: list[str] = []
         self.sim_ms = 0
         self.frames = 0
+        self.forward = forward
 
     def _log(self, raw: bytes) -> None:
         self.tlog.write(_TLOG_STAMP.pack(int(time.time() * 1e6)) + raw)
@@ -96,6 +105,8 @@ class GcsTap:
 
         data = self.ep.recv(timeout_s)
         while data is not None:
+            if self.forward is not None:
+                self.ep.send_to(data, self.forward)
             for rec in self.dec.feed_datagram(data):
                 if isinstance(rec, Heartbeat):
                     if (rec.src_system, rec.src_component) == self.fcs_id:
@@ -127,6 +138,7 @@ def fly(
     progress: bool = False,
     fcs_extra: list[str] | None = None,
     plant_extra: list[str] | None = None,
+    gcs_forward: tuple[str, int] | None = None,
 ) -> dict[str, Any]:
     """Fly one SIL docking (see module doc) and return the figures. Raises SilError."""
     from link.settings import load_settings
@@ -175,7 +187,7 @@ def fly(
         ),
         ldir,
     )
-    tap = GcsTap(settings, tlog_path)
+    tap = GcsTap(settings, tlog_path, gcs_forward)
     bar = None
     t_start = time.monotonic()
     try:
@@ -262,6 +274,14 @@ def fly(
 
 def run(args: argparse.Namespace) -> int:
     load_link_settings(args)  # bad settings: one line, exit 2, before anything starts
+    forward = None
+    if args.gcs_forward:
+        host, _, port = args.gcs_forward.rpartition(":")
+        if not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+            from link.params import ParamError
+
+            raise ParamError("--gcs-forward", f"{args.gcs_forward!r} is not HOST:PORT")
+        forward = (host, int(port))
     try:
         res = fly(
             args.mode,
@@ -275,6 +295,7 @@ def run(args: argparse.Namespace) -> int:
             max_sim_s=args.max_sim_s,
             timeout_s=args.timeout_s,
             progress=sys.stderr.isatty() and not args.json,
+            gcs_forward=forward,
         )
     except SilError as exc:
         print(f"aar sil: error: {exc}", file=sys.stderr)
