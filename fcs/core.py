@@ -226,6 +226,9 @@ class FcsCore:
         st = self._modes(st, t_s, euler, p_P, v_P, dr if drogue_ok else None)
 
         # ---- trim-attitude estimate for eq. 2
+        v_air = np.array(own.v_air_B_m_s, dtype=float)
+        V_kt = airspeed_kt(v_air)
+        model = self.schedule.at(V_kt)
         st = self._trim_estimate(st, euler, a_N, dt_s)
 
         # ---- planner + outer loop
@@ -267,9 +270,6 @@ class FcsCore:
             oc = OuterCommand(st.phi_bar_rad, st.theta_bar_rad, zdd, 0.0, (0.0, 0.0, zdd))
 
         # ---- inner loop
-        v_air = np.array(own.v_air_B_m_s, dtype=float)
-        V_kt = airspeed_kt(v_air)
-        model = self.schedule.at(V_kt)
         icmd = InnerCommand(oc.phi_c_rad, oc.theta_c_rad, oc.zddot_c_m_s2, oc.psidot_c_rad_s)
         iout, inner = inner_step(st.inner, icmd, euler, omega, v_air, v_N, model, prm.inner, dt_s)
 

@@ -93,6 +93,8 @@ class InnerState:
     int_theta: float = 0.0
     int_psidot: float = 0.0
     int_zdot: float = 0.0
+    heave_s1: float = 0.0  # heave compensator (biquad, transposed direct form II) states
+    heave_s2: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -122,6 +124,30 @@ def inner_reset(
 def airspeed_kt(v_air_B_m_s: npt.ArrayLike) -> float:
     """True airspeed (kt) from the air-relative body velocity: the schedule's variable."""
     return float(np.linalg.norm(np.asarray(v_air_B_m_s, dtype=float))) / KT_TO_M_S
+
+
+def heave_compensator(
+    x: float, s1: float, s2: float, p: InnerLoopParams, dt_s: float
+) -> tuple[float, float, float]:
+    """One step of the heave compensator C(s) = (s^2 + 2 zeta_p w s + w^2) /
+    (s^2 + 2 zeta_f w s + w^2) (w = ``heave_mode_wn_rad_s``, zeta_p = ``heave_mode_zeta``,
+    zeta_f = ``heave_comp_zeta``): Tustin, pre-warped at w, transposed direct form II.
+    Returns (y, s1', s2'). Unity at DC; it cancels the plant's lightly damped collective-heave
+    mode and puts a well-damped pair in its place (see the module doc). ``w = 0``: bypass."""
+    w = p.heave_mode_wn_rad_s
+    if w <= 0.0:
+        return x, 0.0, 0.0
+    K = w / math.tan(0.5 * w * dt_s)
+    K2, w2 = K * K, w * w
+    zn, zd = p.heave_mode_zeta, p.heave_comp_zeta
+    a0 = K2 + 2.0 * zd * w * K + w2
+    b0 = (K2 + 2.0 * zn * w * K + w2) / a0
+    b1 = (2.0 * w2 - 2.0 * K2) / a0
+    b2 = (K2 - 2.0 * zn * w * K + w2) / a0
+    a1 = b1
+    a2 = (K2 - 2.0 * zd * w * K + w2) / a0
+    y = b0 * x + s1
+    return y, b1 * x - a1 * y + s2, b2 * x - a2 * y
 
 
 def inner_step(
@@ -183,7 +209,8 @@ def inner_step(
     wy = p.yaw_wn_rad_s
     psi_dd = psidot_m_dot + 2.0 * wy * e_r + wy * wy * state.int_psidot
     wz = p.zdot_wn_rad_s
-    z_dd = cmd.zddot_m_s2 + 2.0 * wz * e_z + wz * wz * state.int_zdot
+    z_dd_raw = cmd.zddot_m_s2 + 2.0 * wz * e_z + wz * wz * state.int_zdot
+    z_dd, h1, h2 = heave_compensator(z_dd_raw, state.heave_s1, state.heave_s2, p, dt_s)
 
     eta_dd = np.array([phi_dd, th_dd, psi_dd])
     omega_dot_des = np.linalg.solve(W, eta_dd - Wdot @ omega)
@@ -199,6 +226,7 @@ def inner_step(
     G = np.empty((4, 4))
     G[0:3] = model.B[3:6]
     G[3] = R3 @ model.B[0:3]
+    G[3, 2] *= p.heave_col_eff
     rhs = np.empty(4)
     rhs[0:3] = omega_dot_des - f_w
     rhs[3] = z_dd - f_z
@@ -217,6 +245,7 @@ def inner_step(
     new = InnerState(
         phi_m=phi_m, phi_m_dot=phi_m_dot, theta_m=theta_m, theta_m_dot=theta_m_dot,
         psidot_m=psidot_m, zdot_m=zdot_m, int_phi=ip, int_theta=it, int_psidot=ir, int_zdot=iz,
+        heave_s1=h1, heave_s2=h2,
     )  # fmt: skip
     out = InnerOutput(u, u_raw, omega_dot_des, eta_dd, z_dd, saturated)
     return out, new

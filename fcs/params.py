@@ -71,7 +71,7 @@ class OuterLoopParams:
         metadata=_p("OL_TRIM_ADPT", "", 0, 1, "estimate trim attitude (eq. 2) from measured accel"),
     )
     trim_tau_s: float = field(
-        default=5.0,
+        default=1.0,
         metadata=_p("OL_TRIM_TAU", "s", 0.1, 120.0, "time constant of the trim-attitude estimate"),
     )
 
@@ -133,6 +133,22 @@ class InnerLoopParams:
     zdot_err_max_m_s: float = field(
         default=3.0,
         metadata=_p("IL_ZDOT_EMAX", "m/s", 0.1, 20.0, "limit of |Zdot_model - Zdot| (anti-windup)"),
+    )
+    heave_col_eff: float = field(
+        default=1.0,
+        metadata=_p("IL_HV_COL_EFF", "", 0.2, 2.0, "measured / model collective heave effect"),
+    )
+    heave_mode_wn_rad_s: float = field(
+        default=25.0,
+        metadata=_p("IL_HV_MODE_WN", "rad/s", 0.0, 200.0, "collective-heave mode wn (0: off)"),
+    )
+    heave_mode_zeta: float = field(
+        default=0.25,
+        metadata=_p("IL_HV_MODE_Z", "", 0.01, 2.0, "collective-heave mode damping (cancelled)"),
+    )
+    heave_comp_zeta: float = field(
+        default=0.8,
+        metadata=_p("IL_HV_COMP_Z", "", 0.1, 3.0, "damping the compensator puts in its place"),
     )
 
 
