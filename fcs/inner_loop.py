@@ -44,6 +44,37 @@ it is both the feed-forward of the vertical pseudo-control and the derivative of
 speed command Zdot_m (an explicit model-following integrator), so with a perfect inversion
 Zddot = Zddot_c (eq. 12) and Zdot = Zdot_m, while the PI on Zdot_m - Zdot absorbs model error.
 
+Heave compensator. The quasi-static model has the collective acting on Zddot at once; the
+full plant does not: sine sweeps of Zddot_c on the full plant at 110 kt (attitude held by this
+loop) show a lightly damped collective-heave mode (rotor coning with dynamic inflow, uh60.md
+section 3.7), Zddot/Zddot_c peaking at 2.2 near 22 rad/s with -60 deg there. The paper's
+outer gains K_pZ = 35, K_dZ = 8.8 (a 8.8 rad/s vertical-rate loop) plus this loop's PI then
+cross over on that peak and limit-cycle at ~3.5 Hz (collective 20 <-> 80 %). The vertical
+pseudo-control therefore passes through
+
+    C(s) = (s^2 + 2 zeta_p w s + w^2) / (s^2 + 2 zeta_f w s + w^2),   w = 25 rad/s,
+    zeta_p = 0.25 (the mode's, identified), zeta_f = 0.8
+
+(unity at DC, Tustin pre-warped at w, ``heave_compensator``), which cancels the lightly damped
+pair and puts a well-damped one in its place before the inversion; the other three channels
+are solved with the compensated Zddot, so their collective cross-feeds stay consistent.
+``heave_col_eff`` scales the collective's heave effectiveness of the model (1: as modelled;
+the measured low-frequency effectiveness is ~0.7 of the model's, left to the PI because the
+factor does not hold above ~5 rad/s).
+
+Measured on the full plant (110 kt, scenario ``paper`` without crosswind; sine sweeps of each
+command with the others held, amplitude 1 deg, 1 deg/s, 0.5 m/s^2):
+
+==========================  ===================  ===================================
+channel                     -3 dB bandwidth      notes
+==========================  ===================  ===================================
+phi / phi_c                 1.9 rad/s            set by the 3 rad/s command model
+theta / theta_c             2.1 rad/s            idem
+psidot / psidot_c           2.1 rad/s            set by the 0.5 s command filter
+Zddot / Zddot_c             19 rad/s             -45 deg at 9.5 rad/s; gain <= 1.25
+Zdot step (K_dZ loop)       t63 = 0.14 s         21 % overshoot, no limit cycle
+==========================  ===================  ===================================
+
 Anti-windup: integrators (and nothing else) stop integrating on a step where any stick is at
 its limit (conditional integration). Command-model states are advanced before the law is
 evaluated (semi-implicit Euler), so a command step acts on the same step.
