@@ -6,9 +6,11 @@ Two ways to tick (DESIGN.md, "Time"):
   (``next += period``, never ``sleep(period)``, which drifts: mavlink_zenoh.md section 2.3
   measured 98.1 Hz for a nominal 100 Hz). While it waits, the executive hands the remaining
   time to a ``poll(timeout_s)`` callback so the shell can service its sockets instead of
-  sleeping blind. A tick that starts more than one whole period late skips the missed
-  deadlines and counts them as slips (F Prime's rate groups do the same); a step that ends
-  after the next deadline is an overrun.
+  sleeping blind. A tick that wakes more than one whole period late is counted and the loop
+  catches up (the next deadlines are already due), so the mean rate holds; one that is
+  ``max_catchup`` periods or more behind skips the missed deadlines and counts them as slips
+  (F Prime's rate groups count slips the same way). A step that ends after the next deadline
+  is an overrun.
 - **lockstep**: the executive does not look at the clock to decide when to step; the shell
   calls :meth:`Executive.tick_now` for each accepted state frame. Rate and jitter are then
   those of the frames (the simulation runs as fast as the machine allows).
@@ -50,6 +52,7 @@ class LoopStats:
     exec_ns: list[int] = field(default_factory=list)
     overruns: int = 0
     slips: int = 0
+    late_ticks: int = 0
 
     def record_wake(self, t_ns: int) -> None:
         self.wake_ns.append(t_ns)
@@ -84,6 +87,7 @@ class LoopStats:
             "period_max_ms": period_max_ms,
             "overruns": self.overruns,
             "slips": self.slips,
+            "late_ticks": self.late_ticks,
             "exec_p50_ms": percentile_ms(ex, 50),
             "exec_p99_ms": percentile_ms(ex, 99),
             "exec_max_ms": float(max(ex)) / 1e6 if ex else 0.0,
@@ -100,11 +104,18 @@ class Executive:
     period_us: nominal period (integer microseconds). clock_ns: monotonic clock (ns).
     """
 
-    def __init__(self, period_us: int, *, clock_ns: Callable[[], int] = time.monotonic_ns) -> None:
+    def __init__(
+        self,
+        period_us: int,
+        *,
+        clock_ns: Callable[[], int] = time.monotonic_ns,
+        max_catchup: int = 10,
+    ) -> None:
         if not isinstance(period_us, int) or period_us <= 0:
             raise ValueError(f"period_us must be a positive integer, got {period_us!r}")
         self.period_ns = period_us * NS_PER_US
         self.clock_ns = clock_ns
+        self.max_catchup = max_catchup
         self.stats = LoopStats(self.period_ns)
         self.next_ns: int | None = None
         self._step_start_ns = 0
@@ -139,9 +150,13 @@ class Executive:
             poll(remaining / NS_PER_S)
         late = now - deadline
         if late >= self.period_ns:
-            missed = late // self.period_ns
-            self.stats.slips += int(missed)
-            deadline += missed * self.period_ns
+            # woke after the next deadline too: catch up (the mean rate holds, as a plain
+            # deadline loop does), unless so far behind that we resynchronise and skip
+            self.stats.late_ticks += 1
+            if late >= self.max_catchup * self.period_ns:
+                missed = late // self.period_ns
+                self.stats.slips += int(missed)
+                deadline += missed * self.period_ns
         self.next_ns = deadline + self.period_ns
         self.stats.record_wake(now)
         return now

@@ -16,7 +16,8 @@ Modes (DESIGN.md "Time"):
   time. Until the first answer the plant "freewheels" (PX4 convention, mavlink_zenoh.md
   §1.1): it re-sends step 0 every ``resend_s`` for at most ``startup_timeout_s``. After that,
   no answer for ``mavlink.link_loss_timeout_s`` ends the process (status 3, one line).
-- ``realtime``: a monotonic deadline loop at the FCS rate (``next += period``): at each
+- ``realtime``: a monotonic deadline loop at the FCS rate (``next += period``; a late tick
+  catches up, one ``MAX_CATCHUP`` periods late resynchronises and counts slips): at each
   deadline the plant sends the state it has ready; the actuator frame answering it is applied
   as soon as it arrives (the physics for the next period is computed then); a frame that has
   not arrived by the next deadline is counted as late and the last command is held. A due
@@ -50,6 +51,8 @@ EXIT_LINK_LOST = 3
 EXIT_DIVERGED = 4
 #: STATUSTEXT prefix the plant sends to the FCS when a run ends normally.
 RUN_END_TEXT = "RUN END"
+#: a realtime tick this many periods late resynchronises instead of catching up
+MAX_CATCHUP = 10
 MODES = ("lockstep", "realtime")
 NS_PER_S = 1_000_000_000
 
@@ -129,6 +132,7 @@ class PlantServer:
         # realtime loop statistics (wake-up instants)
         self._wake_ns: list[int] = []
         self.slips = 0
+        self.late_ticks = 0
 
     # ------------------------------------------------------------------ I/O
     def _say(self, text: str) -> None:
@@ -263,10 +267,12 @@ class PlantServer:
             self._send_state(own, None if published else drogue)
             ready = published = False
             late = now - next_ns
-            if late >= self.period_ns:
-                missed = late // self.period_ns
-                self.slips += int(missed)
-                next_ns += missed * self.period_ns
+            if late >= self.period_ns:  # catch up (mean rate holds), or resync when far behind
+                self.late_ticks += 1
+                if late >= MAX_CATCHUP * self.period_ns:
+                    missed = late // self.period_ns
+                    self.slips += int(missed)
+                    next_ns += missed * self.period_ns
             next_ns += self.period_ns
             # 2. until the next deadline: take the answer and compute the next state
             while not self._stop:
@@ -375,6 +381,7 @@ class PlantServer:
                 "rate_hz": (len(w) - 1) * NS_PER_S / float(w[-1] - w[0]),
                 "period_jitter_p99_ms": float(np.percentile(jit, 99)) / 1e6,
                 "slips": self.slips,
+                "late_ticks": self.late_ticks,
             }
         return {
             "process": "plant",

@@ -252,6 +252,7 @@ def fly(
             "period_jitter_p99_ms": ex["period_jitter_p99_ms"],
             "overruns": ex["overruns"],
             "slips": ex["slips"],
+            "late_ticks": ex["late_ticks"],
             "exec_p99_ms": ex["exec_p99_ms"],
             "missed_ticks": fs["missed_ticks"],
         },

@@ -26,14 +26,20 @@ def test_deadlines_are_absolute_and_slips_are_counted() -> None:
     ex.start(0)
     wakes = [ex.wait_next(clk.sleep) for _ in range(3)]
     assert wakes == [0, 10_000_000, 20_000_000]
-    # a step that takes 25 ms: it overruns, and the next wake-up skips the missed deadline
+    # a step that takes 25 ms: it overruns; the loop catches up on the missed deadline
     ex.step_begin()
     clk.t_ns += 25_000_000
     ex.step_end(realtime=True)
     assert ex.stats.overruns == 1
-    w = ex.wait_next(clk.sleep)
-    assert w == 45_000_000 and ex.stats.slips == 1
+    assert ex.wait_next(clk.sleep) == 45_000_000 and ex.stats.late_ticks == 1
+    assert ex.wait_next(clk.sleep) == 45_000_000  # the 40 ms deadline, due already
     assert ex.wait_next(clk.sleep) == 50_000_000  # back on the grid t0 + k * period
+    assert ex.stats.slips == 0
+    # a stall of max_catchup (10) periods or more: resynchronise, count the skipped ones
+    clk.t_ns += 200_000_000
+    assert ex.wait_next(clk.sleep) == 250_000_000
+    assert ex.stats.slips == 19
+    assert ex.wait_next(clk.sleep) == 260_000_000
 
 
 def test_real_deadline_loop_holds_its_rate() -> None:

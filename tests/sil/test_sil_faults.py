@@ -1,6 +1,7 @@
 """Link loss: killing the FCS mid-run makes the plant stop with a clear message within 1 s,
-and the reverse (issue 5, "Faults"). Realtime mode, so that "mid-run" is seconds long; the
-link-loss time is ``mavlink.link_loss_timeout_s`` (0.5 s by default, link.toml)."""
+and the reverse (issue 5, "Faults"), in realtime (where "mid-run" is seconds long) and, for
+the plant's missing-frame timeout, in lockstep. The link-loss time is
+``mavlink.link_loss_timeout_s`` (0.5 s by default, link.toml)."""
 
 from __future__ import annotations
 
@@ -14,15 +15,13 @@ from tools.sil_cmd import GcsTap
 from tools.sil_launch import Child, aar_argv, parse_overrides
 
 
-def _start_pair(tmp_path, ports):  # noqa: ANN001, ANN202
+def _start_pair(tmp_path, ports, mode="realtime"):  # noqa: ANN001, ANN202
     from link.settings import load_settings
 
     settings = load_settings(overrides=parse_overrides(ports))
     sets = [a for s in ports for a in ("--set", s)]
-    fcs = Child("fcs", aar_argv("fcs", "--mode", "realtime", *sets), tmp_path)
-    plant = Child(
-        "plant", aar_argv("plant", "--mode", "realtime", "--seed", str(SEED), *sets), tmp_path
-    )
+    fcs = Child("fcs", aar_argv("fcs", "--mode", mode, *sets), tmp_path)
+    plant = Child("plant", aar_argv("plant", "--mode", mode, "--seed", str(SEED), *sets), tmp_path)
     tap = GcsTap(settings, tmp_path / "faults.tlog")
     fcs.start()
     t_end = time.monotonic() + 120.0
@@ -46,8 +45,11 @@ def _time_to_exit(child: Child, limit_s: float) -> float:
 
 
 @pytest.mark.sil
-def test_killing_the_fcs_stops_the_plant_within_1s(tmp_path, ports) -> None:
-    fcs, plant, tap = _start_pair(tmp_path, ports)
+@pytest.mark.parametrize("mode", ["realtime", "lockstep"])
+def test_killing_the_fcs_stops_the_plant_within_1s(tmp_path, ports, mode) -> None:
+    # lockstep: the missing actuator frame times out; the docking is ~5 s of simulation
+    # time (~1 s of wall time at 5x) after the kill point, so the kill lands mid-run
+    fcs, plant, tap = _start_pair(tmp_path, ports, mode)
     try:
         fcs.signal(signal.SIGKILL)
         dt = _time_to_exit(plant, 1.0)

@@ -22,8 +22,8 @@ def _check_rate(sil: dict) -> None:
     f = sil["fcs"]
     # the mean rate of an absolute-deadline loop is exact (mavlink_zenoh.md 2.3: 100.00 Hz
     # at every load); 0.5 % is issue 5's band
-    assert abs(f["rate_hz"] - 100.0) < 0.5
-    assert abs(sil["plant_stats"]["loop"]["rate_hz"] - 100.0) < 0.5
+    assert abs(f["rate_hz"] - 100.0) < 0.5, sil["fcs_stats"]["executive"]
+    assert abs(sil["plant_stats"]["loop"]["rate_hz"] - 100.0) < 0.5, sil["plant_stats"]["loop"]
 
 
 def test_realtime_timing(tmp_path, ports) -> None:
