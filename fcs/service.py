@@ -23,8 +23,9 @@ Modes:
   counted and dropped). On the steps where drogue telemetry is due (sim time a multiple of the
   drogue period, the plant publishes it before the state) the FCS waits for the sample with
   that time, so the run is deterministic and equals the in-process loop.
-- ``realtime``: a deadline loop at ``rates.fcs_hz``, phase-locked once to the arrival of the
-  first own-ship frame (deadline = expected arrival - ``lead``): each tick waits at most half
+- ``realtime``: a deadline loop at ``rates.fcs_hz``, locked to the arrival of the plant's
+  first frame after step 0 (deadline = expected arrival - ``lead``) and kept there by a
+  first-order phase-locked loop (``PLL_GAIN``, ``PLL_MAX_NS``): each tick waits at most half
   a period for the new frame, then steps with the newest drogue sample. A tick without a new
   frame is skipped (counted), never stepped twice on the same state.
 
@@ -64,6 +65,11 @@ MAV_STATE_STANDBY = 3
 MAV_STATE_ACTIVE = 4
 MAV_SEVERITY_WARNING = 4
 MAV_SEVERITY_INFO = 6
+
+#: realtime phase lock to the plant's frames: gain per tick and largest shift per tick (ns);
+#: 0.1 x ~0.1 ms of arrival noise moves the grid ~10 us a tick, well inside the jitter band
+PLL_GAIN = 0.1
+PLL_MAX_NS = 200_000
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
@@ -427,7 +433,15 @@ class FcsService:
                 self.missed_ticks += 1
                 self._check_alive()
                 continue
+            self._phase_lock(wake)
             self._step(own, self._drogue_for(own, self.rt_drogue_wait_s))
+
+    def _phase_lock(self, wake_ns: int) -> None:
+        """Keep the frames arriving ``lead`` after our wake-up: move the grid by a fraction
+        of the error (a first-order phase-locked loop, at most ``PLL_MAX_NS`` a tick), so a
+        late start or a drift of the plant's grid is absorbed within a few dozen ticks."""
+        err = self._last_rx_ns - (wake_ns + self.rt_lead_ns)
+        self.ex.nudge(max(-PLL_MAX_NS, min(PLL_MAX_NS, int(PLL_GAIN * err))))
 
     def _on_signal(self, signum: int, frame: object) -> None:
         self._stop = True

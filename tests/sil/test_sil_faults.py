@@ -29,8 +29,9 @@ def _start_pair(tmp_path, ports, mode="realtime"):  # noqa: ANN001, ANN202
         tap.poll(0.05)
     assert tap.heartbeats, fcs.stderr_tail()
     plant.start()
-    # mid-run: the FCS reports 1.5 s of simulation time to the ground station
-    t_end = time.monotonic() + 120.0
+    # mid-run: the FCS reports 1.5 s of simulation time to the ground station (the first
+    # plant start on a fresh checkout compiles its numba kernels: allow minutes)
+    t_end = time.monotonic() + 300.0
     while tap.sim_ms < 1500 and time.monotonic() < t_end and plant.poll() is None:
         tap.poll(0.05)
     assert tap.sim_ms >= 1500, plant.stderr_tail()
