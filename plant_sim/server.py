@@ -369,6 +369,14 @@ class PlantServer:
             self.hil.close()
         return status
 
+    def _final_error(self) -> float | None:
+        """||probe tip - drogue|| at the end of a run without a docking (as the in-process
+        closed loop reports it), when the core exposes its step record."""
+        info = getattr(self.core, "info", None)
+        if info is None:
+            return None
+        return float(np.linalg.norm(np.asarray(info.p_probe_N) - np.asarray(info.p_drogue_N)))
+
     def stats(self) -> dict[str, Any]:
         ev = self.event
         sim_s = ((self.own.time_us - self.t0_us) * 1e-6) if self.own is not None else 0.0
@@ -392,7 +400,7 @@ class PlantServer:
             "real_time_factor": sim_s / self.wall_s if self.wall_s > 0 else 0.0,
             "docked": bool(ev.docked) if ev is not None else False,
             "judged": ev is not None,
-            "docking_error_m": ev.error_norm_m if ev is not None else None,
+            "docking_error_m": ev.error_norm_m if ev is not None else self._final_error(),
             "event": (
                 {
                     "t_s": (ev.time_us - self.t0_us) * 1e-6,

@@ -9,7 +9,9 @@ command started. Every MAVLink frame seen on the ground-station port is written 
 ``.tlog`` (8-byte big-endian UNIX time in us + the raw frame, the format pymavlink's
 ``mavlogfile`` and MAVProxy's tools read).
 
-Printed (``--json``: one JSON object): ``docked``, ``docking_error_m``, ``sim_s``, ``wall_s``,
+Printed (``--json``: one JSON object): ``docked`` (the plant's judgement: the probe reached
+the drogue plane within the success radius), ``docking_error_m`` (at that instant, or at the
+end of a run that never reached the plane), ``sim_s``, ``wall_s``,
 ``real_time_factor``, ``fcs`` {``rate_hz``, ``period_jitter_p99_ms``, ``overruns``},
 ``latency_ms`` {``p50``, ``p99``} (own-ship frame sent by the plant -> matching actuator
 frame received by the plant), ``drogue_age_ms`` {``p50``, ``p99``} (tanker publish -> use in
@@ -244,6 +246,7 @@ def fly(
         "seed": seed,
         "docked": ps["docked"],
         "docking_error_m": ps["docking_error_m"],
+        "reached_drogue_plane": ps["judged"],
         "sim_s": ps["sim_s"],
         "wall_s": ps["wall_s"],
         "real_time_factor": ps["real_time_factor"],
