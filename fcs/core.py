@@ -33,7 +33,12 @@ the last one is extrapolated at constant acceleration to the own-ship time.
 Trim attitude theta_bar, phi_bar of eq. 2: captured as the attitude at engagement and, with
 ``outer.trim_adapt``, refined by a first-order filter (``outer.trim_tau_s``) of the value that
 makes eq. 2 hold for the measured acceleration: theta_bar = theta + atan(a_fwd / g),
-phi_bar = phi - atan(a_lat cos(theta - theta_bar) / g).
+phi_bar = phi - atan(a_lat cos(theta - theta_bar) / g). On the full helicopter eq. 2 is only
+approximate (the measured forward acceleration in the approach is ~0.7 g tan(theta -
+theta_0); the trim bank moves with power through the tail-rotor side force), so the estimate
+acts as an integral of the acceleration error that absorbs the model error; the default
+tau = 1 s (``fcs/data/fcs.toml``) follows the 6 s approach, 5 s did not and left a lateral
+error at contact.
 """
 
 from __future__ import annotations

@@ -1,9 +1,11 @@
 """Inner loop (scheduled LDI, fcs/inner_loop.py) on known linear models: exact inversion on
 random models (property test), stick directions, tracking of the command models on a plant
-whose forces are the model itself, saturation and anti-windup."""
+whose forces are the model itself, saturation and anti-windup, the heave compensator's
+frequency response."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,7 +13,13 @@ from fcs_testplant import LinearPlant, helicopter_like_model
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fcs.inner_loop import InnerCommand, InnerState, inner_reset, inner_step
+from fcs.inner_loop import (
+    InnerCommand,
+    InnerState,
+    heave_compensator,
+    inner_reset,
+    inner_step,
+)
 from fcs.params import InnerLoopParams
 from fcs.probe import euler_rate_matrix, euler_rate_matrix_dot, rot_body_to_ned
 from fcs.schedule import ScheduledModel
@@ -123,3 +131,41 @@ def test_saturation_freezes_integrators() -> None:
     assert out.saturated
     assert np.all((out.u_pct >= 0.0) & (out.u_pct <= 100.0))
     assert new.int_phi == state.int_phi
+
+
+def _compensator_response(p: InnerLoopParams, w: float, dt: float = 0.01) -> complex:
+    """Steady-state complex gain of the discrete heave compensator at w rad/s (a sine run
+    through it for 40 periods, the last 10 fitted)."""
+    n = int(40 * 2 * math.pi / w / dt)
+    t = np.arange(n) * dt
+    x = np.sin(w * t)
+    y = np.empty(n)
+    s1 = s2 = 0.0
+    for k in range(n):
+        y[k], s1, s2 = heave_compensator(float(x[k]), s1, s2, p, dt)
+    m = t >= t[-1] - 10 * 2 * math.pi / w
+    X = np.column_stack((np.sin(w * t[m]), np.cos(w * t[m])))
+    a, b = np.linalg.lstsq(X, y[m], rcond=None)[0]
+    return complex(a, b)
+
+
+def test_heave_compensator_is_the_designed_dipole() -> None:
+    """Near the analytic C(jw) well below the mode (1 at DC); at the mode frequency (Tustin
+    pre-warped there) exactly C(jw) = zeta_p / zeta_f; bypassed when wn = 0."""
+    p = InnerLoopParams()
+    w = p.heave_mode_wn_rad_s
+
+    def analytic(v: float) -> complex:
+        s = 1j * v
+        return (s * s + 2 * p.heave_mode_zeta * w * s + w * w) / (
+            s * s + 2 * p.heave_comp_zeta * w * s + w * w
+        )
+
+    # at 0.5 rad/s the Tustin frequency warping is ~1e-5 relative; the fit leaves ~1e-4
+    assert abs(_compensator_response(p, 0.5) - analytic(0.5)) < 2e-3
+    g = _compensator_response(p, w)
+    # pre-warping makes the discrete filter's gain at w the analytic one; the fit over a
+    # sampled sine leaves ~1e-3
+    assert abs(g - p.heave_mode_zeta / p.heave_comp_zeta) < 5e-3
+    off = dataclasses.replace(p, heave_mode_wn_rad_s=0.0)
+    assert heave_compensator(1.7, 0.0, 0.0, off, 0.01) == (1.7, 0.0, 0.0)
