@@ -6,6 +6,7 @@ on stdout (and in ``--stats``) at exit."""
 from __future__ import annotations
 
 import argparse
+import sys
 
 from tools.sil_launch import add_settings_args, load_link_settings
 
@@ -46,7 +47,19 @@ def run(args: argparse.Namespace) -> int:
 
     settings = load_link_settings(args)
     core = build_core(args.params, args.controller)
-    svc = FcsService(
-        settings, core, args.mode, startup_timeout_s=args.startup_timeout_s, stats_path=args.stats
-    )
+    try:
+        svc = FcsService(
+            settings,
+            core,
+            args.mode,
+            startup_timeout_s=args.startup_timeout_s,
+            stats_path=args.stats,
+        )
+    except OSError as exc:  # a port in use: one line, no traceback
+        m = settings.mavlink
+        print(
+            f"aar fcs: error: cannot open udp {m.host}:{m.fcs_port} or the GCS port: {exc}",
+            file=sys.stderr,
+        )
+        return 1
     return svc.run()

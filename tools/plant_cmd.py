@@ -6,6 +6,7 @@ status 3 when the FCS goes silent; statistics as JSON on stdout (and in ``--stat
 from __future__ import annotations
 
 import argparse
+import sys
 
 from tools.common import float_in
 from tools.sil_launch import add_settings_args, load_link_settings
@@ -49,12 +50,17 @@ def run(args: argparse.Namespace) -> int:
 
         raise ParamError("--run", "must be >= 0")
     settings = load_link_settings(args)
-    server = PlantServer(
-        settings,
-        build_core(args.max_sim_s, args.plant_config),
-        args.mode,
-        max_sim_s=args.max_sim_s,
-        startup_timeout_s=args.startup_timeout_s,
-        stats_path=args.stats,
-    )
+    try:
+        server = PlantServer(
+            settings,
+            build_core(args.max_sim_s, args.plant_config),
+            args.mode,
+            max_sim_s=args.max_sim_s,
+            startup_timeout_s=args.startup_timeout_s,
+            stats_path=args.stats,
+        )
+    except OSError as exc:  # a port in use: one line, no traceback
+        m = settings.mavlink
+        print(f"aar plant: error: cannot open udp {m.host}:{m.plant_port}: {exc}", file=sys.stderr)
+        return 1
     return server.run(draw_run(args.seed, args.run))

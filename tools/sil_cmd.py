@@ -189,7 +189,13 @@ def fly(
         ),
         ldir,
     )
-    tap = GcsTap(settings, tlog_path, gcs_forward)
+    try:
+        tap = GcsTap(settings, tlog_path, gcs_forward)
+    except OSError as exc:
+        raise SilError(
+            f"cannot listen on the ground-station port udp {settings.mavlink.gcs_host}:"
+            f"{settings.mavlink.gcs_port} ({exc}); another ground station? try --free-ports"
+        ) from None
     bar = None
     t_start = time.monotonic()
     try:
