@@ -49,6 +49,7 @@ from link.settings import LinkSettings, period_us, ratio
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
 EXIT_DIVERGED = 4
+EXIT_LINK_OPEN = 1
 #: STATUSTEXT prefix the plant sends to the FCS when a run ends normally.
 RUN_END_TEXT = "RUN END"
 #: a realtime tick this many periods late resynchronises instead of catching up
@@ -67,6 +68,10 @@ class PlantCoreLike(Protocol):
 
 class LinkLostError(RuntimeError):
     """The FCS stopped answering."""
+
+
+class LinkOpenError(RuntimeError):
+    """A link could not be opened (an endpoint in use)."""
 
 
 def _pct(samples: list[int], q: float) -> float:
@@ -318,7 +323,12 @@ class PlantServer:
         status = EXIT_OK
         t_wall0 = time.monotonic()
         try:
-            self.tanker = TankerPublisher(self.s.zenoh)
+            try:
+                self.tanker = TankerPublisher(self.s.zenoh)
+            except Exception as exc:  # noqa: BLE001 - zenoh raises its own error types
+                raise LinkOpenError(
+                    f"cannot listen on zenoh {self.s.zenoh.tanker_listen}: {exc}"
+                ) from None
             own, drogue = self.core.reset(draw)
             self.own = own
             self.t0_us = own.time_us
@@ -347,6 +357,10 @@ class PlantServer:
             self.exit_reason = str(exc)
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
             status = EXIT_LINK_LOST
+        except LinkOpenError as exc:
+            self.exit_reason = str(exc)
+            print(f"aar plant: error: {exc}", file=self.log, flush=True)
+            status = EXIT_LINK_OPEN
         except FloatingPointError as exc:  # the core's divergence check
             self.exit_reason = str(exc)
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
