@@ -34,7 +34,7 @@ roll phi      2nd order, wn_c = 3 rad/s, zeta_c = 1  PID: Kp = wn^2, Kd = 2 zeta
                                                      wn = 3.5 rad/s, zeta = 1, w_i = 0.5 rad/s
 pitch theta   same model                             same, wn = 4.5 rad/s
 yaw psidot    1st order, tau = 0.5 s                 PI: Kp = 2 wn, Ki = wn^2, wn = 2 rad/s
-vert. Zdot    integrator of the outer loop's Zddot_c PI: Kp = 2 wn, Ki = wn^2, wn = 2 rad/s;
+vert. Zdot    integrator of the outer loop's Zddot_c PI: Kp = 2 wn, Ki = wn^2, wn = 1 rad/s;
               (feed-forward Zddot_c), kept within    |Zdot_m - Zdot| <= 3 m/s
               +-zdot_err_max of the measured Zdot
 ============  =====================================  ============================================
@@ -58,6 +58,8 @@ pseudo-control therefore passes through
 (unity at DC, Tustin pre-warped at w, ``heave_compensator``), which cancels the lightly damped
 pair and puts a well-damped one in its place before the inversion; the other three channels
 are solved with the compensated Zddot, so their collective cross-feeds stay consistent.
+Without the compensator the probe-aware law limit-cycles (seed 0: delta_R 13 m/s^2 after the
+start); with it the campaign is unchanged for a mode estimate anywhere in 20-32 rad/s.
 ``heave_col_eff`` scales the collective's heave effectiveness of the model (1: as modelled;
 the measured low-frequency effectiveness is ~0.7 of the model's, left to the PI because the
 factor does not hold above ~5 rad/s).
@@ -71,8 +73,8 @@ channel                     -3 dB bandwidth      notes
 phi / phi_c                 1.9 rad/s            set by the 3 rad/s command model
 theta / theta_c             2.1 rad/s            idem
 psidot / psidot_c           2.1 rad/s            set by the 0.5 s command filter
-Zddot / Zddot_c             19 rad/s             -45 deg at 9.5 rad/s; gain <= 1.25
-Zdot step (K_dZ loop)       t63 = 0.14 s         21 % overshoot, no limit cycle
+Zddot / Zddot_c             19 rad/s             -45 deg at 10 rad/s; gain <= 1.1
+Zdot step (K_dZ loop)       t63 = 0.14 s         16 % overshoot, no limit cycle
 ==========================  ===================  ===================================
 
 Anti-windup: integrators (and nothing else) stop integrating on a step where any stick is at

@@ -127,7 +127,7 @@ class InnerLoopParams:
         metadata=_p("IL_YAW_WN", "rad/s", 0.2, 20.0, "yaw-rate PI: Kp = 2 wn, Ki = wn^2"),
     )
     zdot_wn_rad_s: float = field(
-        default=2.0,
+        default=1.0,
         metadata=_p("IL_ZDOT_WN", "rad/s", 0.2, 20.0, "vertical-speed PI: Kp = 2 wn, Ki = wn^2"),
     )
     zdot_err_max_m_s: float = field(
