@@ -13,7 +13,8 @@ trailing arguments of :func:`plant_sim.uh60.main_rotor.main_rotor_kernel`::
 - ``geom`` (float64, ``N_GEOM``): scalars, SI, indices ``G_*`` below.
 - ``seg_r`` (N,): segment mid radius r/R measured from the shaft (equal annulus area
   from (e + spar)/R to 1, mid point at the area centre); ``seg_dr`` (N,): widths (of R);
-  ``seg_twist`` (N,): twist at ``seg_r`` (rad); ``seg_dt_mode`` (N,): elastic-twist mode
+  ``seg_twist`` (N,): twist at ``seg_r`` (rad; at ``seg_r - e/R`` with the option
+  ``twist_from_hinge``); ``seg_dt_mode`` (N,): elastic-twist mode
   shape 0.28 + 0.72 sin(pi/2 (r - e)/R) [JGH] (tip twist x mode = segment twist).
 - ``cl_small``/``cd_small`` (11, 33): rows Mach 0..1 step 0.1, columns alpha -32..32 deg
   step 2; ``cl_full``/``cd_full`` (181,): alpha -180..180 deg step 2. The grid origins and
@@ -145,6 +146,10 @@ class MainRotorParams:
     )
     dyn_twist_mode: tuple[float, float] = field(
         default=(0.28, 0.72), metadata=spec("", -2.0, 2.0, "mode a + b sin(pi/2 (r - e)/R)")
+    )
+    twist_from_hinge: bool = field(
+        default=False,
+        metadata=spec("", None, None, "twist table read at (r - e)/R, as [JGH] does"),
     )
 
 
@@ -299,8 +304,12 @@ def load_rotor(path: str | Path | None = None, tables: str | Path | None = None)
     if r0 >= 0.9:
         raise ParamError("main_rotor.spar_ft", "root cut-out leaves no blade")
     seg_r, seg_dr = _segments(p.n_segments, r0)
+    # the twist table is read at r/R from the shaft (its abscissa runs to the tip, 1.0);
+    # J-GenHel and the Penn State GenHel port read it at the hinge-relative (r - e)/R
+    # (option ``twist_from_hinge``): 0.75 deg more pitch outboard, 3.5 % less collective
+    r_tw = seg_r - e / R if p.twist_from_hinge else seg_r
     seg_twist = np.radians(
-        np.interp(seg_r, np.asarray(tw["r_over_R"], float), np.asarray(tw["twist_deg"], float))
+        np.interp(r_tw, np.asarray(tw["r_over_R"], float), np.asarray(tw["twist_deg"], float))
     )
 
     m_b = p.blade_weight_lb * LB

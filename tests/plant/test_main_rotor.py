@@ -11,6 +11,7 @@ flap frequencies nu Omega and Omega (nu -+ 1) in multiblade coordinates, hub mom
 
 from __future__ import annotations
 
+import json
 import math
 from importlib import resources
 from pathlib import Path
@@ -422,6 +423,49 @@ def test_elastic_twist_option_raises_the_hover_collective(rotor, tmp_path: Path)
     th_off = _hover_trim(rotor, 1.225)[0]
     th_on = _hover_trim(rotor_dt, 1.225)[0]
     assert 0.8 <= math.degrees(th_on - th_off) <= 1.4
+
+
+def test_twist_reference_option_reads_the_table_from_the_hinge(rotor, tmp_path: Path):
+    # J-GenHel (GenHel.jl, twist = itp(RSEG)) and the Penn State GenHel port read the twist
+    # table at the hinge-relative radius (r - e)/R; the default reads it from the shaft.
+    text = (resources.files("plant_sim") / "data" / "uh60_rotor.toml").read_text()
+    toml = tmp_path / "rotor_hinge.toml"
+    toml.write_text(text.replace("twist_from_hinge = false", "twist_from_hinge = true"))
+    rotor_h = load_rotor(toml)
+    seg_r = rotor.packed[1]
+    e_r = rotor.hinge_offset_m / rotor.radius_m
+    tw = json.loads((resources.files("plant_sim") / "data" / "genhel_tables.json").read_text())
+    tw = tw["blade_twist"]
+    expect = np.radians(np.interp(seg_r - e_r, tw["r_over_R"], tw["twist_deg"]))
+    assert np.allclose(rotor_h.packed[3], expect, rtol=0.0, atol=1e-12)
+    # between 0.5 and 0.9 R the table falls about 17-18 deg per R, so the shift by e/R =
+    # 0.047 gives 0.55-0.9 deg more pitch (kinks of the table make it uneven); at the tip
+    # segment the table turns (wash-in from 0.95 to 1.0 R) and the shift takes pitch away
+    d_tw = np.degrees(rotor_h.packed[3] - rotor.packed[3])
+    mid = (seg_r > 0.5) & (seg_r < 0.9)
+    assert np.all((d_tw[mid] > 0.55) & (d_tw[mid] < 0.9))
+    assert d_tw[-1] < 0.0
+    # so the isolated hover rotor needs less collective: about 0.55 deg at the root (the
+    # full-plant trim: 16.94 -> 16.38 deg); 0.4-0.75 deg allows for the thrust weighting
+    d_th = math.degrees(_hover_trim(rotor, 1.225)[0] - _hover_trim(rotor_h, 1.225)[0])
+    assert 0.4 <= d_th <= 0.75
+
+
+def test_airfoil_tables_are_mach_by_alpha_as_an_independent_copy(rotor):
+    # The small-alpha tables are indexed [Mach row, alpha column]. An independent copy of
+    # the same GenHel tables (the Penn State GenHel port's CLR0BTAB/CDR0BTAB, 11 x 33 in
+    # Mach x alpha) gives at alpha = 0 deg, Mach 0..1, and at alpha = -32 deg:
+    cl0 = [0.0293, 0.0293, 0.0293, 0.0293, 0.0477, 0.048, 0.0722, 0.07, 0.07, -0.15, -0.05]
+    cd0 = [0.0075, 0.0075, 0.0075, 0.0075, 0.008, 0.0075, 0.008, 0.008, 0.017, 0.05, 0.09]
+    cl_m32 = [-0.9675] * 4 + [-0.946, -0.962, -0.954, -0.956, -0.9687, -0.978, -0.982]
+    cl_s, cd_s = rotor.packed[5], rotor.packed[6]
+    # the copies agree to their printed digits
+    assert np.allclose(cl_s[:, 16], cl0, atol=1e-9)
+    assert np.allclose(cd_s[:, 16], cd0, atol=1e-9)
+    assert np.allclose(cl_s[:, 0], cl_m32, atol=1e-9)
+    # and the lift slope at low Mach is per degree, about 6.15 /rad (uh60.md 2.3)
+    slope = (cl_s[0, 17] - cl_s[0, 16]) / math.radians(2.0)
+    assert slope == pytest.approx(6.15, rel=0.01)
 
 
 def test_hover_signs_and_magnitudes(rotor):

@@ -7,13 +7,25 @@ trims at 16,400 lb; its sticks are in inches with 10 in of travel for the collec
 collective % = 10 x inches from the bottom. Tolerances (issue 2 §4): pitch within 1 deg,
 collective within 5 % of travel.
 
-Known gap, kept visible (xfail, not tuned): at 100 kt the collective trims 8-9 % of travel
-below GenHel's (35.6 % against 44.25 %), while pitch matches and 140 kt matches both. The
-rotor is the J-GenHel data set (chain, twist, SC1095-like tables): in hover it needs a
-root collective of 16.8 deg (7.2 deg at 0.75 R) where GenHel's table needs 5.72 in
-(about 8.8 deg at 0.75 R), an independent blade-element integration of the same tables
-agrees with the kernel, and a tip-loss of B = 0.97 only adds 1.5 %. The gap is therefore in
-the rotor data set (lift per unit pitch), not in the airframe.
+Known gap, kept visible (xfail, not tuned): the collective trims low, by 13.5 % of travel in
+hover, 12-13 % at 40-80 kt, 8.8 % at 100 kt and 1.4 % at 140 kt (16,400 lb, sea level; ours
+/ TM: 43.7 / 57.2, 32.7 / 45.8, 31.1 / 43.1, 35.4 / 44.2, 43.4 / 50.7, 55.8 / 57.2 %), while
+pitch is within 1 deg at 100 and 140 kt. The rotor reproduces the public GenHel lineage term
+by term (J-GenHel GenHel.jl and the Penn State GenHel port, PSUHeloSim GHrotor: the same
+control chain and bias, aerofoil tables indexed [Mach, alpha] (checked against the second
+copy), yawed-flow transform, uniform Pitt-Peters inflow with V Lt^-1, no main-rotor tip
+loss in the blade-element loads, download from the EK tables, about 2 % of the weight in
+hover). Every
+sourced mechanism that is left moves all speeds the same way, so none closes the hover gap
+without spoiling 140 kt: GenHel's elastic twist +7 % (hover, 100 kt) and +11 % (140 kt);
+tip loss B = 0.97 +1.6 / +1.6 / +2.3 %; the hinge-relative twist reading of J-GenHel
+-3.5 %; J-GenHel's own configuration (hinge-relative and elastic twist) 47.2 / 39.0 / 64.0 %
+at 0 / 100 / 140 kt; a density altitude of 1219 m instead of sea level 47.9 / 40.0 / 63.1 %.
+The low-speed offset is the rotor data set's lift per degree of rigging (the isolated rotor
+needs 7.2 deg at 0.75 R in hover, GenHel's rigging at 5.72 in gives 8.8-9.4 deg); the shape
+(GenHel's collective at 140 kt equals its hover value, ours is 12 % above it) is not
+explained by a sourced term either: TM's 18.45 ft2 fuselage drag instead of the table's 23.6
+lowers 100 kt by 1.6 % and 140 kt by 4.2 %.
 """
 
 from __future__ import annotations
@@ -64,7 +76,7 @@ def test_pitch_against_tm85890(tm_model, speed):
             100.0,
             marks=pytest.mark.xfail(
                 strict=True,
-                reason="rotor data set trims 8-9 % of travel low at 100 kt (module docstring)",
+                reason="collective 35.4 % against 44.2 % at 100 kt: the rotor data set (docstring)",
             ),
         ),
         140.0,
