@@ -74,8 +74,9 @@ class LoopStats:
             jitter = np.abs(periods - ref)
             jit = (percentile_ms(jitter, 50), percentile_ms(jitter, 99), float(jitter.max()) / 1e6)
             period_max_ms = float(periods.max()) / 1e6
+            period_max_at_s = float(w[int(periods.argmax())] - w[0]) / NS_PER_S
         else:
-            rate_hz, jit, period_max_ms = 0.0, (0.0, 0.0, 0.0), 0.0
+            rate_hz, jit, period_max_ms, period_max_at_s = 0.0, (0.0, 0.0, 0.0), 0.0, 0.0
         ex = self.exec_ns
         return {
             "steps": steps,
@@ -85,6 +86,7 @@ class LoopStats:
             "period_jitter_p99_ms": jit[1],
             "period_jitter_max_ms": jit[2],
             "period_max_ms": period_max_ms,
+            "period_max_at_s": period_max_at_s,
             "overruns": self.overruns,
             "slips": self.slips,
             "late_ticks": self.late_ticks,

@@ -95,7 +95,7 @@ class FcsService:
         *,
         startup_timeout_s: float = 300.0,
         rt_lead_ms: float = 1.0,
-        rt_drogue_wait_ms: float = 2.0,
+        rt_drogue_wait_ms: float = 0.5,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
     ) -> None:

@@ -90,7 +90,7 @@ class PlantServer:
         max_sim_s: float = 120.0,
         startup_timeout_s: float = 300.0,
         resend_s: float = 0.1,
-        drogue_lead_ms: float = 1.0,
+        drogue_lead_ms: float = 2.0,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
     ) -> None:

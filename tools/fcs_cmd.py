@@ -8,7 +8,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tools.sil_launch import add_settings_args, load_link_settings
+from tools.sil_launch import (
+    add_rt_priority_arg,
+    add_settings_args,
+    load_link_settings,
+    set_rt_priority,
+)
 
 HELP = "run the flight-control process (MAVLink + zenoh)"
 
@@ -29,6 +34,7 @@ def register(p: argparse.ArgumentParser) -> None:
         default=300.0,
         help="wait this long for the first own-ship frame",
     )
+    add_rt_priority_arg(p)
     add_settings_args(p)
 
 
@@ -46,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
     from fcs.service import FcsService
 
     settings = load_link_settings(args)
+    if args.mode == "realtime":
+        set_rt_priority(args.rt_priority, "fcs")
     core = build_core(args.params, args.controller)
     try:
         svc = FcsService(

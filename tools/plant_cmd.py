@@ -9,7 +9,12 @@ import argparse
 import sys
 
 from tools.common import float_in
-from tools.sil_launch import add_settings_args, load_link_settings
+from tools.sil_launch import (
+    add_rt_priority_arg,
+    add_settings_args,
+    load_link_settings,
+    set_rt_priority,
+)
 
 HELP = "run the plant process (MAVLink + zenoh)"
 
@@ -32,6 +37,7 @@ def register(p: argparse.ArgumentParser) -> None:
         default=300.0,
         help="wait this long for the first actuator frame",
     )
+    add_rt_priority_arg(p)
     add_settings_args(p)
 
 
@@ -50,6 +56,8 @@ def run(args: argparse.Namespace) -> int:
 
         raise ParamError("--run", "must be >= 0")
     settings = load_link_settings(args)
+    if args.mode == "realtime":
+        set_rt_priority(args.rt_priority, "plant")
     try:
         server = PlantServer(
             settings,

@@ -42,6 +42,10 @@ from tools.sil_launch import (
 HELP = "launch plant and FCS processes and fly one docking"
 
 _TLOG_STAMP = struct.Struct(">Q")
+#: realtime default: both processes under SCHED_FIFO 10 where permitted. Measured here
+#: with a foreign process loading one core: FCS period jitter p99 0.33 ms (FIFO) against
+#: 1.6-3.6 ms (normal scheduling). Processes that are not permitted carry on normally.
+RT_PRIORITY = 10
 
 
 class SilError(RuntimeError):
@@ -61,6 +65,13 @@ def register(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--log-dir", default=None, help="where the processes' logs go (default: temp)")
     p.add_argument("--max-sim-s", type=float, default=120.0, help="plant's time limit (sim s)")
+    p.add_argument(
+        "--rt-priority",
+        type=int,
+        default=RT_PRIORITY,
+        metavar="P",
+        help=f"realtime: SCHED_FIFO priority of both processes (default {RT_PRIORITY}; 0 = off)",
+    )
     p.add_argument("--timeout-s", type=float, default=900.0, help="wall-clock limit of the run")
     p.add_argument(
         "--gcs-forward",
@@ -141,6 +152,7 @@ def fly(
     fcs_extra: list[str] | None = None,
     plant_extra: list[str] | None = None,
     gcs_forward: tuple[str, int] | None = None,
+    rt_priority: int = RT_PRIORITY,
 ) -> dict[str, Any]:
     """Fly one SIL docking (see module doc) and return the figures. Raises SilError."""
     from link.settings import load_settings
@@ -152,6 +164,8 @@ def fly(
     ldir = Path(log_dir) if log_dir else Path(tempfile.mkdtemp(prefix="aar-sil-"))
     tlog_path = Path(tlog) if tlog else ldir / "sil.tlog"
     common = [a for s in sets for a in ("--set", s)]
+    if mode == "realtime":
+        common += ["--rt-priority", str(rt_priority)]
     if settings_path:
         common += ["--settings", settings_path]
     fcs_stats, plant_stats = ldir / "fcs.json", ldir / "plant.json"
@@ -306,6 +320,7 @@ def run(args: argparse.Namespace) -> int:
             timeout_s=args.timeout_s,
             progress=sys.stderr.isatty() and not args.json,
             gcs_forward=forward,
+            rt_priority=args.rt_priority,
         )
     except SilError as exc:
         print(f"aar sil: error: {exc}", file=sys.stderr)

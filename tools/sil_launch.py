@@ -183,3 +183,29 @@ def load_link_settings(args: Any) -> Any:
     from link.settings import load_settings
 
     return load_settings(args.settings, overrides=parse_overrides(args.set))
+
+
+def add_rt_priority_arg(p: Any) -> None:
+    p.add_argument(
+        "--rt-priority",
+        type=int,
+        default=0,
+        metavar="P",
+        help="realtime mode: run under SCHED_FIFO priority P (1-99; 0 = normal scheduling)",
+    )
+
+
+def set_rt_priority(priority: int, who: str) -> None:
+    """SCHED_FIFO for this process (threads started later inherit it), as a rig runs its
+    executive; where not permitted (no CAP_SYS_NICE) a note on stderr, and carry on. The
+    kernel's RT throttling keeps 5 % of each core for everything else."""
+    from link.params import ParamError
+
+    if priority == 0:
+        return
+    if not 1 <= priority <= 99:
+        raise ParamError("--rt-priority", f"{priority} is not in 1..99 (0 = off)")
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (PermissionError, OSError) as exc:
+        print(f"aar {who}: note: SCHED_FIFO {priority} not permitted ({exc})", file=sys.stderr)
