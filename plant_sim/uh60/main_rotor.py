@@ -312,6 +312,10 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
         vm = 1e-6
     chi = math.atan2(mu, ln)
     X = math.tan(0.5 * min(chi, 0.5 * math.pi))
+    if mu <= 1e-9:
+        # no in-plane flow: the wind direction is undefined, so drop the O(mu) skew coupling
+        # too (X ~ mu/lambda < 1e-7) and the inflow stays exactly axisymmetric
+        X = 0.0
     # shaft -> wind: [l0, l1s, l1c] and the forcing [CT, -CL, -CM]
     l1s_w = l1s * cw + l1c * sw
     l1c_w = l1c * cw - l1s * sw
