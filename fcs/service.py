@@ -24,8 +24,8 @@ Modes:
   drogue period, the plant publishes it before the state) the FCS waits for the sample with
   that time, so the run is deterministic and equals the in-process loop.
 - ``realtime``: a deadline loop at ``rates.fcs_hz``, locked to the arrival of the plant's
-  first frame after step 0 (deadline = expected arrival - ``lead``) and kept there by a
-  first-order phase-locked loop (``PLL_GAIN``, ``PLL_MAX_NS``): each tick waits at most half
+  first frame after step 0 (deadline = expected arrival - ``lead``) and re-locked when the
+  frames stop arriving there (``RELOCK_AFTER``, ``RELOCK_EARLY_NS``): each tick waits at most half
   a period for the new frame, then steps with the newest drogue sample. A tick without a new
   frame is skipped (counted), never stepped twice on the same state.
 
@@ -38,6 +38,7 @@ On SIGTERM/SIGINT the loop stops, and the timing statistics are written as JSON
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import signal
@@ -66,10 +67,14 @@ MAV_STATE_ACTIVE = 4
 MAV_SEVERITY_WARNING = 4
 MAV_SEVERITY_INFO = 6
 
-#: realtime phase lock to the plant's frames: gain per tick and largest shift per tick (ns);
-#: 0.1 x ~0.1 ms of arrival noise moves the grid ~10 us a tick, well inside the jitter band
-PLL_GAIN = 0.1
-PLL_MAX_NS = 200_000
+#: realtime phase lock: re-lock the grid after this many misaligned ticks in a row, where a
+#: frame that waited this long (ns) before the wake-up counts as misaligned (it adds that
+#: much latency; the plant's own wake-up jitter p99 is ~0.3 ms, mavlink_zenoh.md 2.3)
+RELOCK_AFTER = 5
+RELOCK_EARLY_NS = 1_000_000
+
+#: collect cycles every this many steps (the automatic collector is off while flying)
+GC_EVERY = 10
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
@@ -147,6 +152,9 @@ class FcsService:
         self.repeated_frames = 0
         self.missed_ticks = 0
         self.drogue_timeouts = 0
+        self.relocks = 0
+        self._misaligned = 0
+        self._missed_run = False
         self.plant_texts: list[str] = []
         self.exit_reason = ""
 
@@ -333,6 +341,8 @@ class FcsService:
         self._last_own, self._last_cmd, self._last_tel = own, cmd, tel
         self._steps += 1
         self._telemetry(own, cmd, tel)
+        if self._steps % GC_EVERY == 0:
+            gc.collect(1)  # off the latency path: the actuator frame is out
 
     def _drogue_for(self, own: OwnShipState, wait_s: float) -> Any:
         """The drogue sample to use with ``own``: when one is due at ``own.time_us``, wait
@@ -382,6 +392,15 @@ class FcsService:
                 f"(limit {self.link_loss_ns / 1e9:g} s) after step {self._last_step}"
             )
 
+    @staticmethod
+    def _quiet_gc() -> None:
+        """Freeze what start-up allocated and collect cycles ourselves, after a step's
+        frame is out (``GC_EVERY``): the automatic collector would otherwise stop a step
+        now and then (measured in-process: step time max 1.4 ms -> 0.3 ms)."""
+        gc.collect()
+        gc.freeze()
+        gc.disable()
+
     def _run_lockstep(self) -> None:
         # a due drogue sample is published before its state; allow the link-loss time for it
         drogue_wait = self.link_loss_ns / NS_PER_S
@@ -390,6 +409,8 @@ class FcsService:
             self.ex.tick_now()
             sample = self._drogue_for(own, drogue_wait if self._steps else self.startup_timeout_s)
             self._step(own, sample)
+            if self._steps == 1:
+                self._quiet_gc()
             own = None
             while own is None and not self._stop and not self.run_over:
                 self._heartbeat_due()
@@ -404,6 +425,7 @@ class FcsService:
         if first is None:
             return
         self._step(first, self._drogue_for(first, self.startup_timeout_s))
+        self._quiet_gc()
         # The plant starts its deadline grid when it has our answer to step 0: lock the
         # FCS grid to the arrival of step 1 (deadline = expected arrival - lead).
         own = None
@@ -431,17 +453,24 @@ class FcsService:
                 if self.run_over:
                     break
                 self.missed_ticks += 1
+                self._missed_run = True
                 self._check_alive()
                 continue
             self._phase_lock(wake)
             self._step(own, self._drogue_for(own, self.rt_drogue_wait_s))
 
     def _phase_lock(self, wake_ns: int) -> None:
-        """Keep the frames arriving ``lead`` after our wake-up: move the grid by a fraction
-        of the error (a first-order phase-locked loop, at most ``PLL_MAX_NS`` a tick), so a
-        late start or a drift of the plant's grid is absorbed within a few dozen ticks."""
-        err = self._last_rx_ns - (wake_ns + self.rt_lead_ns)
-        self.ex.nudge(max(-PLL_MAX_NS, min(PLL_MAX_NS, int(PLL_GAIN * err))))
+        """Keep the frames arriving ``lead`` after our wake-up. A frame that waited more than
+        ``RELOCK_EARLY_NS`` before the wake-up (the grid is late on the plant's), or ticks
+        that found no frame (the grid is early), ``RELOCK_AFTER`` times in a row, move the
+        grid so the next deadline is ``lead`` before the next expected frame."""
+        early = self._last_rx_ns < wake_ns - RELOCK_EARLY_NS
+        self._misaligned = self._misaligned + 1 if (early or self._missed_run) else 0
+        self._missed_run = False
+        if self._misaligned >= RELOCK_AFTER:
+            self.ex.realign(self._last_rx_ns + self.ex.period_ns - self.rt_lead_ns)
+            self._misaligned = 0
+            self.relocks += 1
 
     def _on_signal(self, signum: int, frame: object) -> None:
         self._stop = True
@@ -472,6 +501,7 @@ class FcsService:
             print(f"aar fcs: error: {exc}", file=self.log, flush=True)
             status = EXIT_LINK_LOST
         finally:
+            gc.enable()
             for s, h in old.items():
                 signal.signal(s, h)
             stats = self.stats()
@@ -514,6 +544,7 @@ class FcsService:
             },
             "repeated_frames": self.repeated_frames,
             "missed_ticks": self.missed_ticks,
+            "relocks": self.relocks,
             "drogue_timeouts": self.drogue_timeouts,
             "hil_decoder": asdict(self.hil_dec.counts),
             "gcs_decoder": asdict(self.gcs_dec.counts),

@@ -31,6 +31,7 @@ in the statistics the plant prints as JSON on stdout (and writes to ``stats_path
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import signal
@@ -54,6 +55,9 @@ EXIT_LINK_OPEN = 1
 RUN_END_TEXT = "RUN END"
 #: a realtime tick this many periods late resynchronises instead of catching up
 MAX_CATCHUP = 10
+#: the automatic garbage collector is off while flying; cycles are collected every this
+#: many steps, between frames
+GC_EVERY = 10
 MODES = ("lockstep", "realtime")
 NS_PER_S = 1_000_000_000
 
@@ -227,6 +231,8 @@ class PlantServer:
             self._core_ns.append(time.monotonic_ns() - t0)
             self.own = own
             self.steps += 1
+            if self.steps % GC_EVERY == 0:
+                gc.collect(1)
             if self._done(own, ev):
                 return
 
@@ -304,6 +310,8 @@ class PlantServer:
                         self.steps += 1
                         self.own = own
                         ready = True
+                        if self.steps % GC_EVERY == 0:
+                            gc.collect(1)  # the answer is in; the next frame is due later
                         if self._done(own, ev):
                             return
             if time.monotonic_ns() - self._last_rx_ns > self.link_loss_ns:
@@ -343,6 +351,9 @@ class PlantServer:
             t_match = time.monotonic() + min(self.startup_timeout_s, 10.0)
             while not self.tanker.drogue_matched() and time.monotonic() < t_match:
                 time.sleep(0.01)
+            gc.collect()
+            gc.freeze()  # start-up's objects; cycles are collected between steps (GC_EVERY)
+            gc.disable()
             t_wall0 = time.monotonic()
             if self.mode == "lockstep":
                 self._run_lockstep(own, drogue)
@@ -366,6 +377,7 @@ class PlantServer:
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
             status = EXIT_DIVERGED
         finally:
+            gc.enable()
             self.wall_s = time.monotonic() - t_wall0
             for s, h in old.items():
                 signal.signal(s, h)
