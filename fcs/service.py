@@ -149,6 +149,7 @@ class FcsService:
         self._steps = 0
         self._drogue_age_ns: list[int] = []
         self._drogue_lat_ns: list[int] = []
+        self._input_ns: list[int] = []  # own-ship frame drained -> step begins
         self.repeated_frames = 0
         self.missed_ticks = 0
         self.drogue_timeouts = 0
@@ -328,6 +329,7 @@ class FcsService:
     # ------------------------------------------------------------------ one step
     def _step(self, own: OwnShipState, drogue_sample: Any) -> None:
         self.ex.step_begin()
+        self._input_ns.append(self.ex._step_start_ns - self._last_rx_ns)
         drogue = None
         if drogue_sample is not None and drogue_sample.seq > self._last_drogue_seq:
             self._last_drogue_seq = drogue_sample.seq
@@ -541,6 +543,10 @@ class FcsService:
                 "p50": percentile_ms(self._drogue_lat_ns, 50),
                 "p90": percentile_ms(self._drogue_lat_ns, 90),
                 "p99": percentile_ms(self._drogue_lat_ns, 99),
+            },
+            "input_ms": {
+                "p50": percentile_ms(self._input_ns, 50),
+                "p99": percentile_ms(self._input_ns, 99),
             },
             "repeated_frames": self.repeated_frames,
             "missed_ticks": self.missed_ticks,
