@@ -59,6 +59,7 @@ from plant_sim.wind.field import pack_wind, wind_at
 
 _TWO_PI = 2.0 * math.pi
 KT = 1852.0 / 3600.0
+FORMATION_PASSES = 2  # formation trims, each re-sampling the wake at the new attitude
 
 
 @dataclass(frozen=True)
@@ -343,12 +344,16 @@ class PlantCore:
         self.ws = make_workspace(self.n_links)
         self.track_N = track_unit(self.tp[TK.TP_TRACK])
 
-        # helicopter: trimmed at the tanker's TAS in still air, then rotated so that its
-        # air-relative velocity lies along the local air-relative velocity at its fuselage
-        # (ground velocity = the tanker's, minus the crosswind and tanker wake there): heading
-        # by the course difference, pitch by the air-relative flight-path angle. The wake's
-        # sidewash and downwash at the pre-contact position are a few m/s, so this puts the
-        # helicopter close to steady formation flight instead of sideslipping into it.
+        # helicopter: trimmed in formation -- in the air it flies through at the start (the
+        # crosswind and the tanker's wake at its hub, fuselage and tail), at the tanker's
+        # ground velocity, with the probe tip start_gap_m behind the drogue. Seeded by the
+        # still-air trim at the tanker's TAS turned onto the local air direction; the wake
+        # is re-sampled at the trimmed attitude and the trim repeated (FORMATION_PASSES).
+        # The wake's sidewash, downwash and their gradients over the airframe are a few
+        # m/s at the pre-contact position: a still-air trim released there settles by
+        # ~1.6 deg of pitch during the approach, which is not the paper's trimmed start.
+        from plant_sim.uh60.trim import trim
+
         x_tr, u_tr = _trim_cached(float(sc.tanker.tas_kt), float(sc.tanker.alt_m),
                                   float(cfg.weight_lb))
         probe = np.asarray(cfg.probe_B_m, dtype=float)
@@ -362,28 +367,39 @@ class PlantCore:
         v_ground = np.asarray(tow_v, dtype=float)
         p_d = np.asarray(tow_p) + eq.p_T_m[-1]
         x = x_tr.copy()
+        u = u_tr.copy()
         C = np.empty((3, 3))
         _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
         v_trim_N = C @ x[S.IU : S.IW + 1]  # still-air trim: earth velocity = air velocity
         course_trim = math.atan2(v_trim_N[1], v_trim_N[0])
         gamma_trim = math.atan2(-v_trim_N[2], math.hypot(v_trim_N[0], v_trim_N[1]))
-        w_fus = self.wind_steady.copy()
-        for _ in range(3):  # the sample point moves with the attitude: iterate
+
+        def place(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
             p_cg = p_d - cfg.start_gap_m * self.track_N - C @ probe + np.asarray(draw.delta0_m)
             pts = np.ascontiguousarray(p_cg + (C @ self.r_pts_B.T).T)
             w_pts = np.zeros((3, 3))
             wind_at(pts, 0.0, w_pts, np.zeros(N_HELI), *self.wind_packed)
-            w_fus = w_pts[S.WIND_FUS]
-            v_air_N = v_ground - w_fus
+            return p_cg, w_pts
+
+        for _ in range(2):  # seed: turn the still-air trim onto the local air direction
+            p_cg, w_pts = place(x)
+            v_air_N = v_ground - w_pts[S.WIND_FUS]
             course = math.atan2(v_air_N[1], v_air_N[0])
             gamma = math.atan2(-v_air_N[2], math.hypot(v_air_N[0], v_air_N[1]))
             x[S.IPSI] = x_tr[S.IPSI] + (course - course_trim)
             x[S.ITHETA] = x_tr[S.ITHETA] + (gamma - gamma_trim)
-        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
-        x[S.IU : S.IW + 1] = C.T @ v_ground
-        p_cg = p_d - cfg.start_gap_m * self.track_N - C @ probe + np.asarray(draw.delta0_m)
+            _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+            x[S.IU : S.IW + 1] = C.T @ v_ground
+        for _ in range(FORMATION_PASSES):
+            p_cg, w_pts = place(x)
+            tr = trim(self.model, float(sc.tanker.tas_kt), float(-p_cg[2]), x0=x, u0=u,
+                      wind_N=w_pts, v_ground_N=v_ground)
+            x, u = tr.x.copy(), tr.u.copy()
+        p_cg, w_pts = place(x)
+        self.formation_residual = float(tr.residual)
         x[S.IX : S.IZ + 1] = p_cg
+        u_tr = u
         self.x = x
         self.u = u_tr.copy()
         self.u_trim = u_tr.copy()

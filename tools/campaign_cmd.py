@@ -110,6 +110,11 @@ def register(p: argparse.ArgumentParser) -> None:
         help="simulated-time limit of one docking run (passed to the closed loop)",
     )
     p.add_argument(
+        "--scenario",
+        default=None,
+        help="plant scenario (default: paper; see aar drogue --help for the shipped ones)",
+    )
+    p.add_argument(
         "--runner",
         default=None,
         metavar="MODULE:FUNCTION",
@@ -124,6 +129,11 @@ def run(args: argparse.Namespace) -> int:
     options: dict[str, object] = {}
     if args.max_time_s is not None:
         options["max_time_s"] = args.max_time_s
+    if args.scenario is not None:
+        from plant_sim.scenario import load_scenario
+
+        load_scenario(args.scenario)  # an unknown name: one line naming it, exit 2
+        options["scenario"] = args.scenario
     cfg = CampaignConfig(
         runs=args.runs,
         seed=args.seed,

@@ -82,7 +82,8 @@ def fly_docking(
     the mean angular acceleration over the last ``OMEGA_DOT_WINDOW_S`` (one blade passage):
     the individual-blade rotor shakes the airframe at 4/rev (17 Hz, about 2.5 rad/s^2, i.e.
     ~25 m/s^2 at the probe tip but only ~2 mm of displacement), which is not the attitude
-    motion the paper's delta_R bounds; the window average removes it. e(t) from the plant's
+    motion the paper's delta_R bounds; the window average removes it, so delta_R counts from
+    the first full window (t >= 0.06 s). e(t) from the plant's
     truth and the FCS's planned closure. Both maxima are taken while the FCS tracks
     (STATION_KEEP, APPROACH).
     """
@@ -114,13 +115,15 @@ def fly_docking(
         omegas.append(plant.x[3:6].copy())
         if len(omegas) > n_win + 1:
             omegas.pop(0)
+        full_window = len(omegas) == n_win + 1
         wdot = (omegas[-1] - omegas[0]) / ((len(omegas) - 1) * dt) if len(omegas) > 1 else None
         rdd = _rdd_xbar(plant, xbar, wdot)
         e_true = np.asarray(tel.c_ref_N_m) - (info.p_probe_N - info.p_drogue_N)
         tracking = tel.phase in (RefuelPhase.APPROACH, RefuelPhase.STATION_KEEP)
         if tracking:
             d_D = max(d_D, float(np.linalg.norm(info.a_drogue_N)))
-            d_R = max(d_R, float(np.linalg.norm(rdd)))
+            if full_window:  # before it, wdot would carry the 4/rev vibration
+                d_R = max(d_R, float(np.linalg.norm(rdd)))
             e_max = max(e_max, float(np.linalg.norm(e_true)))
         if record:
             hist["t_s"].append(plant.t_s)

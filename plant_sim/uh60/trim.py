@@ -188,9 +188,19 @@ def trim(
     u0: np.ndarray | None = None,
     itmax: int = ITMAX,
     tol: float = TOL,
+    wind_N: np.ndarray | None = None,
+    v_ground_N: np.ndarray | None = None,
 ) -> TrimResult:
     """Trim in level flight at ``speed_kt`` (true airspeed, heading north, no wind).
-    Raises :class:`TrimError` (with the residual reached) if it does not converge."""
+    Raises :class:`TrimError` (with the residual reached) if it does not converge.
+
+    Formation trim: with ``wind_N`` ((3, 3), the air velocity NED at the hub, fuselage and
+    tail, ``states.WIND_*``) and ``v_ground_N`` (3,), the targets are the ground velocity
+    instead of V north, in that air (held fixed during the iteration; the caller re-samples
+    the field at the new attitude and trims again if it wants the points to follow);
+    ``speed_kt`` then only seeds the initial guess. Bank stays fixed at 0 (>= 60 kt) with
+    the heading free, so the helicopter crabs into a crosswind and sideslips as the local
+    flow (e.g. a tanker wake) asks."""
     rho, _, _, a_sound, _ = isa(alt_m)
     x, u = initial_guess(model, speed_kt, alt_m)
     if x0 is not None:
@@ -214,11 +224,13 @@ def trim(
     targets += [S.ILTR, S.IOMEGA, S.IQENG]
     tdes = np.zeros(S.N_X)
     tdes[S.IX] = V
+    if v_ground_N is not None:
+        tdes[S.IX : S.IZ + 1] = np.asarray(v_ground_N, dtype=float)
     sc = state_scales(model)
     zscale = np.concatenate([sc[xvars], np.ones(len(uvars))])
     tscale = sc[targets]
     nz = len(zscale)
-    wind = np.zeros((3, 3))
+    wind = np.zeros((3, 3)) if wind_N is None else np.ascontiguousarray(wind_N, np.float64)
     xp = np.zeros(S.N_X)
     pk = model.packed
 

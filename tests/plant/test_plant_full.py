@@ -39,12 +39,14 @@ def test_start_geometry(paper_core: PlantCore) -> None:
 
 
 def test_start_is_near_steady(paper_core: PlantCore) -> None:
-    """Trimmed along the local air: the CG acceleration at t = 0 is small. 0.5 m/s^2 is 5 %
-    of g: what is left is the extra power of flying up through the tanker's downwash (the
-    trim is level in still air), which the FCS takes out; without the local-air rotation the
-    lateral acceleration was 0.36 m/s^2 and the vertical 0.25 m/s^2 (measured)."""
+    """Trimmed in formation (in the crosswind and tanker wake at its hub, fuselage and tail):
+    the CG acceleration at t = 0 is what the trim tolerance leaves (measured 0.04 m/s^2; the
+    bound 0.15 m/s^2 is the trim's 5e-4 scaled-residual tolerance on du, dv, dw, 1 ft/s per
+    s each, summed). A still-air trim released here accelerated at 0.36 m/s^2 sideways and
+    0.25 m/s^2 vertically (measured), and pitched 1.6 deg over the approach."""
     own = paper_core.own_ship()
-    assert np.linalg.norm(own.a_N_m_s2) < 0.5
+    assert np.linalg.norm(own.a_N_m_s2) < 0.15
+    assert paper_core.formation_residual < 5e-4
     dr = paper_core.drogue_state()
     # the hose starts at its static equilibrium: drogue acceleration ~ 0 (the bow wave of the
     # helicopter 5 m behind is not part of the equilibrium; measured 0.02 m/s^2)
