@@ -184,7 +184,9 @@ class FcsService:
                         continue
                     self._pending.append(rec)
                     self._last_rx_ns = now
-                elif isinstance(rec, StatusText):
+                elif (
+                    isinstance(rec, StatusText) and rec.src_system == self.s.mavlink.plant_system_id
+                ):
                     if rec.text.startswith(RUN_END_TEXT):
                         self.run_over = True
                         self.exit_reason = f"plant: {rec.text}"
@@ -386,12 +388,15 @@ class FcsService:
         self._drain_hil()  # what arrived while we were busy counts
         if self._pending or self.run_over:
             return
-        # silence counts from the later of the last frame and the end of our own last step
+        # silence counts from the later of the last frame and the end of our own last step;
+        # until the plant's first step is done (its first call may load or compile its
+        # kernels) the start-up limit applies
         silent = time.monotonic_ns() - max(self._last_rx_ns, self._last_step_end_ns)
-        if silent > self.link_loss_ns:
+        limit = self.link_loss_ns if self._steps >= 2 else int(self.startup_timeout_s * NS_PER_S)
+        if silent > limit:
             raise LinkLostError(
                 f"plant dead: no own-ship state for {silent / 1e9:.2f} s "
-                f"(limit {self.link_loss_ns / 1e9:g} s) after step {self._last_step}"
+                f"(limit {limit / 1e9:g} s) after step {self._last_step}"
             )
 
     @staticmethod

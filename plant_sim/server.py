@@ -125,6 +125,7 @@ class PlantServer:
 
         self._stop = False
         self._sent_ns: dict[int, int] = {}
+        self._unanswered_since_ns: int | None = None
         self._latency_ns: list[int] = []
         self._core_ns: list[int] = []
         self._last_rx_ns = 0
@@ -151,7 +152,10 @@ class PlantServer:
         if drogue is not None:
             self.tanker.publish_drogue(drogue)
         data = self.enc.own_ship(own, self.origin)
-        self._sent_ns[own.step] = time.monotonic_ns()
+        now = time.monotonic_ns()
+        self._sent_ns[own.step] = now
+        if self._unanswered_since_ns is None:
+            self._unanswered_since_ns = now
         self.hil.send(data)
 
     def _frames(self, timeout_s: float) -> list[tuple[ActuatorCommand, int]]:
@@ -178,6 +182,7 @@ class PlantServer:
         if sent is not None:
             self._latency_ns.append(rx_ns - sent)
         self._last_rx_ns = rx_ns
+        self._unanswered_since_ns = None
         return True
 
     # ------------------------------------------------------------------ docking
@@ -314,7 +319,10 @@ class PlantServer:
                             gc.collect(1)  # the answer is in; the next frame is due later
                         if self._done(own, ev):
                             return
-            if time.monotonic_ns() - self._last_rx_ns > self.link_loss_ns:
+            # silence counts from the first frame still unanswered (our own compute time
+            # before it was sent does not count)
+            since = self._unanswered_since_ns
+            if since is not None and time.monotonic_ns() - since > self.link_loss_ns:
                 raise LinkLostError(
                     f"FCS dead: no actuator frame for {self.link_loss_ns / 1e9:g} s "
                     f"(last answered step {own.step - 1})"

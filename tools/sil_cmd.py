@@ -15,7 +15,8 @@ end of a run that never reached the plane), ``sim_s``, ``wall_s``,
 ``real_time_factor``, ``fcs`` {``rate_hz``, ``period_jitter_p99_ms``, ``overruns``},
 ``latency_ms`` {``p50``, ``p99``} (own-ship frame sent by the plant -> matching actuator
 frame received by the plant), ``drogue_age_ms`` {``p50``, ``p99``} (tanker publish -> use in
-an FCS step), and what else the processes reported.
+an FCS step), and what else the processes reported. In lockstep ``fcs.rate_hz`` is the
+step rate the machine achieved and the jitter is about the mean period.
 """
 
 from __future__ import annotations
