@@ -10,6 +10,8 @@ HIL ports: lockstep must not advance time on any of them, so the result must not
 
 from __future__ import annotations
 
+import shutil
+import subprocess
 import threading
 import time
 
@@ -23,7 +25,7 @@ from tools.sil_cmd import fly
 pytestmark = pytest.mark.sil
 
 
-def _pester(stop: threading.Event, ports: list[str], sent: list[int]) -> None:
+def _pester(stop: threading.Event, ports: list[str], sent: list[int], events: list) -> None:
     """Until ``stop``: actuator frames for steps the plant has already passed (it publishes
     the drogue state of step k only after stepping on the answer to k - 1) and for a step
     far ahead, plus garbage datagrams, at both HIL ports."""
@@ -31,13 +33,13 @@ def _pester(stop: threading.Event, ports: list[str], sent: list[int]) -> None:
     from link.messages import ActuatorCommand
     from link.settings import load_settings
     from link.udp import UdpEndpoint
-    from link.zenoh_link import DrogueSubscriber
+    from link.zenoh_link import DrogueSubscriber, EventSubscriber
     from tools.sil_launch import parse_overrides
 
     s = load_settings(overrides=parse_overrides(ports))
     plant, fcs = s.mavlink.plant_addr, s.mavlink.fcs_addr
     enc = MavlinkEncoder(s.mavlink.fcs_system_id, s.mavlink.fcs_component_id)  # posing as it
-    with UdpEndpoint() as ep, DrogueSubscriber(s.zenoh) as sub:
+    with UdpEndpoint() as ep, DrogueSubscriber(s.zenoh) as sub, EventSubscriber(s.zenoh) as evs:
         k = 0
         while not stop.is_set():
             latest = sub.latest()
@@ -51,14 +53,17 @@ def _pester(stop: threading.Event, ports: list[str], sent: list[int]) -> None:
             ep.send_to(bytes(range(256)), fcs)
             time.sleep(0.005)
         sent.append(k)
+        evs.wait_count(1, 2.0)
+        events.extend(evs.events())
 
 
 def test_lockstep_docking_error_equals_in_process(tmp_path, ports) -> None:
     stop = threading.Event()
     sent: list[int] = []
+    events: list = []
     pest = threading.Thread(
         target=_pester,
-        args=(stop, ports, sent),
+        args=(stop, ports, sent, events),
         daemon=True,
     )
     pest.start()
@@ -83,3 +88,15 @@ def test_lockstep_docking_error_equals_in_process(tmp_path, ports) -> None:
     # floor, the benchmark measures it: a loaded CI host must not fail this test)
     assert sil["real_time_factor"] > 1.0
     assert sil["exit_status"] == {"plant": 0, "fcs": 0}
+    # the judgement went out on zenoh too (and as STATUSTEXT, forwarded to the GCS)
+    assert len(events) == 1 and events[0].event.error_norm_m == sil["docking_error_m"]
+    assert any(t.startswith(("DOCKED", "MISS")) for t in sil["gcs_texts"])
+    # the tlog reads with pymavlink's own tool
+    dump = shutil.which("mavlogdump.py")
+    assert dump is not None, "pymavlink's mavlogdump.py is not on PATH"
+    out = subprocess.run(
+        [dump, "--types", "HEARTBEAT,NAMED_VALUE_FLOAT", sil["tlog"]],
+        capture_output=True, text=True, timeout=60,
+    ).stdout  # fmt: skip
+    assert "HEARTBEAT {type : 4, autopilot : 0" in out
+    assert "name : dock_err" in out
