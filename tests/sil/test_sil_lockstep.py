@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -92,7 +94,8 @@ def test_lockstep_docking_error_equals_in_process(tmp_path, ports) -> None:
     assert len(events) == 1 and events[0].event.error_norm_m == sil["docking_error_m"]
     assert any(t.startswith(("DOCKED", "MISS")) for t in sil["gcs_texts"])
     # the tlog reads with pymavlink's own tool
-    dump = shutil.which("mavlogdump.py")
+    beside = Path(sys.executable).parent / "mavlogdump.py"  # the venv's, if not on PATH
+    dump = str(beside) if beside.exists() else shutil.which("mavlogdump.py")
     assert dump is not None, "pymavlink's mavlogdump.py is not on PATH"
     out = subprocess.run(
         [dump, "--types", "HEARTBEAT,NAMED_VALUE_FLOAT", sil["tlog"]],
