@@ -14,7 +14,9 @@ from __future__ import annotations
 import re
 import shutil
 import subprocess
+import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -23,12 +25,15 @@ from tools.sil_launch import Child, aar_argv, free_port
 
 pytestmark = pytest.mark.sil
 
+_BESIDE = Path(sys.executable).parent / "mavproxy.py"  # the venv's, if not on PATH
+MAVPROXY = str(_BESIDE) if _BESIDE.exists() else shutil.which("mavproxy.py")
+
 MAV_TYPE_HELICOPTER = 4  # common.xml MAV_TYPE
 MAV_AUTOPILOT_GENERIC = 0  # common.xml MAV_AUTOPILOT
 
 
 @pytest.mark.skipif(
-    shutil.which("mavproxy.py") is None,
+    MAVPROXY is None,
     reason="MAVProxy is not installed (make install: pip install --no-deps mavproxy)",
 )
 def test_mavproxy_detects_the_helicopter_and_lists_its_parameters(tmp_path, ports) -> None:
@@ -49,7 +54,7 @@ def test_mavproxy_detects_the_helicopter_and_lists_its_parameters(tmp_path, port
         fcs.start()
         mp = subprocess.Popen(
             [
-                "mavproxy.py",
+                str(MAVPROXY),
                 f"--master=udpin:127.0.0.1:{gcs_port}",
                 f"--out=udpout:127.0.0.1:{down}",
                 "--no-state",
