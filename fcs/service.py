@@ -41,6 +41,7 @@ from __future__ import annotations
 import gc
 import json
 import os
+import select
 import signal
 import sys
 import time
@@ -51,9 +52,23 @@ from typing import Any, TextIO
 
 from fcs.core import FcsCore, FcsTelemetry
 from fcs.executive import NS_PER_S, Executive, percentile_ms
+from link.mavlink_codec import (
+    CommandLong,
+    FtpFrame,
+    MavlinkDecoder,
+    MavlinkEncoder,
+    MissionRequestList,
+    ParamRequestList,
+    ParamRequestRead,
+    ParamSet,
+    StatusText,
+    is_for,
+)
 from link.messages import ActuatorCommand, OwnShipState, RefuelPhase
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
+from link.udp import UdpEndpoint
+from link.zenoh_link import DrogueSubscriber
 
 # common.xml ids used by the FCS (numbers of the MAVLink standard, not settings).
 MAV_CMD_DO_SET_MODE = 176
@@ -104,9 +119,6 @@ class FcsService:
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
     ) -> None:
-        from link.mavlink_codec import MavlinkDecoder, MavlinkEncoder
-        from link.udp import UdpEndpoint
-
         if mode not in MODES:
             raise ParamError("--mode", f"{mode!r} is not one of {', '.join(MODES)}")
         self.s = settings
@@ -168,8 +180,6 @@ class FcsService:
 
     def _drain_hil(self) -> None:
         """Decode every queued HIL datagram; own-ship states go to ``_pending``."""
-        from link.mavlink_codec import StatusText
-
         while True:
             data = self.hil.recv(0.0)
             if data is None:
@@ -197,8 +207,6 @@ class FcsService:
 
     def _wait_hil(self, timeout_s: float) -> None:
         """Block at most ``timeout_s`` for HIL input, then drain it."""
-        import select
-
         ready, _, _ = select.select([self.hil, self.gcs], [], [], max(timeout_s, 0.0))
         if self.hil in ready:
             self._drain_hil()
@@ -234,16 +242,6 @@ class FcsService:
         )
 
     def _service_gcs(self) -> None:
-        from link.mavlink_codec import (
-            CommandLong,
-            FtpFrame,
-            MissionRequestList,
-            ParamRequestList,
-            ParamRequestRead,
-            ParamSet,
-            is_for,
-        )
-
         m = self.s.mavlink
         while True:
             data = self.gcs.recv(0.0)
@@ -484,8 +482,6 @@ class FcsService:
         self.exit_reason = f"signal {signum}"
 
     def run(self) -> int:
-        from link.zenoh_link import DrogueSubscriber
-
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
         status = EXIT_OK
         try:

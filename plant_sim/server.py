@@ -43,9 +43,12 @@ from typing import Any, Protocol, TextIO
 
 import numpy as np
 
+from link.mavlink_codec import ActuatorFrame, MavlinkDecoder, MavlinkEncoder
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
+from link.udp import UdpEndpoint
+from link.zenoh_link import TankerPublisher
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
@@ -98,9 +101,6 @@ class PlantServer:
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
     ) -> None:
-        from link.mavlink_codec import MavlinkDecoder, MavlinkEncoder
-        from link.udp import UdpEndpoint
-
         if mode not in MODES:
             raise ParamError("--mode", f"{mode!r} is not one of {', '.join(MODES)}")
         self.s = settings
@@ -161,8 +161,6 @@ class PlantServer:
     def _frames(self, timeout_s: float) -> list[tuple[ActuatorCommand, int]]:
         """Actuator commands received within ``timeout_s`` (first wait only), with their
         arrival instants; everything else on the HIL port is decoded and dropped."""
-        from link.mavlink_codec import ActuatorFrame
-
         out: list[tuple[ActuatorCommand, int]] = []
         data = self.hil.recv(timeout_s)
         while data is not None:
@@ -333,8 +331,6 @@ class PlantServer:
         self.exit_reason = f"signal {signum}"
 
     def run(self, draw: Any) -> int:
-        from link.zenoh_link import TankerPublisher
-
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
         status = EXIT_OK
         t_wall0 = time.monotonic()
