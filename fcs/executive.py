@@ -132,12 +132,6 @@ class Executive:
         an external tick, e.g. the plant's frames); the period is unchanged."""
         self.next_ns = deadline_ns
 
-    def nudge(self, delta_ns: int) -> None:
-        """Shift the next deadline (and so the whole grid) by ``delta_ns``: the shell's
-        phase-locked loop to an external tick; the shift shows up in the period jitter."""
-        if self.next_ns is not None:
-            self.next_ns += int(delta_ns)
-
     def wait_next(self, poll: Callable[[float], None] = _sleep_poll) -> int:
         """Wait for the next deadline, servicing I/O with ``poll(timeout_s)`` meanwhile.
 

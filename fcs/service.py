@@ -25,15 +25,18 @@ Modes:
   that time, so the run is deterministic and equals the in-process loop.
 - ``realtime``: a deadline loop at ``rates.fcs_hz``, locked to the arrival of the plant's
   first frame after step 0 (deadline = expected arrival - ``lead``) and re-locked when the
-  frames stop arriving there (``RELOCK_AFTER``, ``RELOCK_EARLY_NS``): each tick waits at most half
-  a period for the new frame, then steps with the newest drogue sample. A tick without a new
-  frame is skipped (counted), never stepped twice on the same state.
+  frames stop arriving there (``RELOCK_AFTER``, ``RELOCK_EARLY_NS``): each tick waits at most
+  half a period for the new frame, then steps with the newest drogue sample (waiting at most
+  ``rt_drogue_wait_ms`` for a due one; the plant publishes it ahead of its frame). A tick
+  without a new frame is skipped (counted), never stepped twice on the same state.
 
-Failures: no own-ship frame for ``mavlink.link_loss_timeout_s`` once the run has started
-(or for ``startup_timeout_s`` before the first) ends the process with status 3 and one line
-on stderr. Malformed input on any link is counted by the decoders and dropped.
-On SIGTERM/SIGINT the loop stops, and the timing statistics are written as JSON
-(``stats_path``) and printed on stdout.
+Failures: no own-ship frame for ``mavlink.link_loss_timeout_s`` once the plant has made its
+first step (before that, ``startup_timeout_s``: its first call may compile its kernels) ends
+the process with status 3 and one line on stderr. Malformed input on any link is counted by
+the decoders and dropped. The plant's ``RUN END`` STATUSTEXT ends the run normally (status 0);
+so do SIGTERM/SIGINT. At the end the statistics are written as JSON (``stats_path``) and
+printed on stdout. While flying, the automatic garbage collector is off and cycles are
+collected after a step's frame is out (``GC_EVERY``).
 """
 
 from __future__ import annotations
