@@ -324,10 +324,13 @@ class FcsService:
         recent = ex[-self.telemetry_every :]
         load = 100.0 * (sum(recent) / len(recent)) / (self.period_us * 1000) if recent else 0.0
         c = self.hil_dec.counts
-        self._send_gcs(self.enc.sys_status(load_pct=load, errors_comm=c.dropped))
-        self._send_gcs(self.enc.gcs_telemetry(t_ms, own, cmd.throttle_pct, self.s.mavlink.geo))
         err = tel.contact_error_m if tel.contact_error_m is not None else tel.docking_error_m
-        self._send_gcs(self.enc.refuel_figures(t_ms, err, tel.closure_rate_m_s, tel.phase))
+        # one datagram for the whole 10 Hz set: one wake-up of the ground station, not three
+        self._send_gcs(
+            self.enc.sys_status(load_pct=load, errors_comm=c.dropped)
+            + self.enc.gcs_telemetry(t_ms, own, cmd.throttle_pct, self.s.mavlink.geo)
+            + self.enc.refuel_figures(t_ms, err, tel.closure_rate_m_s, tel.phase)
+        )
 
     # ------------------------------------------------------------------ one step
     def _step(self, own: OwnShipState, drogue_sample: Any) -> None:
