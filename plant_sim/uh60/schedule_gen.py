@@ -5,7 +5,10 @@ For each airspeed of ``SPEEDS_KT`` at ``ALT_M`` and ``WEIGHT_LB``: a level-fligh
 (:mod:`plant_sim.uh60.linearize`), written in the format of :mod:`fcs.schedule`. The FCS loads
 the file and never imports the plant; a test checks that the committed file is what this
 produces. Trims are chained (each starts from the previous one) so the result does not
-depend on initial guesses far from the solution.
+depend on initial guesses far from the solution. The trims are converged to TRIM_TOL (1e-9
+scaled residual, against the 5e-4 of an interactive trim): a trim is only defined to its
+tolerance, and a looser one would let a different BLAS or numpy (a fresh CI environment)
+land the Newton iteration elsewhere inside it, so the file would not be reproducible.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from plant_sim.uh60.trim import trim
 SPEEDS_KT = (0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 110.0, 120.0, 140.0)
 ALT_M = 1000.0  # the refuelling altitude (DESIGN.md)
 WEIGHT_LB = 16000.0  # uh60.md §2.1 nominal
+TRIM_TOL = 1e-9  # scaled residual; ~40 Newton iterations, < 1 s per speed
 
 
 def _r(a: np.ndarray, digits: int = 10) -> list:
@@ -33,7 +37,7 @@ def generate(speeds_kt=SPEEDS_KT, alt_m: float = ALT_M, weight_lb: float = WEIGH
     points = []
     x_prev = u_prev = None
     for v in speeds_kt:
-        tr = trim(model, float(v), alt_m, x0=x_prev, u0=u_prev)
+        tr = trim(model, float(v), alt_m, x0=x_prev, u0=u_prev, tol=TRIM_TOL, itmax=300)
         x_prev, u_prev = tr.x, tr.u
         lin = linearize(model, tr.x, tr.u, alt_m=alt_m)
         A = np.array(_r(lin.A_qs)).reshape(8, 8)
