@@ -24,10 +24,13 @@ def test_committed_schedule_matches_the_command_output() -> None:
     for pc, pg in zip(committed["points"], generated["points"], strict=True):
         assert pc["speed_kt"] == pg["speed_kt"]
         for key in ("x_trim", "u_trim_pct", "A", "B"):
-            # rtol 1e-8 / atol 1e-12: two last-digit steps of the 10-figure rounding, so a
-            # platform's last-bit difference never fails it, a model change always does
+            # rtol 1e-8: two last-digit steps of the file's 10-figure rounding. atol 1e-8:
+            # the round-off floor of the central differences (~1e-15 |f| / h = 1e-11 for
+            # h = 1e-3) on entries that are physically zero (measured: 1e-12 entries change
+            # sign between two numpy environments on this machine); entries that matter are
+            # 1e-4 and up. A platform's last bits never fail it; a model change always does.
             np.testing.assert_allclose(np.array(pc[key]), np.array(pg[key]), rtol=1e-8,
-                                       atol=1e-12, err_msg=f"{pc['speed_kt']} kt {key}")
+                                       atol=1e-8, err_msg=f"{pc['speed_kt']} kt {key}")
 
 
 def test_schedule_loads_and_is_physical() -> None:
