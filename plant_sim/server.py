@@ -25,6 +25,10 @@ Modes (DESIGN.md "Time"):
   (zenoh's one-way latency is a few tenths of a ms above UDP's), so the FCS does not wait. No
   actuator frame for ``mavlink.link_loss_timeout_s`` ends the process (status 3).
 
+Every run that ends normally (docking judged, or ``max_sim_s``) ends with a STATUSTEXT
+``RUN END: <reason>`` to the FCS, which then ends too. Exit status: 0 run complete, 1 a link
+could not be opened, 3 the FCS went silent, 4 the plant diverged.
+
 Latency = own-ship frame sent -> matching actuator frame received (CLOCK_MONOTONIC), p50/p99
 in the statistics the plant prints as JSON on stdout (and writes to ``stats_path``) at exit.
 """
