@@ -299,6 +299,10 @@ def fly(
 
 def run(args: argparse.Namespace) -> int:
     load_link_settings(args)  # bad settings: one line, exit 2, before anything starts
+    if not 0 <= args.rt_priority <= 99:
+        from link.params import ParamError
+
+        raise ParamError("--rt-priority", f"{args.rt_priority} is not in 0..99 (0 = off)")
     forward = None
     if args.gcs_forward:
         host, _, port = args.gcs_forward.rpartition(":")

@@ -19,6 +19,7 @@ pytestmark = pytest.mark.sil
         (["sil", "--set", "nonsense"], "--set"),
         (["sil", "--mode", "fast"], "--mode"),
         (["sil", "--gcs-forward", "nowhere"], "--gcs-forward"),
+        (["sil", "--rt-priority", "-1"], "--rt-priority"),
         (["plant", "--max-sim-s", "0"], "--max-sim-s"),
         (["fcs", "--set", "zenoh.fcs_connect=tcp/nowhere"], "fcs_connect"),
         (["fcs", "--mode", "realtime", "--rt-priority", "200"], "--rt-priority"),
