@@ -161,6 +161,7 @@ class FcsService:
         self._last_tel: FcsTelemetry | None = None
         self._last_own: OwnShipState | None = None
         self._last_cmd: ActuatorCommand | None = None
+        self._last_act: bytes | None = None
         self._steps = 0
         self._drogue_age_ns: list[int] = []
         self._drogue_lat_ns: list[int] = []
@@ -194,6 +195,10 @@ class FcsService:
                         p.step == rec.step for p in self._pending
                     ):
                         self.repeated_frames += 1
+                        if rec.step == self._last_step and self._last_act is not None:
+                            # the plant re-sent the state we answered (start-up freewheel:
+                            # our answer may have been lost): answer again, same bytes
+                            self.hil.send(self._last_act)
                         continue
                     self._pending.append(rec)
                     self._last_rx_ns = now
@@ -343,7 +348,8 @@ class FcsService:
             self._drogue_age_ns.append(time.monotonic_ns() - drogue_sample.pub_mono_ns)
             self._drogue_lat_ns.append(drogue_sample.latency_ns)
         cmd, tel = self.core.step(own, drogue, self.dt_s)
-        self.hil.send(self.enc.actuators(cmd, armed=True, lockstep=self.mode == "lockstep"))
+        self._last_act = self.enc.actuators(cmd, armed=True, lockstep=self.mode == "lockstep")
+        self.hil.send(self._last_act)
         self._last_step_end_ns = self.ex.step_end(realtime=self.mode == "realtime")
         self._last_step = own.step
         self._last_own, self._last_cmd, self._last_tel = own, cmd, tel
