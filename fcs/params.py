@@ -179,7 +179,7 @@ class PlannerParams:
         ),
     )
     closure_from_measured: bool = field(
-        default=False,
+        default=True,
         metadata=_p("PL_C0_MEAS", "", 0, 1, "start the closure at the measured offset"),
     )
     align_s: float = field(
