@@ -157,6 +157,7 @@ class FcsService:
         self._last_step_end_ns = 0
         self._last_hb_ns = 0
         self._last_drogue_seq = 0
+        self._last_drogue_time_us = -1
         self._last_phase: RefuelPhase | None = None
         self._last_tel: FcsTelemetry | None = None
         self._last_own: OwnShipState | None = None
@@ -342,8 +343,13 @@ class FcsService:
         self.ex.step_begin()
         self._input_ns.append(self.ex._step_start_ns - self._last_rx_ns)
         drogue = None
-        if drogue_sample is not None and drogue_sample.seq > self._last_drogue_seq:
+        if (
+            drogue_sample is not None
+            and drogue_sample.seq > self._last_drogue_seq
+            and drogue_sample.state.time_us > self._last_drogue_time_us
+        ):  # a new sample, not a re-publication of one already handed over
             self._last_drogue_seq = drogue_sample.seq
+            self._last_drogue_time_us = drogue_sample.state.time_us
             drogue = drogue_sample.state
             self._drogue_age_ns.append(time.monotonic_ns() - drogue_sample.pub_mono_ns)
             self._drogue_lat_ns.append(drogue_sample.latency_ns)

@@ -15,7 +15,9 @@ Modes (DESIGN.md "Time"):
   (``ActuatorCommand.step``) arrives; a repeated or older frame is counted and never advances
   time. Until the first answer the plant "freewheels" (PX4 convention, mavlink_zenoh.md
   §1.1): it re-sends step 0 every ``resend_s`` for at most ``startup_timeout_s``. After that,
-  no answer for ``mavlink.link_loss_timeout_s`` ends the process (status 3, one line).
+  an unanswered frame is re-sent every ``resend_s`` (a lost datagram costs that much time,
+  not the run), and no answer for ``mavlink.link_loss_timeout_s`` ends the process (status 3,
+  one line).
 - ``realtime``: a monotonic deadline loop at the FCS rate (``next += period``; a late tick
   catches up, one ``MAX_CATCHUP`` periods late resynchronises and counts slips): at each
   deadline the plant sends the state it has ready; the actuator frame answering it is applied
@@ -224,11 +226,14 @@ class PlantServer:
                     raise LinkLostError(
                         f"FCS dead: no actuator frame for step {own.step} {what} {limit:g} s"
                     )
-                for c, rx in self._frames(min(left, self.resend_s if first else 0.05)):
+                for c, rx in self._frames(min(left, self.resend_s / 2)):
                     if cmd is None and self._accept(c, rx, own.step):
                         cmd = c
-                if cmd is None and first and time.monotonic() - t_sent >= self.resend_s:
-                    self._send_state(own, drogue)  # freewheel until the FCS answers
+                if cmd is None and time.monotonic() - t_sent >= self.resend_s:
+                    # no answer yet: send the same frame again (freewheel at start-up; later
+                    # a lost datagram costs resend_s, not the run). The FCS answers a repeat
+                    # of the state it answered with the same frame; time does not advance.
+                    self._send_state(own, drogue)
                     t_sent = time.monotonic()
             if cmd is None:
                 return
