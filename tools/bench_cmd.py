@@ -16,6 +16,7 @@ TARGETS = {
     "hose": ("tools.bench_hose", "hose-drogue alone"),
     "sil": ("tools.bench_sil", "lockstep and realtime SIL timing"),
     "link": ("link.bench", "MAVLink codec and zenoh latency"),
+    "loop": ("tools.bench_loop", "in-process closed loop of one docking, timed by part"),
 }
 
 
