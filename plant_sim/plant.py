@@ -60,6 +60,10 @@ from plant_sim.wind.field import pack_wind, wind_at
 _TWO_PI = 2.0 * math.pi
 KT = 1852.0 / 3600.0
 FORMATION_PASSES = 2  # formation trims, each re-sampling the wake at the new attitude
+# PlantCore.step pre-screens sub-steps for a drogue-plane crossing with this margin (m) on
+# the along-track position: 1 um, orders above the 1e-12 m round-off between its sum and
+# contact.along_track's dot product, so every crossing reaches detect_docking
+_CROSS_MARGIN_M = 1e-6
 
 
 @dataclass(frozen=True)
@@ -247,6 +251,27 @@ def full_rk4_steps(t0, dt, n_steps, x, xh, k1x, k1h, u, cfg, tp, wind_steady, r_
             rec[s, 13 + i] = hdg[H.DG_A_DR + i]
 
 
+@njit(cache=True)
+def _own_ship_into(x, xd, wind_fus_N, out):
+    """Own-ship vectors into ``out`` (9,): CG velocity NED, CG acceleration NED
+    (C (vdot_B + omega x v_B)), air-relative body velocity C^T (v_N - wind at the fuselage)."""
+    c = np.empty((3, 3))
+    _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], c)
+    u, v, w = x[S.IU], x[S.IV], x[S.IW]
+    p, q, r = x[S.IP], x[S.IQ], x[S.IR]
+    ab0 = xd[S.IU] + (q * w - r * v)
+    ab1 = xd[S.IV] + (r * u - p * w)
+    ab2 = xd[S.IW] + (p * v - q * u)
+    for i in range(3):
+        out[i] = c[i, 0] * u + c[i, 1] * v + c[i, 2] * w
+        out[3 + i] = c[i, 0] * ab0 + c[i, 1] * ab1 + c[i, 2] * ab2
+    d0 = out[0] - wind_fus_N[0]
+    d1 = out[1] - wind_fus_N[1]
+    d2 = out[2] - wind_fus_N[2]
+    for i in range(3):
+        out[6 + i] = c[0, i] * d0 + c[1, i] * d1 + c[2, i] * d2
+
+
 def make_workspace(n_links: int) -> tuple[np.ndarray, ...]:
     """Scratch arrays of :func:`full_deriv` (a tuple, so numba sees fixed types)."""
     return (
@@ -263,12 +288,16 @@ def make_workspace(n_links: int) -> tuple[np.ndarray, ...]:
 
 
 @functools.lru_cache(maxsize=8)
-def _trim_cached(speed_kt: float, alt_m: float, weight_lb: float) -> tuple[np.ndarray, np.ndarray]:
+def _trim_cached(
+    speed_kt: float, alt_m: float, weight_lb: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Still-air trim: state, controls and the trim's last Jacobian (the formation trims
+    start from all three; callers copy before changing them)."""
     from plant_sim.uh60.trim import trim
 
     model = _model_cached(weight_lb)
     tr = trim(model, speed_kt, alt_m)
-    return tr.x.copy(), tr.u.copy()
+    return tr.x.copy(), tr.u.copy(), None if tr.jacobian is None else tr.jacobian.copy()
 
 
 @functools.lru_cache(maxsize=4)
@@ -354,8 +383,8 @@ class PlantCore:
         # ~1.6 deg of pitch during the approach, which is not the paper's trimmed start.
         from plant_sim.uh60.trim import trim
 
-        x_tr, u_tr = _trim_cached(float(sc.tanker.tas_kt), float(sc.tanker.alt_m),
-                                  float(cfg.weight_lb))
+        x_tr, u_tr, jac = _trim_cached(float(sc.tanker.tas_kt), float(sc.tanker.alt_m),
+                                       float(cfg.weight_lb))
         probe = np.asarray(cfg.probe_B_m, dtype=float)
         af = self.model.packed[0][0]
         from plant_sim.uh60.airframe_data import p_index
@@ -394,8 +423,8 @@ class PlantCore:
         for _ in range(FORMATION_PASSES):
             p_cg, w_pts = place(x)
             tr = trim(self.model, float(sc.tanker.tas_kt), float(-p_cg[2]), x0=x, u0=u,
-                      wind_N=w_pts, v_ground_N=v_ground)
-            x, u = tr.x.copy(), tr.u.copy()
+                      wind_N=w_pts, v_ground_N=v_ground, jacobian0=jac)
+            x, u, jac = tr.x.copy(), tr.u.copy(), tr.jacobian
         p_cg, w_pts = place(x)
         self.formation_residual = float(tr.residual)
         x[S.IX : S.IZ + 1] = p_cg
@@ -409,6 +438,7 @@ class PlantCore:
         self.dg = np.zeros(N_DIAG)
         self.hdg = np.zeros(H.n_diag(self.n_links))
         self.rec = np.zeros((cfg.substeps, 16))
+        self._own = np.zeros(9)
         # derivative at the start (two passes for the acceleration-dependent loads)
         for _ in range(2):
             xd_prev = self.k1x.copy()
@@ -423,6 +453,7 @@ class PlantCore:
         rec0 = self._record_now(p_n[n].copy(), v_n[n].copy(), self.hdg[0:3].copy())
         self.info = rec0
         self._prev = rec0
+        self._s_prev = float(np.dot(rec0.p_probe_N - rec0.p_drogue_N, self.track_N))
         return self.own_ship(), self.drogue_state()
 
     def _record_now(self, p_d, v_d, a_d) -> PlantStepInfo:
@@ -444,24 +475,18 @@ class PlantCore:
 
     # -- outputs -------------------------------------------------------------------------
     def own_ship(self) -> OwnShipState:
-        x, xd = self.x, self.k1x
-        C = np.empty((3, 3))
-        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
-        vb = x[S.IU : S.IW + 1]
-        w = x[S.IP : S.IR + 1]
-        v_n = C @ vb
-        a_n = C @ (xd[S.IU : S.IW + 1] + np.cross(w, vb))
-        wind_fus = self.ws[5][1]
-        v_air_b = C.T @ (v_n - wind_fus)
+        o = self._own
+        _own_ship_into(self.x, self.k1x, self.ws[5][1], o)
+        x = self.x
         return OwnShipState(
             time_us=self.t_us,
             step=self.k,
-            p_N_m=_t3(x[S.IX : S.IZ + 1]),
-            v_N_m_s=_t3(v_n),
-            a_N_m_s2=_t3(a_n),
-            euler_rad=_t3(x[S.IPHI : S.IPSI + 1]),
-            omega_B_rad_s=_t3(w),
-            v_air_B_m_s=_t3(v_air_b),
+            p_N_m=(float(x[S.IX]), float(x[S.IY]), float(x[S.IZ])),
+            v_N_m_s=(float(o[0]), float(o[1]), float(o[2])),
+            a_N_m_s2=(float(o[3]), float(o[4]), float(o[5])),
+            euler_rad=(float(x[S.IPHI]), float(x[S.ITHETA]), float(x[S.IPSI])),
+            omega_B_rad_s=(float(x[S.IP]), float(x[S.IQ]), float(x[S.IR])),
+            v_air_B_m_s=(float(o[6]), float(o[7]), float(o[8])),
             rotor_speed_rad_s=float(x[S.IOMEGA]),
         )
 
@@ -491,18 +516,34 @@ class PlantCore:
         event = None
         prev = self._prev
         sc = self.scenario
-        for s in range(cfg.substeps):
-            r = self.rec[s]
-            cur = PlantStepInfo(float(r[0]), r[1:4].copy(), r[4:7].copy(), r[7:10].copy(),
-                                r[10:13].copy(), r[13:16].copy(), False)
-            if event is None:
+        rec = self.rec
+        n_sub = cfg.substeps
+        # along-track probe-drogue position at each sub-step end (contact.along_track); the
+        # exact judgement (detect_docking) runs only where the sign may change, with a margin
+        # far above the round-off of the two ways of computing it
+        tr = self.track_N
+        s_end = ((rec[:n_sub, 1] - rec[:n_sub, 7]) * tr[0] + (rec[:n_sub, 2] - rec[:n_sub, 8])
+                 * tr[1] + (rec[:n_sub, 3] - rec[:n_sub, 9]) * tr[2])
+        s_prev = self._s_prev
+        for i in range(n_sub):
+            s_now = float(s_end[i])
+            if event is None and s_prev < _CROSS_MARGIN_M and s_now >= -_CROSS_MARGIN_M:
+                r = rec[i]
+                cur = PlantStepInfo(float(r[0]), r[1:4].copy(), r[4:7].copy(),
+                                    r[7:10].copy(), r[10:13].copy(), r[13:16].copy(), False)
                 event = detect_docking(
                     prev.t_s, prev.p_probe_N, prev.v_probe_N, prev.p_drogue_N,
                     prev.v_drogue_N, cur.t_s, cur.p_probe_N, cur.v_probe_N, cur.p_drogue_N,
                     cur.v_drogue_N, self.track_N, sc.drogue.basket_radius_m,
                     sc.contact.success_radius_m,
                 )
-            prev = cur
+                prev = cur
+            elif i == n_sub - 1 or (event is None and s_end[i + 1] >= -_CROSS_MARGIN_M):
+                r = rec[i]
+                prev = PlantStepInfo(float(r[0]), r[1:4].copy(), r[4:7].copy(),
+                                     r[7:10].copy(), r[10:13].copy(), r[13:16].copy(), False)
+            s_prev = s_now
+        self._s_prev = s_prev
         prev.slack = bool(self.hdg[H.DG_SLACK] > 0.5)
         self._prev = prev
         self.info = prev

@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -105,7 +106,7 @@ def fly_docking(
                                              "u_pct", "phase")}
     d_D = d_R = e_max = 0.0
     n_win = max(1, round(OMEGA_DOT_WINDOW_S / dt))
-    omegas: list[np.ndarray] = []
+    omegas: deque[np.ndarray] = deque()
     event = None
     pending_drogue: object = drogue
     while True:
@@ -114,22 +115,24 @@ def fly_docking(
         assert info is not None
         omegas.append(plant.x[3:6].copy())
         if len(omegas) > n_win + 1:
-            omegas.pop(0)
+            omegas.popleft()
         full_window = len(omegas) == n_win + 1
         wdot = (omegas[-1] - omegas[0]) / ((len(omegas) - 1) * dt) if len(omegas) > 1 else None
         rdd = _rdd_xbar(plant, xbar, wdot)
-        e_true = np.asarray(tel.c_ref_N_m) - (info.p_probe_N - info.p_drogue_N)
+        p_PD = info.p_probe_N - info.p_drogue_N
+        c_ref = tel.c_ref_N_m
+        e_true = np.array([c_ref[0] - p_PD[0], c_ref[1] - p_PD[1], c_ref[2] - p_PD[2]])
         tracking = tel.phase in (RefuelPhase.APPROACH, RefuelPhase.STATION_KEEP)
         if tracking:
-            d_D = max(d_D, float(np.linalg.norm(info.a_drogue_N)))
+            d_D = max(d_D, _norm3(info.a_drogue_N))
             if full_window:  # before it, wdot would carry the 4/rev vibration
-                d_R = max(d_R, float(np.linalg.norm(rdd)))
-            e_max = max(e_max, float(np.linalg.norm(e_true)))
+                d_R = max(d_R, _norm3(rdd))
+            e_max = max(e_max, _norm3(e_true))
         if record:
             hist["t_s"].append(plant.t_s)
             hist["e_m"].append(e_true)
             hist["e_dot_m_s"].append(tel.e_dot_N_m_s)
-            hist["p_PD_N_m"].append(info.p_probe_N - info.p_drogue_N)
+            hist["p_PD_N_m"].append(p_PD)
             hist["a_D_N_m_s2"].append(info.a_drogue_N)
             hist["rdd_xbar_N_m_s2"].append(rdd)
             hist["euler_rad"].append(own.euler_rad)
@@ -189,18 +192,33 @@ def fly_docking(
 
 def _rdd_xbar(plant, xbar: np.ndarray, wdot: np.ndarray | None) -> np.ndarray:  # noqa: ANN001
     """R'' xbar = R ([wdot]x + [w]x [w]x) xbar (NED) from the plant's true state; ``wdot``
-    (body, rad/s^2) given, or the instantaneous one when None."""
+    (body, rad/s^2) given, or the instantaneous one when None. Scalar arithmetic: np.cross
+    costs ~10 us a call on 3-vectors, and this runs every FCS step."""
     from plant_sim.uh60 import states as S
 
     x, xd = plant.x, plant.k1x
-    w = x[S.IP : S.IR + 1]
-    wd = xd[S.IP : S.IR + 1] if wdot is None else wdot
+    w0, w1, w2 = float(x[S.IP]), float(x[S.IQ]), float(x[S.IR])
+    if wdot is None:
+        d0, d1, d2 = float(xd[S.IP]), float(xd[S.IQ]), float(xd[S.IR])
+    else:
+        d0, d1, d2 = float(wdot[0]), float(wdot[1]), float(wdot[2])
+    b0, b1, b2 = float(xbar[0]), float(xbar[1]), float(xbar[2])
+    # w x xbar, then w x (w x xbar), plus wdot x xbar
+    c0, c1, c2 = w1 * b2 - w2 * b1, w2 * b0 - w0 * b2, w0 * b1 - w1 * b0
+    v0 = (d1 * b2 - d2 * b1) + (w1 * c2 - w2 * c1)
+    v1 = (d2 * b0 - d0 * b2) + (w2 * c0 - w0 * c2)
+    v2 = (d0 * b1 - d1 * b0) + (w0 * c1 - w1 * c0)
     phi, th, psi = x[S.IPHI], x[S.ITHETA], x[S.IPSI]
     cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(th), math.sin(th),
                               math.cos(psi), math.sin(psi))
-    C = np.array([
-        [ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
-        [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
-        [-st, sf * ct, cf * ct],
+    return np.array([
+        ct * cp * v0 + (sf * st * cp - cf * sp) * v1 + (cf * st * cp + sf * sp) * v2,
+        ct * sp * v0 + (sf * st * sp + cf * cp) * v1 + (cf * st * sp - sf * cp) * v2,
+        -st * v0 + sf * ct * v1 + cf * ct * v2,
     ])  # fmt: skip
-    return C @ (np.cross(wd, xbar) + np.cross(w, np.cross(w, xbar)))
+
+
+def _norm3(v) -> float:  # noqa: ANN001
+    """||v|| of a 3-vector (np.linalg.norm costs ~3 us a call)."""
+    a, b, c = float(v[0]), float(v[1]), float(v[2])
+    return math.sqrt(a * a + b * b + c * c)

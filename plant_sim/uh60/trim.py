@@ -56,6 +56,8 @@ NAZ = 10
 TOL = 5e-4
 ITMAX = 80
 RELAX = 0.5
+FULL_STEP_RES = 0.05  # scaled residual below which Newton takes full steps
+STALL = 0.8  # a step must cut the residual to this fraction, or the Jacobian is rebuilt
 FT = 0.3048
 D2R = math.pi / 180.0
 
@@ -124,6 +126,7 @@ class TrimResult:
     stabilator_deg: float
     tail_pitch_eff_deg: float
     diag: dict[str, float] = field(repr=False)
+    jacobian: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def to_json(self) -> dict[str, object]:
         """The keys of issue 2 §3, in order."""
@@ -190,6 +193,7 @@ def trim(
     tol: float = TOL,
     wind_N: np.ndarray | None = None,
     v_ground_N: np.ndarray | None = None,
+    jacobian0: np.ndarray | None = None,
 ) -> TrimResult:
     """Trim in level flight at ``speed_kt`` (true airspeed, heading north, no wind).
     Raises :class:`TrimError` (with the residual reached) if it does not converge.
@@ -253,21 +257,10 @@ def trim(
         _avg_batch(X, U, wind, xp, rho, a_sound, NAZ, XD, *pk)
         return (XD[:, targets] - tdes[targets]) / tscale
 
-    z = pack_z(x, u)
-    err_hist = []
-    it = 0
-    res = math.inf
     pert = 0.01 * zscale
     pert[len(xvars) :] = 1.0
-    while it < itmax:
-        e = evaluate(z[None, :])[0]
-        res = float(np.max(np.abs(e)))
-        err_hist.append(res)
-        if not np.isfinite(res):
-            break
-        if res < tol:
-            break
-        it += 1
+
+    def jacobian(z: np.ndarray) -> np.ndarray:
         zs = np.empty((2 * nz, nz))
         for j in range(nz):
             zs[2 * j] = z
@@ -275,8 +268,44 @@ def trim(
             zs[2 * j + 1] = z
             zs[2 * j + 1, j] -= pert[j]
         ev = evaluate(zs)
-        J = ((ev[0::2] - ev[1::2]) / (2.0 * pert[:, None])).T  # (n_targets, nz)
-        z = z - RELAX * (np.linalg.pinv(J) @ e)
+        return ((ev[0::2] - ev[1::2]) / (2.0 * pert[:, None])).T  # (n_targets, nz)
+
+    z = pack_z(x, u)
+    J = None if jacobian0 is None else np.array(jacobian0, dtype=np.float64)
+    if J is not None and J.shape != (len(targets), nz):
+        J = None
+    fresh = False  # J is a finite-difference Jacobian at the current z
+    it = 0
+    e = evaluate(z[None, :])[0]
+    res = float(np.max(np.abs(e)))
+    while it < itmax and np.isfinite(res) and not (res < tol):
+        if J is None:
+            J = jacobian(z)
+            fresh = True
+        relax = 1.0 if res < FULL_STEP_RES else RELAX
+        dz = -relax * (np.linalg.pinv(J) @ e)
+        z_new = z + dz
+        e_new = evaluate(z_new[None, :])[0]
+        res_new = float(np.max(np.abs(e_new)))
+        it += 1
+        if not (res_new <= STALL * res):
+            # no progress: a reused (chord / Broyden) Jacobian is rebuilt at z and the step
+            # retried; a fresh one retries a full step relaxed, then steps regardless (as
+            # the plain relaxed Newton iteration does)
+            if not fresh:
+                J = None
+                continue
+            if relax == 1.0:
+                dz = -RELAX * (np.linalg.pinv(J) @ e)
+                z_new = z + dz
+                e_new = evaluate(z_new[None, :])[0]
+                res_new = float(np.max(np.abs(e_new)))
+        # Broyden's rank-one update along the step taken
+        dz2 = float(dz @ dz)
+        if dz2 > 0.0 and np.all(np.isfinite(e_new)):
+            J = J + np.outer(e_new - e - J @ dz, dz) / dz2
+        fresh = False
+        z, e, res = z_new, e_new, res_new
     if not (res < tol):
         raise TrimError(
             f"trim at {speed_kt:g} kt did not converge: scaled residual {res:.3g} after {it} "
@@ -327,4 +356,5 @@ def trim(
         stabilator_deg=math.degrees(dg[D_STAB]),
         tail_pitch_eff_deg=math.degrees(dg[D_THETA_TR_EFF]),
         diag={n: float(v) for n, v in zip(DIAG_NAMES, dg, strict=True)},
+        jacobian=None if J is None else J.copy(),
     )
