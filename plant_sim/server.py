@@ -145,6 +145,9 @@ class PlantServer:
         self.t0_us = 0
         self.exit_reason = ""
         self.wall_s = 0.0
+        self._clock0: tuple[int, int] | None = None  # (sim time us, CLOCK_MONOTONIC ns)
+        self._step0 = 0
+        self._end_ns = 0
         # realtime loop statistics (wake-up instants)
         self._wake_ns: list[int] = []
         self.slips = 0
@@ -159,6 +162,10 @@ class PlantServer:
             self.tanker.publish_drogue(drogue)
         data = self.enc.own_ship(own, self.origin)
         now = time.monotonic_ns()
+        if self._clock0 is None and own.step > self._step0:
+            # the run's clock starts with the first frame after step 0: start-up (the
+            # freewheel, a first call that compiles kernels) is not flying time
+            self._clock0 = (own.time_us, now)
         self._sent_ns[own.step] = now
         if self._unanswered_since_ns is None:
             self._unanswered_since_ns = now
@@ -353,6 +360,7 @@ class PlantServer:
             own, drogue = self.core.reset(draw)
             self.own = own
             self.t0_us = own.time_us
+            self._step0 = own.step
             self._say(
                 f"{self.mode}, seed {getattr(draw, 'root_seed', '?')} run "
                 f"{getattr(draw, 'index', '?')}; HIL udp {self.s.mavlink.host}:"
@@ -391,6 +399,7 @@ class PlantServer:
             status = EXIT_DIVERGED
         finally:
             gc.enable()
+            self._end_ns = time.monotonic_ns()
             self.wall_s = time.monotonic() - t_wall0
             for s, h in old.items():
                 signal.signal(s, h)
@@ -418,7 +427,11 @@ class PlantServer:
 
     def stats(self) -> dict[str, Any]:
         ev = self.event
-        sim_s = ((self.own.time_us - self.t0_us) * 1e-6) if self.own is not None else 0.0
+        sim_s = ((self.own.time_us - self.t0_us) / 1e6) if self.own is not None else 0.0
+        wall_s = self.wall_s
+        if self._clock0 is not None and self.own is not None:  # flying time, from step 1
+            sim_s = (self.own.time_us - self._clock0[0]) / 1e6
+            wall_s = (self._end_ns - self._clock0[1]) / NS_PER_S
         w = np.asarray(self._wake_ns, dtype=np.int64)
         rt: dict[str, float | int] = {}
         if len(w) >= 2:
@@ -435,8 +448,9 @@ class PlantServer:
             "mode": self.mode,
             "steps": self.steps,
             "sim_s": sim_s,
-            "wall_s": self.wall_s,
-            "real_time_factor": sim_s / self.wall_s if self.wall_s > 0 else 0.0,
+            "wall_s": wall_s,
+            "real_time_factor": sim_s / wall_s if wall_s > 0 else 0.0,
+            "process_wall_s": self.wall_s,
             "docked": bool(ev.docked) if ev is not None else False,
             "judged": ev is not None,
             "docking_error_m": ev.error_norm_m if ev is not None else self._final_error(),

@@ -24,3 +24,21 @@ def override_value(overrides: list[str], key: str) -> str:
         if k == key:
             return v.strip('"')
     raise KeyError(key)
+
+
+def wait_tcp_listening(endpoint: str, stop: object, timeout_s: float = 300.0) -> bool:
+    """Wait until ``tcp/HOST:PORT`` accepts a connection (the tanker's zenoh listener is up),
+    so that a test's own zenoh peer connects at its first attempt instead of in zenoh's
+    retry back-off. ``stop``: a threading.Event that ends the wait early."""
+    import socket
+    import time
+
+    host, _, port = endpoint.removeprefix("tcp/").rpartition(":")
+    t_end = time.monotonic() + timeout_s
+    while time.monotonic() < t_end and not stop.is_set():  # type: ignore[attr-defined]
+        try:
+            with socket.create_connection((host, int(port)), timeout=0.2):
+                return True
+        except OSError:
+            time.sleep(0.02)
+    return False

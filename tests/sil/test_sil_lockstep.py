@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from plant_sim.runs import draw_run
-from tests.sil.conftest import SEED
+from tests.sil.conftest import SEED, wait_tcp_listening
 from tools.closed_loop import fly_docking
 from tools.sil_cmd import fly
 
@@ -41,13 +41,19 @@ def _pester(stop: threading.Event, ports: list[str], sent: list[int], events: li
     s = load_settings(overrides=parse_overrides(ports))
     plant, fcs = s.mavlink.plant_addr, s.mavlink.fcs_addr
     enc = MavlinkEncoder(s.mavlink.fcs_system_id, s.mavlink.fcs_component_id)  # posing as it
+    ahead = ActuatorCommand(10**10, 10**6, 0.0, 100.0, 0.0, 100.0, 0.0)
+    with UdpEndpoint() as ep:
+        while not stop.is_set() and not wait_tcp_listening(s.zenoh.tanker_listen, stop, 0.05):
+            ep.send_to(enc.actuators(ahead), plant)
+            ep.send_to(bytes(range(256)), fcs)
     with UdpEndpoint() as ep, DrogueSubscriber(s.zenoh) as sub, EventSubscriber(s.zenoh) as evs:
         k = 0
         while not stop.is_set():
             latest = sub.latest()
+            ep.send_to(enc.actuators(ahead), plant)
             if latest is not None and latest.state.time_us >= 20_000:
                 passed = latest.state.time_us // 10_000 - 1
-                for step in (passed, passed - 1, 10**6):
+                for step in (passed, passed - 1):
                     cmd = ActuatorCommand(step * 10_000, step, 0.0, 100.0, 0.0, 100.0, 0.0)
                     ep.send_to(enc.actuators(cmd), plant)
                 k += 1

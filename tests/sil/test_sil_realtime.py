@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from tests.sil.conftest import SEED
+from tests.sil.conftest import SEED, wait_tcp_listening
 from tools.sil_cmd import fly
 from tools.sil_launch import free_port
 
@@ -116,6 +116,9 @@ def _inject(stop: threading.Event, ports: list[str], fcs_gcs_port: int, done: li
     bad_len = b"\xfd\xff\x00\x00\x00\x01\x01\x5d\x00\x00" + b"\x00" * 20
     sample = DrogueState(0, (1.0, 2.0, 3.0), (0.0,) * 3, (0.0,) * 3)
     wrong_version = encode_drogue(sample, 0, version=2)
+    if not wait_tcp_listening(s.zenoh.tanker_listen, stop):
+        done.append(0)
+        return
     session = _injector_session(s.zenoh)
     n = 0
     try:
