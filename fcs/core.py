@@ -66,7 +66,7 @@ from fcs.planner import (
     backoff_duration_s,
     reference,
 )
-from fcs.probe import probe_position, probe_velocity, rot_body_to_ned, rot_ddot
+from fcs.probe import cross3, rot_body_to_ned
 from fcs.schedule import Schedule
 from link.messages import ActuatorCommand, DrogueState, OwnShipState, RefuelPhase
 
@@ -74,9 +74,43 @@ Vec3 = tuple[float, float, float]
 _ZERO3: Vec3 = (0.0, 0.0, 0.0)
 
 
+_ZERO_ARR = np.zeros(3)
+_ZERO_ARR.flags.writeable = False
+
+
 def _t3(a: object) -> Vec3:
-    v = np.asarray(a, dtype=float)
-    return (float(v[0]), float(v[1]), float(v[2]))
+    x, y, z = a  # type: ignore[misc]
+    return (float(x), float(y), float(z))
+
+
+def _rdd_xbar(R: np.ndarray, w: Vec3, wd: Vec3, xbar: Vec3) -> Vec3:
+    """R'' xbar = R ([wd]x + [w]x [w]x) xbar (fcs.probe.rot_ddot), in scalars."""
+    w0, w1, w2 = w
+    d0, d1, d2 = wd
+    b0, b1, b2 = xbar
+    c0, c1, c2 = w1 * b2 - w2 * b1, w2 * b0 - w0 * b2, w0 * b1 - w1 * b0
+    v0 = (d1 * b2 - d2 * b1) + (w1 * c2 - w2 * c1)
+    v1 = (d2 * b0 - d0 * b2) + (w2 * c0 - w0 * c2)
+    v2 = (d0 * b1 - d1 * b0) + (w0 * c1 - w1 * c0)
+    r = R.tolist()
+    return (
+        r[0][0] * v0 + r[0][1] * v1 + r[0][2] * v2,
+        r[1][0] * v0 + r[1][1] * v1 + r[1][2] * v2,
+        r[2][0] * v0 + r[2][1] * v1 + r[2][2] * v2,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class _Consts:
+    """What the step needs of one parameter set, converted once."""
+
+    params: FcsParams
+    xbar: np.ndarray
+    xbar3: Vec3
+    kp: np.ndarray
+    kd: np.ndarray
+    kd_z: float
+    tilt_rad: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -159,6 +193,8 @@ class FcsCore:
         self.params = load_params() if params is None else params
         self.schedule = Schedule.load() if schedule is None else schedule
         self.state = FcsState() if state is None else state
+        self._kc: _Consts | None = None
+        self._xbar_ref: tuple[tuple[Vec3, int], np.ndarray] | None = None
 
     # ------------------------------------------------------------------ commands
     def arm(self) -> bool:
@@ -196,16 +232,21 @@ class FcsCore:
     def step(
         self, own: OwnShipState, drogue: DrogueState | None, dt_s: float
     ) -> tuple[ActuatorCommand, FcsTelemetry]:
-        """One FCS cycle at ``own.time_us`` (see module doc)."""
+        """One FCS cycle at ``own.time_us`` (see module doc).
+
+        Hot path (100 Hz in every loop that flies the FCS): the state is rebuilt once per
+        step (``dataclasses.replace`` costs ~4 us a call), the 3-vector algebra of the
+        telemetry is written out in scalars, and the gain vectors are converted once per
+        parameter set."""
         st = self.state
         prm = self.params
+        kc = self._consts()
+        xbar = kc.xbar
         t_s = own.time_us * 1e-6
         euler = np.array(own.euler_rad, dtype=float)
         omega = np.array(own.omega_B_rad_s, dtype=float)
         p_N = np.array(own.p_N_m, dtype=float)
         v_N = np.array(own.v_N_m_s, dtype=float)
-        a_N = np.array(own.a_N_m_s2, dtype=float)
-        xbar = np.array(prm.probe.xbar_B_m, dtype=float)
 
         if not st.engaged:
             st = replace(
@@ -218,32 +259,27 @@ class FcsCore:
             )
 
         # ---- drogue estimate
-        if drogue is not None:
-            st = replace(st, drogue=drogue)
-        dr = self._drogue_at(st.drogue, own.time_us)
+        drogue_last = st.drogue if drogue is None else drogue
+        dr = self._drogue_at(drogue_last, own.time_us)
         drogue_ok = dr is not None and dr.age_s <= prm.modes.drogue_timeout_s
 
-        # ---- probe geometry (eq. 7)
-        p_P = probe_position(p_N, euler, xbar)
-        v_P = probe_velocity(v_N, euler, omega, xbar)
+        # ---- probe geometry (eq. 7; fcs.probe.probe_position / probe_velocity)
+        R = rot_body_to_ned(euler)
+        p_P = p_N + R @ xbar
+        v_P = v_N + R @ cross3(omega, xbar)
 
         # ---- modes
-        st = self._modes(st, t_s, euler, p_P, v_P, dr if drogue_ok else None)
+        st, last_c = self._modes(st, t_s, euler, p_P, v_P, dr if drogue_ok else None)
 
         # ---- trim-attitude estimate for eq. 2
-        v_air = np.array(own.v_air_B_m_s, dtype=float)
+        v_air = own.v_air_B_m_s
         V_kt = airspeed_kt(v_air)
         model = self.schedule.at(V_kt)
-        st = self._trim_estimate(st, euler, a_N, dt_s)
+        theta_bar, phi_bar = self._trim_estimate(st, euler, own.a_N_m_s2, dt_s)
 
         # ---- planner + outer loop
-        kp = np.array(prm.outer.kp)
-        kd = np.array(prm.outer.kd)
-        tilt = math.radians(prm.outer.max_tilt_deg)
-        e_probe = np.zeros(3)
-        e_probe_dot = np.zeros(3)
-        e_law = np.zeros(3)
-        c_ref = np.zeros(3)
+        kp, kd = kc.kp, kc.kd
+        e_probe = e_probe_dot = e_law = c_ref = _ZERO_ARR
         tracking = (
             st.phase != RefuelPhase.STANDBY
             and st.segment is not None
@@ -262,41 +298,54 @@ class FcsCore:
                 e, e_dot = e_probe, e_probe_dot
             else:
                 # standard law (eq. 3): the CG's planned closure, probe at the planned attitude
-                c_cg = ref.c_N_m - rot_body_to_ned(st.euler_ref_rad) @ xbar
+                c_cg = ref.c_N_m - self._xbar_N_at(st.euler_ref_rad, xbar)
                 e, e_dot = closure_error(c_cg, ref.c_dot_N_m_s, p_N, v_N, dr.p, dr.v)
             e_law = e
             oc = outer_command(
                 a_ref, e, e_dot, kp, kd, ref.psi_rad, ref.psidot_rad_s,
-                st.theta_bar_rad, st.phi_bar_rad, tilt, prm.outer.max_zddot_m_s2, G_M_S2,
+                theta_bar, phi_bar, kc.tilt_rad, prm.outer.max_zddot_m_s2, G_M_S2,
             )  # fmt: skip
         else:
-            zdd = min(max(-float(kd[2]) * float(v_N[2]), -prm.outer.max_zddot_m_s2),
+            zdd = min(max(-kc.kd_z * float(v_N[2]), -prm.outer.max_zddot_m_s2),
                       prm.outer.max_zddot_m_s2)  # fmt: skip
-            oc = OuterCommand(st.phi_bar_rad, st.theta_bar_rad, zdd, 0.0, (0.0, 0.0, zdd))
+            oc = OuterCommand(phi_bar, theta_bar, zdd, 0.0, (0.0, 0.0, zdd))
 
         # ---- inner loop
         icmd = InnerCommand(oc.phi_c_rad, oc.theta_c_rad, oc.zddot_c_m_s2, oc.psidot_c_rad_s)
         iout, inner = inner_step(st.inner, icmd, euler, omega, v_air, v_N, model, prm.inner, dt_s)
 
         # ---- telemetry
-        if st.last_omega_B_rad_s is not None and st.last_time_us is not None:
+        w0, w1, w2 = own.omega_B_rad_s
+        wprev = st.last_omega_B_rad_s
+        if wprev is not None and st.last_time_us is not None:
             h = (own.time_us - st.last_time_us) * 1e-6
-            omega_dot = (omega - np.array(st.last_omega_B_rad_s)) / h if h > 0 else np.zeros(3)
+            if h > 0:
+                wd = ((w0 - wprev[0]) / h, (w1 - wprev[1]) / h, (w2 - wprev[2]) / h)
+            else:
+                wd = _ZERO3
         else:
-            omega_dot = np.zeros(3)
-        rdd = rot_ddot(euler, omega, omega_dot) @ xbar
+            wd = _ZERO3
+        rdd = _rdd_xbar(R, (w0, w1, w2), wd, kc.xbar3)
         if dr is not None:
             p_PD = p_P - dr.p
             v_PD = v_P - dr.v
+            d0, d1, d2 = float(p_PD[0]), float(p_PD[1]), float(p_PD[2])
+            p_PD_t = (d0, d1, d2)
+            closure = float(v_PD[0])
         else:
-            p_PD = np.zeros(3)
-            v_PD = np.zeros(3)
+            d0 = d1 = d2 = 0.0
+            p_PD_t = _ZERO3
+            closure = 0.0
         seg = st.segment
         t_dock = seg.t_dock_s if isinstance(seg, ApproachSegment) else None
         self.state = replace(
             st,
             inner=inner,
-            last_omega_B_rad_s=_t3(omega),
+            drogue=drogue_last,
+            theta_bar_rad=theta_bar,
+            phi_bar_rad=phi_bar,
+            last_c_PD_N_m=last_c,
+            last_omega_B_rad_s=(float(w0), float(w1), float(w2)),
             last_time_us=own.time_us,
         )
         u = iout.u_pct
@@ -308,10 +357,10 @@ class FcsCore:
             time_us=own.time_us,
             phase=st.phase,
             controller=prm.outer.controller,
-            docking_error_m=float(np.linalg.norm(p_PD)),
+            docking_error_m=math.sqrt(d0 * d0 + d1 * d1 + d2 * d2),
             contact_error_m=st.contact_error_m,
-            p_PD_N_m=_t3(p_PD),
-            closure_rate_m_s=float(v_PD[0]),
+            p_PD_N_m=p_PD_t,
+            closure_rate_m_s=closure,
             e_N_m=_t3(e_probe),
             e_dot_N_m_s=_t3(e_probe_dot),
             e_law_N_m=_t3(e_law),
@@ -321,15 +370,42 @@ class FcsCore:
             zddot_c_m_s2=oc.zddot_c_m_s2,
             psidot_c_rad_s=oc.psidot_c_rad_s,
             a_c_N_m_s2=oc.a_c_N_m_s2,
-            theta_bar_rad=st.theta_bar_rad,
-            phi_bar_rad=st.phi_bar_rad,
-            rdd_xbar_N_m_s2=_t3(rdd),
+            theta_bar_rad=theta_bar,
+            phi_bar_rad=phi_bar,
+            rdd_xbar_N_m_s2=rdd,
             airspeed_kt=V_kt,
             stick_saturated=iout.saturated,
             drogue_age_s=None if dr is None else dr.age_s,
             t_dock_planned_s=t_dock,
         )
         return cmd, tel
+
+    def _consts(self) -> _Consts:
+        """Per-parameter-set constants of the step (recomputed when ``params`` changes)."""
+        prm = self.params
+        kc = self._kc
+        if kc is None or kc.params is not prm:
+            xb = np.array(prm.probe.xbar_B_m, dtype=float)
+            kc = _Consts(
+                params=prm,
+                xbar=xb,
+                xbar3=(float(xb[0]), float(xb[1]), float(xb[2])),
+                kp=np.array(prm.outer.kp, dtype=float),
+                kd=np.array(prm.outer.kd, dtype=float),
+                kd_z=float(prm.outer.kd[2]),
+                tilt_rad=math.radians(prm.outer.max_tilt_deg),
+            )
+            self._kc = kc
+        return kc
+
+    def _xbar_N_at(self, euler_ref: Vec3, xbar: np.ndarray) -> np.ndarray:
+        """R(euler_ref) xbar, cached: the planned attitude is fixed per engagement."""
+        key = (euler_ref, id(xbar))
+        c = self._xbar_ref
+        if c is None or c[0] != key:
+            c = (key, rot_body_to_ned(euler_ref) @ xbar)
+            self._xbar_ref = c
+        return c[1]
 
     # ------------------------------------------------------------------ helpers
     @staticmethod
@@ -346,10 +422,11 @@ class FcsCore:
         return _Drogue(p, v, a, age)
 
     def _trim_estimate(
-        self, st: FcsState, euler: np.ndarray, a_N: np.ndarray, dt_s: float
-    ) -> FcsState:
+        self, st: FcsState, euler: np.ndarray, a_N: Vec3, dt_s: float
+    ) -> tuple[float, float]:
+        """(theta_bar, phi_bar) after this step's update (module doc)."""
         if not self.params.outer.trim_adapt:
-            return st
+            return st.theta_bar_rad, st.phi_bar_rad
         phi, theta, psi = float(euler[0]), float(euler[1]), float(euler[2])
         c, s = math.cos(psi), math.sin(psi)
         a_fwd = float(a_N[0]) * c + float(a_N[1]) * s
@@ -357,11 +434,8 @@ class FcsCore:
         th_obs = theta + math.atan(a_fwd / G_M_S2)
         ph_obs = phi - math.atan(a_lat * math.cos(theta - th_obs) / G_M_S2)
         k = 1.0 - math.exp(-dt_s / self.params.outer.trim_tau_s)
-        return replace(
-            st,
-            theta_bar_rad=st.theta_bar_rad + k * (th_obs - st.theta_bar_rad),
-            phi_bar_rad=st.phi_bar_rad + k * (ph_obs - st.phi_bar_rad),
-        )
+        return (st.theta_bar_rad + k * (th_obs - st.theta_bar_rad),
+                st.phi_bar_rad + k * (ph_obs - st.phi_bar_rad))
 
     def _modes(
         self,
@@ -371,7 +445,9 @@ class FcsCore:
         p_P: np.ndarray,
         v_P: np.ndarray,
         dr: _Drogue | None,
-    ) -> FcsState:
+    ) -> tuple[FcsState, Vec3 | None]:
+        """The mode logic; returns the new state and the probe-drogue offset measured now
+        (the next step's ``last_c_PD_N_m``, stored by the caller)."""
         prm = self.params
         pending = list(st.pending)
         if prm.modes.auto_arm and not st.auto_armed and st.phase == RefuelPhase.STANDBY and dr:
@@ -400,7 +476,8 @@ class FcsCore:
                 RefuelPhase.STATION_KEEP, RefuelPhase.APPROACH, RefuelPhase.CONTACT
             ):  # fmt: skip
                 st = self._start_backoff(st, t_s, measured_c, v_P - dr.v if dr else None)
-        st = replace(st, pending=())
+        if st.pending:
+            st = replace(st, pending=())
 
         if (
             prm.modes.auto_approach
@@ -428,14 +505,14 @@ class FcsCore:
             st = replace(
                 st, phase=RefuelPhase.CONTACT, contact_error_m=float(np.linalg.norm(c_now))
             )
-        st = replace(st, last_c_PD_N_m=None if measured_c is None else _t3(measured_c))
+        last_c = None if measured_c is None else _t3(measured_c)
         if st.phase == RefuelPhase.BREAKAWAY:
             if st.segment is None and dr is not None and measured_c is not None:
                 st = self._start_backoff(st, t_s, measured_c, v_P - dr.v)
             seg = st.segment
             if isinstance(seg, BackoffSegment) and seg.done(t_s):
                 st = replace(st, phase=RefuelPhase.STATION_KEEP, segment=HoldSegment(st.c_hold_N_m))
-        return st
+        return st, last_c
 
     def _start_approach(self, st: FcsState, t_s: float) -> FcsState:
         pl = self.params.planner

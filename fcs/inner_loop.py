@@ -91,7 +91,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fcs.params import InnerLoopParams
-from fcs.probe import cross3, euler_rate_matrix, euler_rate_matrix_dot, rot_body_to_ned
+from fcs.probe import euler_rate_matrix
 from fcs.schedule import ScheduledModel
 
 Vec = npt.NDArray[np.float64]
@@ -156,7 +156,14 @@ def inner_reset(
 
 def airspeed_kt(v_air_B_m_s: npt.ArrayLike) -> float:
     """True airspeed (kt) from the air-relative body velocity: the schedule's variable."""
-    return float(np.linalg.norm(np.asarray(v_air_B_m_s, dtype=float))) / KT_TO_M_S
+    a, b, c = _xyz(v_air_B_m_s)
+    return math.sqrt(a * a + b * b + c * c) / KT_TO_M_S
+
+
+def _xyz(v: npt.ArrayLike) -> tuple[float, float, float]:
+    """The three components of a 3-vector (tuple, list or array (3,)) as floats."""
+    a, b, c = v  # type: ignore[misc]
+    return float(a), float(b), float(c)
 
 
 def heave_compensator(
@@ -196,11 +203,15 @@ def inner_step(
     stick_min_pct: float = STICK_MIN_PCT,
     stick_max_pct: float = STICK_MAX_PCT,
 ) -> tuple[InnerOutput, InnerState]:
-    """One step of the inner loop (see module doc). Pure: returns the output and new state."""
-    eta = np.asarray(euler_rad, dtype=float)
-    omega = np.asarray(omega_B_rad_s, dtype=float)
-    v_air = np.asarray(v_air_B_m_s, dtype=float)
-    v_N = np.asarray(v_N_m_s, dtype=float)
+    """One step of the inner loop (see module doc). Pure: returns the output and new state.
+
+    The 3-vector algebra is written out in scalars (numpy costs ~1 us per call on 3-vectors,
+    and this runs at 100 Hz in the closed loop and the SIL executive); W^-1 is taken in
+    closed form (omega = W^-1 etadot, 3-2-1: [[1, 0, -st], [0, cf, sf ct], [0, -sf, cf ct]])."""
+    phi, theta, psi = _xyz(euler_rad)
+    p_, q_, r_ = _xyz(omega_B_rad_s)
+    va0, va1, va2 = _xyz(v_air_B_m_s)
+    vn0, vn1, vn2 = _xyz(v_N_m_s)
 
     # --- command models (advanced first: semi-implicit Euler)
     wc, zc = p.att_cmd_wn_rad_s, p.att_cmd_zeta
@@ -215,28 +226,38 @@ def inner_step(
     alpha = 1.0 - math.exp(-dt_s / p.yaw_cmd_tau_s)
     psidot_m = state.psidot_m + alpha * (cmd.psidot_rad_s - state.psidot_m)
     psidot_m_dot = (cmd.psidot_rad_s - psidot_m) / p.yaw_cmd_tau_s
-    zdot = float(v_N[2])
+    zdot = vn2
     emax = p.zdot_err_max_m_s
     zdot_m = min(max(state.zdot_m + cmd.zddot_m_s2 * dt_s, zdot - emax), zdot + emax)
 
-    # --- measured outputs
-    W = euler_rate_matrix(eta)
-    eta_dot = W @ omega
-    Wdot = euler_rate_matrix_dot(eta, eta_dot)
+    # --- measured outputs: etadot = W omega, Wdot (probe.euler_rate_matrix[_dot])
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st, tt = math.cos(theta), math.sin(theta), math.tan(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    ed0 = p_ + sf * tt * q_ + cf * tt * r_
+    ed1 = cf * q_ - sf * r_
+    ed2 = sf / ct * q_ + cf / ct * r_
+    sec2 = 1.0 / (ct * ct)
+    wd01 = cf * tt * ed0 + sf * sec2 * ed1
+    wd02 = -sf * tt * ed0 + cf * sec2 * ed1
+    wd11 = -sf * ed0
+    wd12 = -cf * ed0
+    wd21 = cf / ct * ed0 + sf * st * sec2 * ed1
+    wd22 = -sf / ct * ed0 + cf * st * sec2 * ed1
 
     # --- pseudo-controls
-    e_phi = phi_m - float(eta[0])
-    e_th = theta_m - float(eta[1])
-    e_r = psidot_m - float(eta_dot[2])
+    e_phi = phi_m - phi
+    e_th = theta_m - theta
+    e_r = psidot_m - ed2
     e_z = zdot_m - zdot
     zf = p.att_zeta
     wr, wq = p.roll_wn_rad_s, p.pitch_wn_rad_s
     phi_dd = (
-        a_phi + 2.0 * zf * wr * (phi_m_dot - float(eta_dot[0])) + wr * wr * e_phi
+        a_phi + 2.0 * zf * wr * (phi_m_dot - ed0) + wr * wr * e_phi
         + wr * wr * p.att_int_rad_s * state.int_phi
     )  # fmt: skip
     th_dd = (
-        a_th + 2.0 * zf * wq * (theta_m_dot - float(eta_dot[1])) + wq * wq * e_th
+        a_th + 2.0 * zf * wq * (theta_m_dot - ed1) + wq * wq * e_th
         + wq * wq * p.att_int_rad_s * state.int_theta
     )  # fmt: skip
     wy = p.yaw_wn_rad_s
@@ -245,28 +266,36 @@ def inner_step(
     z_dd_raw = cmd.zddot_m_s2 + 2.0 * wz * e_z + wz * wz * state.int_zdot
     z_dd, h1, h2 = heave_compensator(z_dd_raw, state.heave_s1, state.heave_s2, p, dt_s)
 
-    eta_dd = np.array([phi_dd, th_dd, psi_dd])
-    omega_dot_des = np.linalg.solve(W, eta_dd - Wdot @ omega)
+    # omega_dot_des = W^-1 (eta_dd - Wdot omega)
+    g0 = phi_dd - (wd01 * q_ + wd02 * r_)
+    g1 = th_dd - (wd11 * q_ + wd12 * r_)
+    g2 = psi_dd - (wd21 * q_ + wd22 * r_)
+    od0 = g0 - st * g2
+    od1 = cf * g1 + sf * ct * g2
+    od2 = -sf * g1 + cf * ct * g2
 
     # --- inversion of the quasi-static model
-    xi = np.concatenate((v_air, omega, eta[:2]))
-    dxi = xi - model.x_trim
-    R = rot_body_to_ned(eta)
-    R3 = R[2]
-    v_B = R.T @ v_N
-    f_w = model.A[3:6] @ dxi
-    f_z = float(R3 @ (model.A[0:3] @ dxi + cross3(omega, v_B)))
+    dxi = np.array((va0, va1, va2, p_, q_, r_, phi, theta)) - model.x_trim
+    A, B = model.A, model.B
+    fv0, fv1, fv2, fw0, fw1, fw2 = (A[0:6] @ dxi).tolist()  # rows u v w p q r of A dxi
+    # R = body-to-NED (probe.rot_body_to_ned); R3 its third row; v_B = R^T v_N
+    r30, r31, r32 = -st, sf * ct, cf * ct
+    vb0 = ct * cp * vn0 + ct * sp * vn1 + r30 * vn2
+    vb1 = (sf * st * cp - cf * sp) * vn0 + (sf * st * sp + cf * cp) * vn1 + r31 * vn2
+    vb2 = (cf * st * cp + sf * sp) * vn0 + (cf * st * sp - sf * cp) * vn1 + r32 * vn2
+    f_z = (r30 * (fv0 + (q_ * vb2 - r_ * vb1)) + r31 * (fv1 + (r_ * vb0 - p_ * vb2))
+           + r32 * (fv2 + (p_ * vb1 - q_ * vb0)))  # fmt: skip
     G = np.empty((4, 4))
-    G[0:3] = model.B[3:6]
-    G[3] = R3 @ model.B[0:3]
+    G[0:3] = B[3:6]
+    G[3] = np.array((r30, r31, r32)) @ B[0:3]
     G[3, 2] *= p.heave_col_eff
-    rhs = np.empty(4)
-    rhs[0:3] = omega_dot_des - f_w
-    rhs[3] = z_dd - f_z
+    rhs = np.array((od0 - fw0, od1 - fw1, od2 - fw2, z_dd - f_z))
     du = np.linalg.solve(G, rhs)
     u_raw = model.u_trim_pct + du
-    u = np.clip(u_raw, stick_min_pct, stick_max_pct)
-    saturated = bool(np.any(u != u_raw))
+    u = np.minimum(np.maximum(u_raw, stick_min_pct), stick_max_pct)
+    saturated = bool((u != u_raw).any())
+    omega_dot_des = np.array((od0, od1, od2))
+    eta_dd = np.array((phi_dd, th_dd, psi_dd))
 
     if saturated:
         ip, it, ir, iz = state.int_phi, state.int_theta, state.int_psidot, state.int_zdot

@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from link.messages import RefuelPhase
-
 from plant_sim.runs import RunDraw
 
 CONTROLLERS = ("standard", "probe")
