@@ -130,6 +130,17 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
             ("text", "char[50]", "-", "-", '"DOCKED err=0.123m vc=1.20m/s" or "MISS ..."'),
         ],
     )
+    add(
+        "HIL status",
+        "plant->FCS",
+        fcs_ep,
+        "at the end of a run",
+        "STATUSTEXT",
+        [
+            ("severity", "uint8", "-", "-", "NOTICE (5)"),
+            ("text", "char[50]", "-", "-", '"RUN END: <reason>": the FCS exits with status 0'),
+        ],
+    )
     # -- ground station, FCS -> GCS --------------------------------------------------------
     hb = f"{r.gcs_heartbeat_hz} Hz"
     dn = ("GCS down", f"FCS {m.fcs_system_id}:{m.fcs_component_id}->GCS", gcs_ep)
@@ -237,7 +248,16 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
         "STATUSTEXT",
         [
             ("severity", "uint8", "-", "-", "INFO (6)"),
-            ("text", "char[50]", "-", "-", "new phase name"),
+            ("text", "char[50]", "-", "-", '"FCS phase <NAME>" (RefuelPhase name)'),
+        ],
+    )
+    add(
+        *dn,
+        "as the plant sends them",
+        "STATUSTEXT",
+        [
+            ("severity", "uint8", "-", "-", "as received from the plant"),
+            ("text", "char[50]", "-", "-", "the plant's docking judgement, forwarded"),
         ],
     )
     add(
