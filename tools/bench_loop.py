@@ -8,12 +8,14 @@ formation trims), ``fcs_step_us`` and ``plant_step_us`` (mean wall time of one
 the speed that carries over to lockstep SIL), ``real_time_factor_with_reset`` and
 ``fly_docking_wall_s`` (one whole ``fly_docking`` call, as a campaign worker makes it,
 histories recorded). A first, untimed docking loads the numba cache and the still-air trim
-cache, as a campaign worker's first run does; the figures are for the runs after it.
+cache, as a campaign worker's first run does; then ``--repeat`` timed dockings, each figure
+the best of them (the machine is shared: the best is the least disturbed).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import time
 
 from tools.common import print_json
@@ -25,10 +27,12 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     p.add_argument("--index", type=int, default=0, help="run index (default 0)")
     p.add_argument("--controller", default="probe", help="standard or probe (default probe)")
+    p.add_argument("--repeat", type=int, default=3,
+                   help="timed dockings; each figure is the best of them (default 3)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def bench_loop(seed: int = 0, index: int = 0, controller: str = "probe") -> dict:
+def bench_loop(seed: int = 0, index: int = 0, controller: str = "probe", repeat: int = 3) -> dict:
     from plant_sim.plant import PlantConfig, PlantCore
     from plant_sim.runs import draw_run
     from tools.closed_loop import fly_docking, make_fcs
@@ -40,28 +44,33 @@ def bench_loop(seed: int = 0, index: int = 0, controller: str = "probe") -> dict
     res = fly_docking(draw, controller, record=True)
     t_fly = time.perf_counter() - t0
 
-    plant = PlantCore(PlantConfig())
-    fcs = make_fcs(controller)
-    t0 = time.perf_counter()
-    own, drogue = plant.reset(draw)
-    t_reset = time.perf_counter() - t0
-    dt = plant.config.fcs_period_us * 1e-6
-    t_fcs = t_plant = 0.0
-    steps = 0
-    pc = time.perf_counter
-    while not plant.done:
-        a = pc()
-        cmd, _tel = fcs.step(own, drogue, dt)
-        b = pc()
-        own, drogue, event = plant.step(cmd)
-        c = pc()
-        t_fcs += b - a
-        t_plant += c - b
-        steps += 1
-        if event is not None:
-            break
+    best: dict[str, float] = {}
+    for _ in range(max(1, repeat)):
+        plant = PlantCore(PlantConfig())
+        fcs = make_fcs(controller)
+        t0 = time.perf_counter()
+        own, drogue = plant.reset(draw)
+        t_reset = time.perf_counter() - t0
+        dt = plant.config.fcs_period_us * 1e-6
+        t_fcs = t_plant = 0.0
+        steps = 0
+        pc = time.perf_counter
+        while not plant.done:
+            a = pc()
+            cmd, _tel = fcs.step(own, drogue, dt)
+            b = pc()
+            own, drogue, event = plant.step(cmd)
+            c = pc()
+            t_fcs += b - a
+            t_plant += c - b
+            steps += 1
+            if event is not None:
+                break
+        for k, v in (("reset", t_reset), ("fcs", t_fcs), ("plant", t_plant),
+                     ("loop", t_fcs + t_plant), ("total", t_reset + t_fcs + t_plant)):
+            best[k] = min(best.get(k, math.inf), v)
     sim_s = plant.t_s
-    loop = t_fcs + t_plant
+    loop = best["loop"]
     return {
         "seed": seed,
         "index": index,
@@ -70,12 +79,13 @@ def bench_loop(seed: int = 0, index: int = 0, controller: str = "probe") -> dict
         "error_m": res.error_m,
         "steps": steps,
         "sim_s": sim_s,
-        "reset_s": t_reset,
-        "fcs_step_us": 1e6 * t_fcs / max(steps, 1),
-        "plant_step_us": 1e6 * t_plant / max(steps, 1),
+        "repeat": max(1, repeat),
+        "reset_s": best["reset"],
+        "fcs_step_us": 1e6 * best["fcs"] / max(steps, 1),
+        "plant_step_us": 1e6 * best["plant"] / max(steps, 1),
         "loop_wall_s": loop,
         "real_time_factor": sim_s / loop if loop > 0 else 0.0,
-        "real_time_factor_with_reset": sim_s / (loop + t_reset),
+        "real_time_factor_with_reset": sim_s / best["total"],
         "fly_docking_wall_s": t_fly,
     }
 
@@ -90,7 +100,10 @@ def run(args: argparse.Namespace) -> int:
     if args.index < 0:
         print("aar bench loop: error: index: must be >= 0")
         return 2
-    out = bench_loop(int(args.seed), int(args.index), args.controller)
+    if args.repeat < 1:
+        print("aar bench loop: error: repeat: must be >= 1")
+        return 2
+    out = bench_loop(int(args.seed), int(args.index), args.controller, int(args.repeat))
     if args.json:
         print_json(out)
     else:
