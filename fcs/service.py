@@ -55,7 +55,18 @@ from typing import Any, TextIO
 
 from fcs.core import FcsCore, FcsTelemetry
 from fcs.executive import NS_PER_S, Executive, percentile_ms
-from link.mavlink_codec import (
+from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/ICD.md)
+    MAV_CMD_COMPONENT_ARM_DISARM,
+    MAV_CMD_DO_SET_MODE,
+    MAV_RESULT_ACCEPTED,
+    MAV_RESULT_DENIED,
+    MAV_RESULT_TEMPORARILY_REJECTED,
+    MAV_RESULT_UNSUPPORTED,
+    MAV_SEVERITY_INFO,
+    MAV_SEVERITY_WARNING,
+    MAV_STATE_ACTIVE,
+    MAV_STATE_STANDBY,
+    RUN_END_TEXT,
     CommandLong,
     FtpFrame,
     MavlinkDecoder,
@@ -73,18 +84,6 @@ from link.settings import LinkSettings, period_us, ratio
 from link.udp import UdpEndpoint
 from link.zenoh_link import DrogueSubscriber
 
-# common.xml ids used by the FCS (numbers of the MAVLink standard, not settings).
-MAV_CMD_DO_SET_MODE = 176
-MAV_CMD_COMPONENT_ARM_DISARM = 400
-MAV_RESULT_ACCEPTED = 0
-MAV_RESULT_TEMPORARILY_REJECTED = 1
-MAV_RESULT_DENIED = 2
-MAV_RESULT_UNSUPPORTED = 3
-MAV_STATE_STANDBY = 3
-MAV_STATE_ACTIVE = 4
-MAV_SEVERITY_WARNING = 4
-MAV_SEVERITY_INFO = 6
-
 #: realtime phase lock: re-lock the grid after this many misaligned ticks in a row, where a
 #: frame that waited this long (ns) before the wake-up counts as misaligned (it adds that
 #: much latency; the plant's own wake-up jitter p99 is ~0.3 ms, mavlink_zenoh.md 2.3)
@@ -98,9 +97,6 @@ EXIT_OK = 0
 EXIT_LINK_LOST = 3
 
 MODES = ("lockstep", "realtime")
-#: the plant's end-of-run STATUSTEXT prefix (plant_sim.server.RUN_END_TEXT; fcs never
-#: imports plant_sim, so the convention is repeated here and in docs/ICD.md's plant rows)
-RUN_END_TEXT = "RUN END"
 
 
 class LinkLostError(RuntimeError):

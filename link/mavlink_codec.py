@@ -76,6 +76,21 @@ NVF_DOCK_ERROR = "dock_err"
 NVF_CLOSURE = "closure"
 NVF_PHASE = "phase"
 #: MAVLink-FTP (FILE_TRANSFER_PROTOCOL payload) opcodes and error codes we use.
+# common.xml ids the shells use (numbers of the MAVLink standard, not settings)
+MAV_CMD_DO_SET_MODE = 176
+MAV_CMD_COMPONENT_ARM_DISARM = 400
+MAV_RESULT_ACCEPTED = 0
+MAV_RESULT_TEMPORARILY_REJECTED = 1
+MAV_RESULT_DENIED = 2
+MAV_RESULT_UNSUPPORTED = 3
+MAV_STATE_STANDBY = 3
+MAV_STATE_ACTIVE = 4
+MAV_SEVERITY_WARNING = 4
+MAV_SEVERITY_NOTICE = 5
+MAV_SEVERITY_INFO = 6
+#: the plant's end-of-run STATUSTEXT prefix (docs/ICD.md, "End of a run")
+RUN_END_TEXT = "RUN END"
+
 FTP_OP_NAK = 129
 FTP_OP_OPEN_FILE_RO = 4
 FTP_ERR_UNKNOWN_COMMAND = 7

@@ -49,7 +49,7 @@ from typing import Any, Protocol, TextIO
 
 import numpy as np
 
-from link.mavlink_codec import ActuatorFrame, MavlinkDecoder, MavlinkEncoder
+from link.mavlink_codec import RUN_END_TEXT, ActuatorFrame, MavlinkDecoder, MavlinkEncoder
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
@@ -61,7 +61,7 @@ EXIT_LINK_LOST = 3
 EXIT_DIVERGED = 4
 EXIT_LINK_OPEN = 1
 #: STATUSTEXT prefix the plant sends to the FCS when a run ends normally.
-RUN_END_TEXT = "RUN END"
+
 #: a realtime tick this many periods late resynchronises instead of catching up
 MAX_CATCHUP = 10
 #: the automatic garbage collector is off while flying; cycles are collected every this
