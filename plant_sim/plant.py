@@ -17,7 +17,9 @@ loads or derivatives, only the integrator (:func:`full_rk4_steps`) advances the 
    tensions solved in the call).
 
 Contact (``contact.detect_docking``) is judged after every integration step from the probe
-tip and the drogue positions at the step ends (interpolated inside the step). The run ends
+tip and the drogue positions at the step ends (interpolated inside the step); ``step``
+screens the sub-steps by the sign of the along-track offset first and calls it only where
+the sign may change (the same events, without a Python call per sub-step). The run ends
 at contact: no probe-drogue coupling is modelled.
 
 Integration: fixed-step RK4 at ``plant_rate_hz`` (200 Hz) on the joint state (helicopter 28,
@@ -378,6 +380,9 @@ class PlantCore:
         # ground velocity, with the probe tip start_gap_m behind the drogue. Seeded by the
         # still-air trim at the tanker's TAS turned onto the local air direction; the wake
         # is re-sampled at the trimmed attitude and the trim repeated (FORMATION_PASSES).
+        # Each pass starts from the previous one's state, controls and Jacobian (the first
+        # from the still-air trim's), so a pass costs a few averaged derivatives, not a
+        # finite-difference Jacobian per iteration (uh60.trim docstring).
         # The wake's sidewash, downwash and their gradients over the airframe are a few
         # m/s at the pre-contact position: a still-air trim released there settles by
         # ~1.6 deg of pitch during the approach, which is not the paper's trimmed start.

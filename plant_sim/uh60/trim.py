@@ -8,7 +8,14 @@ derivative is periodic in pi, not in pi/2 (a quarter-turn flips the sign of beta
 contribution at every azimuth), so J-GenHel's one-passage average would leave its share
 (about 0.01 m/s^2 in du/dt at 100 kt) in the residual. The
 Jacobian of the averaged derivative is built by central differences (perturbation 0.01 x
-the per-variable scale, 1 % for the sticks), and the step is -0.5 pinv(J) err. Converged
+the per-variable scale, 1 % for the sticks), and the step is -0.5 pinv(J) err, a full
+Newton step -pinv(J) err once the scaled residual is below FULL_STEP_RES = 0.05. The
+Jacobian is not rebuilt every iteration (it costs 2 x 26 averaged derivatives, the step one):
+after each step it takes Broyden's rank-one update, and it is rebuilt at the current point
+only when a step fails to cut the residual to STALL = 0.8 of its value (that step is then
+retried with the new Jacobian). ``jacobian0`` seeds it (a nearby trim's ``jacobian``: the
+formation trims of ``plant_sim.plant`` start from the still-air trim's). Only the path
+changes, not the converged point: the same residual test ends the iteration. Converged
 when max |err_i| / scale_i < 5e-4 (at most 80 iterations).
 
 Trim variables: u, v, w, p, q, r, theta and (above 60 kt) psi or (below 60 kt) phi; the 8
@@ -204,7 +211,11 @@ def trim(
     the field at the new attitude and trims again if it wants the points to follow);
     ``speed_kt`` then only seeds the initial guess. Bank stays fixed at 0 (>= 60 kt) with
     the heading free, so the helicopter crabs into a crosswind and sideslips as the local
-    flow (e.g. a tanker wake) asks."""
+    flow (e.g. a tanker wake) asks.
+
+    ``jacobian0`` ((26, 26), optional): a starting Jacobian of the scaled residual with
+    respect to the trim variables, e.g. ``TrimResult.jacobian`` of a nearby trim (module
+    doc); the result carries the Jacobian the iteration ended with."""
     rho, _, _, a_sound, _ = isa(alt_m)
     x, u = initial_guess(model, speed_kt, alt_m)
     if x0 is not None:
