@@ -80,7 +80,8 @@ def _coerce(where: str, tp: Any, value: Any) -> Any:
             return tuple(_coerce(f"{where}[{i}]", args[0], v) for i, v in enumerate(value))
         if len(value) != len(args):
             raise ParamError(where, f"expected {len(args)} values, got {len(value)}")
-        return tuple(_coerce(f"{where}[{i}]", a, v) for i, (a, v) in enumerate(zip(args, value, strict=True)))
+        pairs = enumerate(zip(args, value, strict=True))
+        return tuple(_coerce(f"{where}[{i}]", a, v) for i, (a, v) in pairs)
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ParamError(where, f"expected a number, got {value!r}")

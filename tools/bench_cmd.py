@@ -1,8 +1,8 @@
 """``aar bench TARGET``: benchmarks that print figures (ratios, rates) measured in one run.
 
 Targets: ``plant`` (UH-60 open loop; ``--full`` for the whole plant), ``hose`` (hose-drogue
-alone), ``sil`` (lockstep and realtime SIL timing), ``link`` (codec and zenoh latency). Each lives in ``tools/bench_<target>.py``
-with ``register(p)`` and ``run(args)`` like any subcommand.
+alone), ``sil`` (lockstep and realtime SIL timing), ``link`` (codec and zenoh latency).
+Each lives in a module with ``register(p)`` and ``run(args)`` like any subcommand.
 """
 
 from __future__ import annotations
