@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -78,8 +79,9 @@ _ZERO_ARR = np.zeros(3)
 _ZERO_ARR.flags.writeable = False
 
 
-def _t3(a: object) -> Vec3:
-    x, y, z = a  # type: ignore[misc]
+def _t3(a: Any) -> Vec3:
+    """Any sequence of three numbers (tuple, array (3,)) as a tuple of floats."""
+    x, y, z = a
     return (float(x), float(y), float(z))
 
 

@@ -86,6 +86,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -160,9 +161,10 @@ def airspeed_kt(v_air_B_m_s: npt.ArrayLike) -> float:
     return math.sqrt(a * a + b * b + c * c) / KT_TO_M_S
 
 
-def _xyz(v: npt.ArrayLike) -> tuple[float, float, float]:
-    """The three components of a 3-vector (tuple, list or array (3,)) as floats."""
-    a, b, c = v  # type: ignore[misc]
+def _xyz(v: Any) -> tuple[float, float, float]:
+    """The three components of a 3-vector (tuple, list or array (3,)) as floats (typed Any:
+    any sequence of three numbers, as the ArrayLike arguments it serves)."""
+    a, b, c = v
     return float(a), float(b), float(c)
 
 
