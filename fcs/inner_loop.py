@@ -84,6 +84,7 @@ evaluated (semi-implicit Euler), so a command step acts on the same step.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -168,6 +169,23 @@ def _xyz(v: Any) -> tuple[float, float, float]:
     return float(a), float(b), float(c)
 
 
+@functools.lru_cache(maxsize=16)
+def _heave_coefficients(
+    w: float, zn: float, zd: float, dt_s: float
+) -> tuple[float, float, float, float, float]:
+    """(b0, b1, b2, a1, a2) of the heave compensator's Tustin biquad (pre-warped at w),
+    normalised by a0; cached: they depend on parameters and the step only."""
+    K = w / math.tan(0.5 * w * dt_s)
+    K2, w2 = K * K, w * w
+    a0 = K2 + 2.0 * zd * w * K + w2
+    b0 = (K2 + 2.0 * zn * w * K + w2) / a0
+    b1 = (2.0 * w2 - 2.0 * K2) / a0
+    b2 = (K2 - 2.0 * zn * w * K + w2) / a0
+    a1 = b1
+    a2 = (K2 - 2.0 * zd * w * K + w2) / a0
+    return b0, b1, b2, a1, a2
+
+
 def heave_compensator(
     x: float, s1: float, s2: float, p: InnerLoopParams, dt_s: float
 ) -> tuple[float, float, float]:
@@ -179,15 +197,7 @@ def heave_compensator(
     w = p.heave_mode_wn_rad_s
     if w <= 0.0:
         return x, 0.0, 0.0
-    K = w / math.tan(0.5 * w * dt_s)
-    K2, w2 = K * K, w * w
-    zn, zd = p.heave_mode_zeta, p.heave_comp_zeta
-    a0 = K2 + 2.0 * zd * w * K + w2
-    b0 = (K2 + 2.0 * zn * w * K + w2) / a0
-    b1 = (2.0 * w2 - 2.0 * K2) / a0
-    b2 = (K2 - 2.0 * zn * w * K + w2) / a0
-    a1 = b1
-    a2 = (K2 - 2.0 * zd * w * K + w2) / a0
+    b0, b1, b2, a1, a2 = _heave_coefficients(w, p.heave_mode_zeta, p.heave_comp_zeta, dt_s)
     y = b0 * x + s1
     return y, b1 * x - a1 * y + s2, b2 * x - a2 * y
 
@@ -294,8 +304,10 @@ def inner_step(
     rhs = np.array((od0 - fw0, od1 - fw1, od2 - fw2, z_dd - f_z))
     du = np.linalg.solve(G, rhs)
     u_raw = model.u_trim_pct + du
-    u = np.minimum(np.maximum(u_raw, stick_min_pct), stick_max_pct)
-    saturated = bool((u != u_raw).any())
+    raw = u_raw.tolist()
+    clipped = [min(max(v, stick_min_pct), stick_max_pct) for v in raw]
+    saturated = clipped != raw
+    u = np.array(clipped) if saturated else u_raw.copy()
     omega_dot_des = np.array((od0, od1, od2))
     eta_dd = np.array((phi_dd, th_dd, psi_dd))
 
