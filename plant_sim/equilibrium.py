@@ -360,7 +360,7 @@ class ScenarioEquilibrium:
     drogue_track_m: drogue from the tow point as [aft, right, down] of the ground track (m)."""
 
     eq: Equilibrium
-    modes: Modes
+    modes: Modes | None
     drogue_track_m: np.ndarray
     heading_rad: float
     wake: bool
@@ -369,7 +369,9 @@ class ScenarioEquilibrium:
 def solve_scenario(scenario, wake: bool | None = None, n_modes: int = 4) -> ScenarioEquilibrium:  # noqa: ANN001
     """Static equilibrium and modes of ``scenario``'s hose-drogue in its steady air: the
     crosswind (the tanker crabs and holds its track) and, if ``wake`` (default: the
-    scenario's switch), the tanker wake. Turbulence and bow wave are not steady: left out."""
+    scenario's switch), the tanker wake. Turbulence and bow wave are not steady: left out.
+    ``n_modes = 0`` skips the linearisation (``modes`` is then None): a run's start needs
+    only the shape."""
     import dataclasses
 
     from plant_sim import tanker as tk
@@ -403,7 +405,7 @@ def solve_scenario(scenario, wake: bool | None = None, n_modes: int = 4) -> Scen
         return out
 
     eq = static_equilibrium(lengths, hp, rho, nu, v0, wind_fn)
-    modes = linearise(eq, lengths, hp, rho, nu, v0, wind_fn, n_modes=n_modes)
+    modes = linearise(eq, lengths, hp, rho, nu, v0, wind_fn, n_modes=n_modes) if n_modes else None
     chi = tp[tk.TP_TRACK]
     t_hat = np.array([np.cos(chi), np.sin(chi), 0.0])
     r_hat = np.array([-np.sin(chi), np.cos(chi), 0.0])

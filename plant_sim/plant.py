@@ -369,7 +369,7 @@ class PlantCore:
         self.hose_packed = H.pack(lengths, sc.hose_hp(axis))
         rho_h, nu_h = sc.air()
         self.cfg_arr = np.array([rho_h, nu_h])
-        eq = solve_scenario(sc).eq
+        eq = solve_scenario(sc, n_modes=0).eq
         self.xh = eq.xh.copy()
         self.n_links = len(lengths)
         self.ws = make_workspace(self.n_links)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 
-HELP = "benchmarks: plant, hose, sil"
+HELP = "benchmarks: plant, hose, sil, link, loop"
 TARGETS = {
     "plant": ("tools.bench_plant", "UH-60 open loop at 110 kt (--full: whole plant)"),
     "hose": ("tools.bench_hose", "hose-drogue alone"),
