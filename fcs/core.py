@@ -436,8 +436,10 @@ class FcsCore:
         th_obs = theta + math.atan(a_fwd / G_M_S2)
         ph_obs = phi - math.atan(a_lat * math.cos(theta - th_obs) / G_M_S2)
         k = 1.0 - math.exp(-dt_s / self.params.outer.trim_tau_s)
-        return (st.theta_bar_rad + k * (th_obs - st.theta_bar_rad),
-                st.phi_bar_rad + k * (ph_obs - st.phi_bar_rad))
+        return (
+            st.theta_bar_rad + k * (th_obs - st.theta_bar_rad),
+            st.phi_bar_rad + k * (ph_obs - st.phi_bar_rad),
+        )
 
     def _modes(
         self,

@@ -148,21 +148,52 @@ def _rot(phi, theta, psi, c):
 
 
 @njit(cache=True)
-def full_deriv(t, x, xh, u, xdot_prev, cfg, tp, wind_steady, r_pts_B, xd_out, xhd_out, dg,
-               hdg, ws, heli_packed, hose_packed, wind_packed):
+def full_deriv(
+    t,
+    x,
+    xh,
+    u,
+    xdot_prev,
+    cfg,
+    tp,
+    wind_steady,
+    r_pts_B,
+    xd_out,
+    xhd_out,
+    dg,
+    hdg,
+    ws,
+    heli_packed,
+    hose_packed,
+    wind_packed,
+):
     """Joint derivative (module docstring for the order). ``cfg`` = [rho_hose, nu_hose];
     ``r_pts_B`` (3, 3): hub, fuselage reference, tail from the CG (body FRD); ``ws``: the
     workspace tuple of :func:`make_workspace`. Fills xd_out (28), xhd_out (4N+2), dg, hdg."""
-    (tow_p, tow_v, tow_a, c, pts_h, w_h, bw, bw_off, p_nodes, v_nodes, pts_hose, w_hose,
-     f_contact) = ws
+    (
+        tow_p,
+        tow_v,
+        tow_a,
+        c,
+        pts_h,
+        w_h,
+        bw,
+        bw_off,
+        p_nodes,
+        v_nodes,
+        pts_hose,
+        w_hose,
+        f_contact,
+    ) = ws
     n = p_nodes.shape[0] - 1
     TK.tow_point_into(t, tp, wind_steady, tow_p, tow_v, tow_a)
     rho, _p, _T, a_sound, _nu = isa(-x[S.IZ])
     _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], c)
     for k in range(3):
         for i in range(3):
-            pts_h[k, i] = x[S.IX + i] + (c[i, 0] * r_pts_B[k, 0] + c[i, 1] * r_pts_B[k, 1]
-                                         + c[i, 2] * r_pts_B[k, 2])
+            pts_h[k, i] = x[S.IX + i] + (
+                c[i, 0] * r_pts_B[k, 0] + c[i, 1] * r_pts_B[k, 1] + c[i, 2] * r_pts_B[k, 2]
+            )
     wind_at(pts_h, t, w_h, bw_off, *wind_packed)
     uh60_deriv(x, u, w_h, xdot_prev, rho, a_sound, xd_out, dg, *heli_packed)
     # helicopter as seen by the bow-wave model (plant_sim.wind.bow_wave layout)
@@ -180,13 +211,45 @@ def full_deriv(t, x, xh, u, xdot_prev, cfg, tp, wind_steady, r_pts_B, xd_out, xh
     for i in range(3):
         pts_hose[n, i] = p_nodes[n, i]
     wind_at(pts_hose, t, w_hose, bw, *wind_packed)
-    H.hose_deriv_after_nodes(xh, tow_p, tow_v, tow_a, w_hose[:n], w_hose[n], f_contact, cfg[0],
-                             cfg[1], xhd_out, hdg, *hose_packed)
+    H.hose_deriv_after_nodes(
+        xh,
+        tow_p,
+        tow_v,
+        tow_a,
+        w_hose[:n],
+        w_hose[n],
+        f_contact,
+        cfg[0],
+        cfg[1],
+        xhd_out,
+        hdg,
+        *hose_packed,
+    )
 
 
 @njit(cache=True)
-def full_rk4_steps(t0, dt, n_steps, x, xh, k1x, k1h, u, cfg, tp, wind_steady, r_pts_B,
-                   probe_B, rec, dg, hdg, ws, heli_packed, hose_packed, wind_packed):
+def full_rk4_steps(
+    t0,
+    dt,
+    n_steps,
+    x,
+    xh,
+    k1x,
+    k1h,
+    u,
+    cfg,
+    tp,
+    wind_steady,
+    r_pts_B,
+    probe_B,
+    rec,
+    dg,
+    hdg,
+    ws,
+    heli_packed,
+    hose_packed,
+    wind_packed,
+):
     """Advance (x, xh) ``n_steps`` RK4 steps of ``dt`` in place. ``k1x``/``k1h`` hold the
     derivative at the current state (in) and at the new state (out); ``dg``/``hdg`` the
     diagnostics there. ``rec`` (n_steps, 16) gets, at each step end: t, probe tip p (3) and
@@ -212,20 +275,71 @@ def full_rk4_steps(t0, dt, n_steps, x, xh, k1x, k1h, u, cfg, tp, wind_steady, r_
             xs[i] = x[i] + h2 * k1x[i]
         for i in range(nh):
             hs[i] = xh[i] + h2 * k1h[i]
-        full_deriv(t + h2, xs, hs, u, k1x, cfg, tp, wind_steady, r_pts_B, k2x, k2h, dg, hdg,
-                   ws, heli_packed, hose_packed, wind_packed)
+        full_deriv(
+            t + h2,
+            xs,
+            hs,
+            u,
+            k1x,
+            cfg,
+            tp,
+            wind_steady,
+            r_pts_B,
+            k2x,
+            k2h,
+            dg,
+            hdg,
+            ws,
+            heli_packed,
+            hose_packed,
+            wind_packed,
+        )
         for i in range(nx):
             xs[i] = x[i] + h2 * k2x[i]
         for i in range(nh):
             hs[i] = xh[i] + h2 * k2h[i]
-        full_deriv(t + h2, xs, hs, u, k2x, cfg, tp, wind_steady, r_pts_B, k3x, k3h, dg, hdg,
-                   ws, heli_packed, hose_packed, wind_packed)
+        full_deriv(
+            t + h2,
+            xs,
+            hs,
+            u,
+            k2x,
+            cfg,
+            tp,
+            wind_steady,
+            r_pts_B,
+            k3x,
+            k3h,
+            dg,
+            hdg,
+            ws,
+            heli_packed,
+            hose_packed,
+            wind_packed,
+        )
         for i in range(nx):
             xs[i] = x[i] + dt * k3x[i]
         for i in range(nh):
             hs[i] = xh[i] + dt * k3h[i]
-        full_deriv(t + dt, xs, hs, u, k3x, cfg, tp, wind_steady, r_pts_B, k4x, k4h, dg, hdg,
-                   ws, heli_packed, hose_packed, wind_packed)
+        full_deriv(
+            t + dt,
+            xs,
+            hs,
+            u,
+            k3x,
+            cfg,
+            tp,
+            wind_steady,
+            r_pts_B,
+            k4x,
+            k4h,
+            dg,
+            hdg,
+            ws,
+            heli_packed,
+            hose_packed,
+            wind_packed,
+        )
         for i in range(nx):
             x[i] += dt / 6.0 * (k1x[i] + 2.0 * k2x[i] + 2.0 * k3x[i] + k4x[i])
         for i in range(nh):
@@ -234,8 +348,25 @@ def full_rk4_steps(t0, dt, n_steps, x, xh, k1x, k1h, u, cfg, tp, wind_steady, r_
         x[S.IAZ] = az if az >= 0.0 else az + _TWO_PI
         t = t0 + (s + 1) * dt
         # first stage of the next step = derivative at the new state (k4 as the previous)
-        full_deriv(t, x, xh, u, k4x, cfg, tp, wind_steady, r_pts_B, k1x, k1h, dg, hdg,
-                   ws, heli_packed, hose_packed, wind_packed)
+        full_deriv(
+            t,
+            x,
+            xh,
+            u,
+            k4x,
+            cfg,
+            tp,
+            wind_steady,
+            r_pts_B,
+            k1x,
+            k1h,
+            dg,
+            hdg,
+            ws,
+            heli_packed,
+            hose_packed,
+            wind_packed,
+        )
         # record: probe tip (c holds C_NB at the new state after full_deriv)
         rec[s, 0] = t
         om0, om1, om2 = x[S.IP], x[S.IQ], x[S.IR]
@@ -245,8 +376,7 @@ def full_rk4_steps(t0, dt, n_steps, x, xh, k1x, k1h, u, cfg, tp, wind_steady, r_
         for i in range(3):
             rp = c[i, 0] * probe_B[0] + c[i, 1] * probe_B[1] + c[i, 2] * probe_B[2]
             rec[s, 1 + i] = x[S.IX + i] + rp
-            vb = (c[i, 0] * (x[S.IU] + wx) + c[i, 1] * (x[S.IV] + wy)
-                  + c[i, 2] * (x[S.IW] + wz))
+            vb = c[i, 0] * (x[S.IU] + wx) + c[i, 1] * (x[S.IV] + wy) + c[i, 2] * (x[S.IW] + wz)
             rec[s, 4 + i] = vb
             rec[s, 7 + i] = p_nodes[n, i]
             rec[s, 10 + i] = v_nodes[n, i]
@@ -359,8 +489,9 @@ class PlantCore:
         self.scenario = sc
         self.draw = draw
         rng = np.random.default_rng(draw.turbulence_seed)
-        self.wind_packed = pack_wind(sc, rng if sc.wind.turbulence.enabled else None,
-                                     duration_s=cfg.max_time_s + 10.0)
+        self.wind_packed = pack_wind(
+            sc, rng if sc.wind.turbulence.enabled else None, duration_s=cfg.max_time_s + 10.0
+        )
         self.tp = TK.tanker_params(sc)
         self.wind_steady = TK.steady_wind_N(sc)
         psi_t, _vg = TK.heading_and_ground_speed(self.tp, self.wind_steady)
@@ -388,8 +519,9 @@ class PlantCore:
         # ~1.6 deg of pitch during the approach, which is not the paper's trimmed start.
         from plant_sim.uh60.trim import trim
 
-        x_tr, u_tr, jac = _trim_cached(float(sc.tanker.tas_kt), float(sc.tanker.alt_m),
-                                       float(cfg.weight_lb))
+        x_tr, u_tr, jac = _trim_cached(
+            float(sc.tanker.tas_kt), float(sc.tanker.alt_m), float(cfg.weight_lb)
+        )
         probe = np.asarray(cfg.probe_B_m, dtype=float)
         af = self.model.packed[0][0]
         from plant_sim.uh60.airframe_data import p_index
@@ -427,8 +559,16 @@ class PlantCore:
             x[S.IU : S.IW + 1] = C.T @ v_ground
         for _ in range(FORMATION_PASSES):
             p_cg, w_pts = place(x)
-            tr = trim(self.model, float(sc.tanker.tas_kt), float(-p_cg[2]), x0=x, u0=u,
-                      wind_N=w_pts, v_ground_N=v_ground, jacobian0=jac)
+            tr = trim(
+                self.model,
+                float(sc.tanker.tas_kt),
+                float(-p_cg[2]),
+                x0=x,
+                u0=u,
+                wind_N=w_pts,
+                v_ground_N=v_ground,
+                jacobian0=jac,
+            )
             x, u, jac = tr.x.copy(), tr.u.copy(), tr.jacobian
         p_cg, w_pts = place(x)
         self.formation_residual = float(tr.residual)
@@ -447,9 +587,25 @@ class PlantCore:
         # derivative at the start (two passes for the acceleration-dependent loads)
         for _ in range(2):
             xd_prev = self.k1x.copy()
-            full_deriv(0.0, self.x, self.xh, self.u, xd_prev, self.cfg_arr, self.tp,
-                       self.wind_steady, self.r_pts_B, self.k1x, self.k1h, self.dg, self.hdg,
-                       self.ws, self.model.packed, self.hose_packed, self.wind_packed)
+            full_deriv(
+                0.0,
+                self.x,
+                self.xh,
+                self.u,
+                xd_prev,
+                self.cfg_arr,
+                self.tp,
+                self.wind_steady,
+                self.r_pts_B,
+                self.k1x,
+                self.k1h,
+                self.dg,
+                self.hdg,
+                self.ws,
+                self.model.packed,
+                self.hose_packed,
+                self.wind_packed,
+            )
         self.k = 0
         self.done = False
         self.event = None
@@ -498,12 +654,14 @@ class PlantCore:
     def drogue_state(self) -> DrogueState:
         info = self.info
         assert info is not None
-        return DrogueState(self.t_us, _t3(info.p_drogue_N), _t3(info.v_drogue_N),
-                           _t3(info.a_drogue_N))
+        return DrogueState(
+            self.t_us, _t3(info.p_drogue_N), _t3(info.v_drogue_N), _t3(info.a_drogue_N)
+        )
 
     # -- the step ------------------------------------------------------------------------
-    def step(self, cmd: ActuatorCommand) -> tuple[OwnShipState, DrogueState | None,
-                                                  DockingEvent | None]:
+    def step(
+        self, cmd: ActuatorCommand
+    ) -> tuple[OwnShipState, DrogueState | None, DockingEvent | None]:
         if self.done:
             raise RuntimeError("the run has ended; reset() first")
         u = np.array([cmd.lat_pct, cmd.lon_pct, cmd.col_pct, cmd.ped_pct, cmd.throttle_pct])
@@ -513,10 +671,28 @@ class PlantCore:
         self.u = u
         cfg = self.config
         t0 = self.t_s
-        full_rk4_steps(t0, cfg.dt_s, cfg.substeps, self.x, self.xh, self.k1x, self.k1h, u,
-                       self.cfg_arr, self.tp, self.wind_steady, self.r_pts_B, self.probe_B,
-                       self.rec, self.dg, self.hdg, self.ws, self.model.packed,
-                       self.hose_packed, self.wind_packed)
+        full_rk4_steps(
+            t0,
+            cfg.dt_s,
+            cfg.substeps,
+            self.x,
+            self.xh,
+            self.k1x,
+            self.k1h,
+            u,
+            self.cfg_arr,
+            self.tp,
+            self.wind_steady,
+            self.r_pts_B,
+            self.probe_B,
+            self.rec,
+            self.dg,
+            self.hdg,
+            self.ws,
+            self.model.packed,
+            self.hose_packed,
+            self.wind_packed,
+        )
         self.k += 1
         event = None
         prev = self._prev
@@ -527,26 +703,52 @@ class PlantCore:
         # exact judgement (detect_docking) runs only where the sign may change, with a margin
         # far above the round-off of the two ways of computing it
         tr = self.track_N
-        s_end = ((rec[:n_sub, 1] - rec[:n_sub, 7]) * tr[0] + (rec[:n_sub, 2] - rec[:n_sub, 8])
-                 * tr[1] + (rec[:n_sub, 3] - rec[:n_sub, 9]) * tr[2])
+        s_end = (
+            (rec[:n_sub, 1] - rec[:n_sub, 7]) * tr[0]
+            + (rec[:n_sub, 2] - rec[:n_sub, 8]) * tr[1]
+            + (rec[:n_sub, 3] - rec[:n_sub, 9]) * tr[2]
+        )
         s_prev = self._s_prev
         for i in range(n_sub):
             s_now = float(s_end[i])
             if event is None and s_prev < _CROSS_MARGIN_M and s_now >= -_CROSS_MARGIN_M:
                 r = rec[i]
-                cur = PlantStepInfo(float(r[0]), r[1:4].copy(), r[4:7].copy(),
-                                    r[7:10].copy(), r[10:13].copy(), r[13:16].copy(), False)
+                cur = PlantStepInfo(
+                    float(r[0]),
+                    r[1:4].copy(),
+                    r[4:7].copy(),
+                    r[7:10].copy(),
+                    r[10:13].copy(),
+                    r[13:16].copy(),
+                    False,
+                )
                 event = detect_docking(
-                    prev.t_s, prev.p_probe_N, prev.v_probe_N, prev.p_drogue_N,
-                    prev.v_drogue_N, cur.t_s, cur.p_probe_N, cur.v_probe_N, cur.p_drogue_N,
-                    cur.v_drogue_N, self.track_N, sc.drogue.basket_radius_m,
+                    prev.t_s,
+                    prev.p_probe_N,
+                    prev.v_probe_N,
+                    prev.p_drogue_N,
+                    prev.v_drogue_N,
+                    cur.t_s,
+                    cur.p_probe_N,
+                    cur.v_probe_N,
+                    cur.p_drogue_N,
+                    cur.v_drogue_N,
+                    self.track_N,
+                    sc.drogue.basket_radius_m,
                     sc.contact.success_radius_m,
                 )
                 prev = cur
             elif i == n_sub - 1 or (event is None and s_end[i + 1] >= -_CROSS_MARGIN_M):
                 r = rec[i]
-                prev = PlantStepInfo(float(r[0]), r[1:4].copy(), r[4:7].copy(),
-                                     r[7:10].copy(), r[10:13].copy(), r[13:16].copy(), False)
+                prev = PlantStepInfo(
+                    float(r[0]),
+                    r[1:4].copy(),
+                    r[4:7].copy(),
+                    r[7:10].copy(),
+                    r[10:13].copy(),
+                    r[13:16].copy(),
+                    False,
+                )
             s_prev = s_now
         self._s_prev = s_prev
         prev.slack = bool(self.hdg[H.DG_SLACK] > 0.5)

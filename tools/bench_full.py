@@ -27,10 +27,28 @@ def bench_full(seconds: float, scenario: str = "kc130j-110kt", seed: int = 0) ->
     rec = np.zeros((chunk, 16))
 
     def steps(t0: float, n: int) -> None:
-        full_rk4_steps(t0, dt, n, core.x, core.xh, core.k1x, core.k1h, core.u, core.cfg_arr,
-                       core.tp, core.wind_steady, core.r_pts_B, core.probe_B, rec, core.dg,
-                       core.hdg, core.ws, core.model.packed, core.hose_packed,
-                       core.wind_packed)
+        full_rk4_steps(
+            t0,
+            dt,
+            n,
+            core.x,
+            core.xh,
+            core.k1x,
+            core.k1h,
+            core.u,
+            core.cfg_arr,
+            core.tp,
+            core.wind_steady,
+            core.r_pts_B,
+            core.probe_B,
+            rec,
+            core.dg,
+            core.hdg,
+            core.ws,
+            core.model.packed,
+            core.hose_packed,
+            core.wind_packed,
+        )
 
     steps(0.0, 1)  # compile / load the cache outside the clock
     n_total = max(1, int(round(seconds / dt)))

@@ -27,8 +27,12 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     p.add_argument("--index", type=int, default=0, help="run index (default 0)")
     p.add_argument("--controller", default="probe", help="standard or probe (default probe)")
-    p.add_argument("--repeat", type=int, default=3,
-                   help="timed dockings; each figure is the best of them (default 3)")
+    p.add_argument(
+        "--repeat",
+        type=int,
+        default=3,
+        help="timed dockings; each figure is the best of them (default 3)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -66,8 +70,13 @@ def bench_loop(seed: int = 0, index: int = 0, controller: str = "probe", repeat:
             steps += 1
             if event is not None:
                 break
-        for k, v in (("reset", t_reset), ("fcs", t_fcs), ("plant", t_plant),
-                     ("loop", t_fcs + t_plant), ("total", t_reset + t_fcs + t_plant)):
+        for k, v in (
+            ("reset", t_reset),
+            ("fcs", t_fcs),
+            ("plant", t_plant),
+            ("loop", t_fcs + t_plant),
+            ("total", t_reset + t_fcs + t_plant),
+        ):
             best[k] = min(best.get(k, math.inf), v)
     sim_s = plant.t_s
     loop = best["loop"]
@@ -94,8 +103,10 @@ def run(args: argparse.Namespace) -> int:
     from tools.closed_loop import CONTROLLERS
 
     if args.controller not in CONTROLLERS:
-        print(f"aar bench loop: error: controller: unknown {args.controller!r} "
-              f"(known: {', '.join(CONTROLLERS)})")
+        print(
+            f"aar bench loop: error: controller: unknown {args.controller!r} "
+            f"(known: {', '.join(CONTROLLERS)})"
+        )
         return 2
     if args.index < 0:
         print("aar bench loop: error: index: must be >= 0")

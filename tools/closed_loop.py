@@ -54,8 +54,9 @@ def make_fcs(controller: str, **overrides: object):  # noqa: ANN201
     from link.params import ParamError
 
     if controller not in CONTROLLERS:
-        raise ParamError("controller", f"unknown controller {controller!r} (known: "
-                         f"{', '.join(CONTROLLERS)})")
+        raise ParamError(
+            "controller", f"unknown controller {controller!r} (known: {', '.join(CONTROLLERS)})"
+        )
     prm = load_params()
     prm = dataclasses.replace(prm, outer=dataclasses.replace(prm.outer, controller=controller))
     for pid, value in overrides.items():
@@ -100,9 +101,20 @@ def fly_docking(
     own, drogue = plant.reset(draw)
     dt = plant.config.fcs_period_us * 1e-6
     xbar = np.asarray(fcs.params.probe.xbar_B_m, dtype=float)
-    hist: dict[str, list] = {k: [] for k in ("t_s", "e_m", "e_dot_m_s", "p_PD_N_m",
-                                             "a_D_N_m_s2", "rdd_xbar_N_m_s2", "euler_rad",
-                                             "u_pct", "phase")}
+    hist: dict[str, list] = {
+        k: []
+        for k in (
+            "t_s",
+            "e_m",
+            "e_dot_m_s",
+            "p_PD_N_m",
+            "a_D_N_m_s2",
+            "rdd_xbar_N_m_s2",
+            "euler_rad",
+            "u_pct",
+            "phase",
+        )
+    }
     d_D = d_R = e_max = 0.0
     n_win = max(1, round(OMEGA_DOT_WINDOW_S / dt))
     omegas: deque[np.ndarray] = deque()
@@ -156,16 +168,22 @@ def fly_docking(
     if event is not None:
         err = np.asarray(event.error_N_m)
         docked, t_dock = True, event.time_us * 1e-6
-        closure, lat, vert = (event.closure_rate_m_s, event.lateral_rel_vel_m_s,
-                              event.vertical_rel_vel_m_s)
+        closure, lat, vert = (
+            event.closure_rate_m_s,
+            event.lateral_rel_vel_m_s,
+            event.vertical_rel_vel_m_s,
+        )
         inside, norm = event.inside_basket, event.error_norm_m
     else:
         info = plant.info
         err = info.p_probe_N - info.p_drogue_N
         docked, t_dock, closure, lat, vert, inside = False, -1.0, 0.0, 0.0, 0.0, False
         norm = float(np.linalg.norm(err))
-    history = {k: np.asarray(v, dtype=np.int8 if k == "phase" else float)
-               for k, v in hist.items()} if record else {}
+    history = (
+        {k: np.asarray(v, dtype=np.int8 if k == "phase" else float) for k, v in hist.items()}
+        if record
+        else {}
+    )
     return RunResult(
         index=draw.index,
         root_seed=draw.root_seed,
@@ -208,8 +226,14 @@ def _rdd_xbar(plant, xbar: np.ndarray, wdot: np.ndarray | None) -> np.ndarray:  
     v1 = (d2 * b0 - d0 * b2) + (w2 * c0 - w0 * c2)
     v2 = (d0 * b1 - d1 * b0) + (w0 * c1 - w1 * c0)
     phi, th, psi = x[S.IPHI], x[S.ITHETA], x[S.IPSI]
-    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(th), math.sin(th),
-                              math.cos(psi), math.sin(psi))
+    cf, sf, ct, st, cp, sp = (
+        math.cos(phi),
+        math.sin(phi),
+        math.cos(th),
+        math.sin(th),
+        math.cos(psi),
+        math.sin(psi),
+    )
     return np.array([
         ct * cp * v0 + (sf * st * cp - cf * sp) * v1 + (cf * st * cp + sf * sp) * v2,
         ct * sp * v0 + (sf * st * sp + cf * cp) * v1 + (cf * st * sp - sf * cp) * v2,

@@ -70,6 +70,7 @@ def test_drogue_steady_and_tow_point_motion() -> None:
 
 def test_same_seed_same_result() -> None:
     """Reproducible: the same draw gives bit-identical states after 50 steps."""
+
     def run() -> np.ndarray:
         core = PlantCore(PlantConfig(scenario="kc130j-110kt"))
         core.reset(draw_run(3, 0))

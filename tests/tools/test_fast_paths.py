@@ -41,8 +41,9 @@ def test_trim_path_not_point(model: UH60Model) -> None:
     stick (a residual of 1e-9 moves the solution by about cond(J) x 1e-9; measured 1e-10)."""
     cold = trim_mod.trim(model, 100.0, 1000.0, tol=1e-9, itmax=300)
     near = trim_mod.trim(model, 110.0, 1000.0)
-    warm = trim_mod.trim(model, 100.0, 1000.0, x0=near.x, u0=near.u, tol=1e-9, itmax=300,
-                         jacobian0=near.jacobian)
+    warm = trim_mod.trim(
+        model, 100.0, 1000.0, x0=near.x, u0=near.u, tol=1e-9, itmax=300, jacobian0=near.jacobian
+    )
     sc = trim_mod.state_scales(model)
     assert np.max(np.abs((cold.x - warm.x) / sc)[: S.IAZ]) < 1e-7
     assert np.max(np.abs(cold.u - warm.u)) < 1e-6
@@ -88,23 +89,44 @@ def test_plant_event_and_own_ship_match_plain_forms() -> None:
         C = rot_body_to_ned(x[S.IPHI : S.IPSI + 1])
         vb, w = x[S.IU : S.IW + 1], x[S.IP : S.IR + 1]
         v_n = C @ vb
-        ref = np.concatenate([v_n, C @ (xd[S.IU : S.IW + 1] + np.cross(w, vb)),
-                              C.T @ (v_n - plant.ws[5][1])])
+        ref = np.concatenate(
+            [v_n, C @ (xd[S.IU : S.IW + 1] + np.cross(w, vb)), C.T @ (v_n - plant.ws[5][1])]
+        )
         got = np.array([*own.v_N_m_s, *own.a_N_m_s2, *own.v_air_B_m_s])
         assert np.allclose(got, ref, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref)))
         wd = xd[S.IP : S.IR + 1]
         rdd_ref = C @ (np.cross(wd, xbar) + np.cross(w, np.cross(w, xbar)))
-        assert np.allclose(closed_loop._rdd_xbar(plant, xbar, None), rdd_ref, rtol=1e-12,
-                           atol=1e-12 * (1.0 + np.max(np.abs(rdd_ref))))
+        assert np.allclose(
+            closed_loop._rdd_xbar(plant, xbar, None),
+            rdd_ref,
+            rtol=1e-12,
+            atol=1e-12 * (1.0 + np.max(np.abs(rdd_ref))),
+        )
         for s in range(plant.config.substeps):
             r = plant.rec[s]
-            cur = PlantStepInfo(float(r[0]), r[1:4].copy(), r[4:7].copy(), r[7:10].copy(),
-                                r[10:13].copy(), r[13:16].copy(), False)
+            cur = PlantStepInfo(
+                float(r[0]),
+                r[1:4].copy(),
+                r[4:7].copy(),
+                r[7:10].copy(),
+                r[10:13].copy(),
+                r[13:16].copy(),
+                False,
+            )
             if brute is None:
                 brute = detect_docking(
-                    prev.t_s, prev.p_probe_N, prev.v_probe_N, prev.p_drogue_N,
-                    prev.v_drogue_N, cur.t_s, cur.p_probe_N, cur.v_probe_N, cur.p_drogue_N,
-                    cur.v_drogue_N, plant.track_N, plant.scenario.drogue.basket_radius_m,
+                    prev.t_s,
+                    prev.p_probe_N,
+                    prev.v_probe_N,
+                    prev.p_drogue_N,
+                    prev.v_drogue_N,
+                    cur.t_s,
+                    cur.p_probe_N,
+                    cur.v_probe_N,
+                    cur.p_drogue_N,
+                    cur.v_drogue_N,
+                    plant.track_N,
+                    plant.scenario.drogue.basket_radius_m,
                     plant.scenario.contact.success_radius_m,
                 )
             prev = cur
@@ -119,8 +141,12 @@ vec = st.tuples(*[st.floats(-3.0, 3.0)] * 3)
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.tuples(st.floats(-1.2, 1.2), st.floats(-1.2, 1.2), st.floats(-math.pi, math.pi)),
-       vec, vec, vec)
+@given(
+    st.tuples(st.floats(-1.2, 1.2), st.floats(-1.2, 1.2), st.floats(-math.pi, math.pi)),
+    vec,
+    vec,
+    vec,
+)
 def test_scalar_rdd_xbar(euler, w, wd, xbar) -> None:  # noqa: ANN001
     """R'' xbar in scalars (fcs.core) equals rot_ddot(euler, w, wd) @ xbar: 1e-12 of the
     terms' scale (round-off of a few products of O(10) numbers)."""

@@ -29,8 +29,13 @@ def test_committed_schedule_matches_the_command_output() -> None:
             # h = 1e-3) on entries that are physically zero (measured: 1e-12 entries change
             # sign between two numpy environments on this machine); entries that matter are
             # 1e-4 and up. A platform's last bits never fail it; a model change always does.
-            np.testing.assert_allclose(np.array(pc[key]), np.array(pg[key]), rtol=1e-8,
-                                       atol=1e-8, err_msg=f"{pc['speed_kt']} kt {key}")
+            np.testing.assert_allclose(
+                np.array(pc[key]),
+                np.array(pg[key]),
+                rtol=1e-8,
+                atol=1e-8,
+                err_msg=f"{pc['speed_kt']} kt {key}",
+            )
 
 
 def test_schedule_loads_and_is_physical() -> None:
