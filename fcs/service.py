@@ -21,8 +21,8 @@ Modes:
 
 - ``lockstep``: one core step per new own-ship frame (a repeated or older step number is
   counted and dropped). On the steps where drogue telemetry is due (sim time a multiple of the
-  drogue period, the plant publishes it before the state) the FCS waits for the sample with
-  that time, so the run is deterministic and equals the in-process loop.
+  drogue period, the plant publishes it right after the state) the FCS waits for the sample
+  with that time, so the run is deterministic and equals the in-process loop.
 - ``realtime``: a deadline loop at ``rates.fcs_hz``, locked to the arrival of the plant's
   first frame after step 0 (deadline = expected arrival - ``lead``) and re-locked when the
   frames stop arriving there (``RELOCK_AFTER``, ``RELOCK_EARLY_NS``): each tick waits at most
@@ -44,7 +44,6 @@ from __future__ import annotations
 import gc
 import json
 import os
-import select
 import signal
 import sys
 import time
@@ -81,7 +80,7 @@ from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/IC
 from link.messages import ActuatorCommand, OwnShipState, RefuelPhase
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
-from link.udp import UdpEndpoint
+from link.udp import UdpEndpoint, spin_allowed, wait_readable
 from link.zenoh_link import DrogueSubscriber
 
 #: realtime phase lock: re-lock the grid after this many misaligned ticks in a row, where a
@@ -92,6 +91,12 @@ RELOCK_EARLY_NS = 1_000_000
 
 #: collect cycles every this many steps (the automatic collector is off while flying)
 GC_EVERY = 10
+
+#: lockstep: busy-poll the sockets this long before blocking (``link.udp.wait_readable``),
+#: only where the process may use more than one CPU; the plant's next state follows our
+#: answer within ~0.3 ms. Measured with the plant's spin (plant_sim.server): 8.5-11.6x ->
+#: 13.5-16.7x real time on 2 CPUs.
+LOCKSTEP_SPIN_MS = 1.0
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
@@ -115,6 +120,7 @@ class FcsService:
         startup_timeout_s: float = 300.0,
         rt_lead_ms: float = 1.0,
         rt_drogue_wait_ms: float = 0.5,
+        lockstep_spin_ms: float = LOCKSTEP_SPIN_MS,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
     ) -> None:
@@ -136,6 +142,7 @@ class FcsService:
         self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)
         self.rt_lead_ns = int(rt_lead_ms * 1e6)
         self.rt_drogue_wait_s = rt_drogue_wait_ms * 1e-3
+        self.spin_s = lockstep_spin_ms * 1e-3 if mode == "lockstep" and spin_allowed() else 0.0
 
         self.hil = UdpEndpoint(m.host, m.fcs_port, remote=m.plant_addr)
         self.gcs = UdpEndpoint(m.host, m.fcs_gcs_bind_port, remote=m.gcs_addr)
@@ -211,8 +218,9 @@ class FcsService:
                     self._send_gcs(self.enc.statustext(rec.text, rec.severity))
 
     def _wait_hil(self, timeout_s: float) -> None:
-        """Block at most ``timeout_s`` for HIL input, then drain it."""
-        ready, _, _ = select.select([self.hil, self.gcs], [], [], max(timeout_s, 0.0))
+        """Block at most ``timeout_s`` for HIL input (lockstep: busy-polling for ``spin_s``
+        of it first), then drain it."""
+        ready = wait_readable([self.hil, self.gcs], timeout_s, self.spin_s)
         if self.hil in ready:
             self._drain_hil()
         if self.gcs in ready:
@@ -421,7 +429,7 @@ class FcsService:
         gc.disable()
 
     def _run_lockstep(self) -> None:
-        # a due drogue sample is published before its state; allow the link-loss time for it
+        # a due drogue sample is published with its state; allow the link-loss time for it
         drogue_wait = self.link_loss_ns / NS_PER_S
         own = self._wait_first_state()
         while own is not None and not self._stop and not self.run_over:

@@ -2,15 +2,54 @@
 
 No MAVLink here: datagrams in, datagrams out. Sends never block and never raise on a
 transient error (a full buffer or a refused peer is counted); receives wait at most the
-given timeout (``select``). ``last_peer`` is the source of the last datagram received, so a
+given timeout (``select``), optionally busy-polling for the first ``spin_s`` of it
+(:func:`wait_readable`). ``last_peer`` is the source of the last datagram received, so a
 ground-station link can answer whoever talks to it (udpout/udpin as in MAVProxy).
 """
 
 from __future__ import annotations
 
+import os
 import select
 import socket
+import time
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
+
+
+def spin_allowed() -> bool:
+    """True when this process may run on more than one CPU: busy-polling on the only CPU
+    would take it from the peer process it waits for."""
+    try:
+        return len(os.sched_getaffinity(0)) > 1
+    except (AttributeError, OSError):  # not Linux
+        return (os.cpu_count() or 1) > 1
+
+
+def wait_readable(socks: Sequence[Any], timeout_s: float, spin_s: float = 0.0) -> list[Any]:
+    """The members of ``socks`` (objects with ``fileno()``) readable within ``timeout_s``.
+
+    For the first ``spin_s`` of the wait the sockets are polled without blocking (each poll
+    is a zero-timeout ``select``), then the rest is a blocking ``select``. Spinning skips the
+    scheduler's wake-up of a sleeping process (tens of microseconds on this kind of VM,
+    mavlink_zenoh.md Part 2) and keeps the caches warm: a lockstep peer that answers within
+    ``spin_s`` is seen at once. Use only where the answer is expected that soon.
+    """
+    timeout_s = max(timeout_s, 0.0)
+    if spin_s > 0.0 and timeout_s > 0.0:
+        spin_end = time.monotonic() + min(spin_s, timeout_s)
+        while True:
+            ready = select.select(socks, [], [], 0.0)[0]
+            if ready:
+                return ready
+            now = time.monotonic()
+            if now >= spin_end:
+                break
+        timeout_s -= min(spin_s, timeout_s)
+        if timeout_s <= 0.0:
+            return []
+    return select.select(socks, [], [], timeout_s)[0]
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,15 +120,16 @@ class UdpEndpoint:
         self._sent_bytes += len(data)
         return True
 
-    def recv(self, timeout_s: float = 0.0) -> bytes | None:
-        """One datagram, waiting at most ``timeout_s`` (0 = poll); None if none came."""
+    def recv(self, timeout_s: float = 0.0, spin_s: float = 0.0) -> bytes | None:
+        """One datagram, waiting at most ``timeout_s`` (0 = poll), busy-polling for the first
+        ``spin_s`` of it (:func:`wait_readable`); None if none came."""
         while True:
             try:
                 data, peer = self._sock.recvfrom(self.MAX_DATAGRAM)
             except BlockingIOError:
                 if timeout_s <= 0.0:
                     return None
-                ready, _, _ = select.select([self._sock], [], [], timeout_s)
+                ready = wait_readable([self._sock], timeout_s, spin_s)
                 if not ready:
                     return None
                 timeout_s = 0.0  # readable now: one more try, then give up

@@ -4,8 +4,9 @@
 Every FCS period the plant sends the own-ship state (ODOMETRY + DEBUG_FLOAT_ARRAY,
 ``time_usec`` = simulation time) to ``mavlink.fcs_port`` and receives HIL_ACTUATOR_CONTROLS
 on ``mavlink.plant_port``. On the steps where the core returns a drogue state (the drogue
-rate, 50 Hz by default) it is published on ``zenoh.drogue_key`` *before* the own-ship frame,
-so a lockstep FCS can wait for it. Each docking is judged by the core; the plant reports it
+rate, 50 Hz by default) it is published on ``zenoh.drogue_key``: in lockstep right after the
+own-ship frame (the FCS waits for the sample of a due step; the put overlaps with its
+decoding of the frame), in realtime ahead of the frame (below). Each docking is judged by the core; the plant reports it
 as STATUSTEXT to the FCS, as an event on ``zenoh.event_key`` and as a line on stderr, then
 ends the run.
 
@@ -53,7 +54,7 @@ from link.mavlink_codec import RUN_END_TEXT, ActuatorFrame, MavlinkDecoder, Mavl
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
-from link.udp import UdpEndpoint
+from link.udp import UdpEndpoint, spin_allowed
 from link.zenoh_link import TankerPublisher
 
 EXIT_OK = 0
@@ -68,6 +69,11 @@ MAX_CATCHUP = 10
 #: many steps, between frames
 GC_EVERY = 10
 MODES = ("lockstep", "realtime")
+#: lockstep: busy-poll the HIL socket this long before blocking (``link.udp.wait_readable``),
+#: only where the process may use more than one CPU. The FCS answers within ~0.3 ms; a
+#: sleeping process's wake-up is what the spin saves. Measured (``aar bench sil --only
+#: lockstep``, 2 CPUs, both shells spinning): 8.5-11.6x -> 13.5-16.7x real time.
+LOCKSTEP_SPIN_MS = 1.0
 NS_PER_S = 1_000_000_000
 
 
@@ -104,6 +110,7 @@ class PlantServer:
         startup_timeout_s: float = 300.0,
         resend_s: float = 0.1,
         drogue_lead_ms: float = 2.0,
+        lockstep_spin_ms: float = LOCKSTEP_SPIN_MS,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
     ) -> None:
@@ -117,6 +124,7 @@ class PlantServer:
         self.startup_timeout_s = startup_timeout_s
         self.resend_s = resend_s
         self.drogue_lead_ns = int(drogue_lead_ms * 1e6)
+        self.spin_s = lockstep_spin_ms * 1e-3 if mode == "lockstep" and spin_allowed() else 0.0
         self.stats_path = Path(stats_path) if stats_path else None
         m, r = settings.mavlink, settings.rates
         ratio(r.plant_hz, r.fcs_hz)  # integer multiples only (DESIGN.md "Time")
@@ -158,7 +166,11 @@ class PlantServer:
         print(f"aar plant: {text}", file=self.log, flush=True)
 
     def _send_state(self, own: OwnShipState, drogue: DrogueState | None) -> None:
-        if drogue is not None:
+        # realtime: a due drogue state goes out first (the FCS waits for it only briefly);
+        # lockstep: after the own-ship frame, so that the zenoh put (~0.1 ms here) overlaps
+        # with the FCS decoding the frame (the FCS waits for the sample in any order)
+        lockstep = self.mode == "lockstep"
+        if drogue is not None and not lockstep:
             self.tanker.publish_drogue(drogue)
         data = self.enc.own_ship(own, self.origin)
         now = time.monotonic_ns()
@@ -170,12 +182,15 @@ class PlantServer:
         if self._unanswered_since_ns is None:
             self._unanswered_since_ns = now
         self.hil.send(data)
+        if drogue is not None and lockstep:
+            self.tanker.publish_drogue(drogue)
 
-    def _frames(self, timeout_s: float) -> list[tuple[ActuatorCommand, int]]:
-        """Actuator commands received within ``timeout_s`` (first wait only), with their
-        arrival instants; everything else on the HIL port is decoded and dropped."""
+    def _frames(self, timeout_s: float, spin_s: float = 0.0) -> list[tuple[ActuatorCommand, int]]:
+        """Actuator commands received within ``timeout_s`` (first wait only, busy-polling for
+        ``spin_s`` of it), with their arrival instants; everything else on the HIL port is
+        decoded and dropped."""
         out: list[tuple[ActuatorCommand, int]] = []
-        data = self.hil.recv(timeout_s)
+        data = self.hil.recv(timeout_s, spin_s)
         while data is not None:
             now = time.monotonic_ns()
             for rec in self.dec.feed_datagram(data):
@@ -233,7 +248,7 @@ class PlantServer:
                     raise LinkLostError(
                         f"FCS dead: no actuator frame for step {own.step} {what} {limit:g} s"
                     )
-                for c, rx in self._frames(min(left, self.resend_s / 2)):
+                for c, rx in self._frames(min(left, self.resend_s / 2), self.spin_s):
                     if cmd is None and self._accept(c, rx, own.step):
                         cmd = c
                 if cmd is None and time.monotonic() - t_sent >= self.resend_s:
