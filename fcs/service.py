@@ -30,6 +30,11 @@ Modes:
   ``rt_drogue_wait_ms`` for a due one; the plant publishes it ahead of its frame). A tick
   without a new frame is skipped (counted), never stepped twice on the same state.
 
+Waiting for the plant's frame (lockstep: any wait for HIL input; realtime: the wait after a
+wake-up) the FCS busy-polls its sockets for the first ``LOCKSTEP_SPIN_MS`` /
+``REALTIME_SPIN_MS`` (``link.udp.wait_readable``), then blocks; only when the process may
+run on more than one CPU.
+
 Failures: no own-ship frame for ``mavlink.link_loss_timeout_s`` once the plant has made its
 first step (before that, ``startup_timeout_s``: its first call may compile its kernels) ends
 the process with status 3 and one line on stderr. Malformed input on any link is counted by
@@ -97,6 +102,9 @@ GC_EVERY = 10
 #: answer within ~0.3 ms. Measured with the plant's spin (plant_sim.server): 8.5-11.6x ->
 #: 13.5-16.7x real time on 2 CPUs.
 LOCKSTEP_SPIN_MS = 1.0
+#: realtime: after a wake-up, busy-poll this long for the plant's frame (due ``lead`` after
+#: the wake-up) before blocking; only where the process may use more than one CPU
+REALTIME_SPIN_MS = 1.5
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
@@ -121,6 +129,7 @@ class FcsService:
         rt_lead_ms: float = 1.0,
         rt_drogue_wait_ms: float = 0.5,
         lockstep_spin_ms: float = LOCKSTEP_SPIN_MS,
+        realtime_spin_ms: float | None = None,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
     ) -> None:
@@ -143,6 +152,8 @@ class FcsService:
         self.rt_lead_ns = int(rt_lead_ms * 1e6)
         self.rt_drogue_wait_s = rt_drogue_wait_ms * 1e-3
         self.spin_s = lockstep_spin_ms * 1e-3 if mode == "lockstep" and spin_allowed() else 0.0
+        rt_spin = REALTIME_SPIN_MS if realtime_spin_ms is None else realtime_spin_ms
+        self.rt_spin_s = rt_spin * 1e-3 if mode == "realtime" and spin_allowed() else 0.0
 
         self.hil = UdpEndpoint(m.host, m.fcs_port, remote=m.plant_addr)
         self.gcs = UdpEndpoint(m.host, m.fcs_gcs_bind_port, remote=m.gcs_addr)
@@ -217,10 +228,11 @@ class FcsService:
                     self._say(f"plant: {rec.text}")
                     self._send_gcs(self.enc.statustext(rec.text, rec.severity))
 
-    def _wait_hil(self, timeout_s: float) -> None:
-        """Block at most ``timeout_s`` for HIL input (lockstep: busy-polling for ``spin_s``
-        of it first), then drain it."""
-        ready = wait_readable([self.hil, self.gcs], timeout_s, self.spin_s)
+    def _wait_hil(self, timeout_s: float, spin_s: float | None = None) -> None:
+        """Block at most ``timeout_s`` for HIL input (busy-polling for ``spin_s`` of it
+        first; default: the lockstep spin), then drain it."""
+        spin = self.spin_s if spin_s is None else spin_s
+        ready = wait_readable([self.hil, self.gcs], timeout_s, spin)
         if self.hil in ready:
             self._drain_hil()
         if self.gcs in ready:
@@ -474,7 +486,8 @@ class FcsService:
             self._heartbeat_due()
             own = self._take_state()
             while own is None and time.monotonic_ns() - wake < budget_ns and not self._stop:
-                self._wait_hil((budget_ns - (time.monotonic_ns() - wake)) / NS_PER_S)
+                left_s = (budget_ns - (time.monotonic_ns() - wake)) / NS_PER_S
+                self._wait_hil(left_s, self.rt_spin_s)
                 own = self._take_state()
             if own is None:
                 if self.run_over:

@@ -6,9 +6,9 @@ Every FCS period the plant sends the own-ship state (ODOMETRY + DEBUG_FLOAT_ARRA
 on ``mavlink.plant_port``. On the steps where the core returns a drogue state (the drogue
 rate, 50 Hz by default) it is published on ``zenoh.drogue_key``: in lockstep right after the
 own-ship frame (the FCS waits for the sample of a due step; the put overlaps with its
-decoding of the frame), in realtime ahead of the frame (below). Each docking is judged by the core; the plant reports it
-as STATUSTEXT to the FCS, as an event on ``zenoh.event_key`` and as a line on stderr, then
-ends the run.
+decoding of the frame), in realtime ahead of the frame (below). Each docking is judged by
+the core; the plant reports it as STATUSTEXT to the FCS, as an event on ``zenoh.event_key``
+and as a line on stderr, then ends the run.
 
 Modes (DESIGN.md "Time"):
 
@@ -27,6 +27,10 @@ Modes (DESIGN.md "Time"):
   drogue state is published ``drogue_lead_ms`` before the deadline of its own-ship frame
   (zenoh's one-way latency is a few tenths of a ms above UDP's), so the FCS does not wait. No
   actuator frame for ``mavlink.link_loss_timeout_s`` ends the process (status 3).
+
+Waiting for the answer to a state, the plant busy-polls its HIL socket for the first
+``LOCKSTEP_SPIN_MS`` / ``REALTIME_SPIN_MS`` (``link.udp.wait_readable``), then blocks; only
+when the process may run on more than one CPU (a spin on the only CPU would starve the FCS).
 
 Every run that ends normally (docking judged, or ``max_sim_s``) ends with a STATUSTEXT
 ``RUN END: <reason>`` to the FCS, which then ends too. Exit status: 0 run complete, 1 a link
@@ -74,6 +78,8 @@ MODES = ("lockstep", "realtime")
 #: sleeping process's wake-up is what the spin saves. Measured (``aar bench sil --only
 #: lockstep``, 2 CPUs, both shells spinning): 8.5-11.6x -> 13.5-16.7x real time.
 LOCKSTEP_SPIN_MS = 1.0
+#: realtime: after sending a state, busy-poll this long for the answer before blocking
+REALTIME_SPIN_MS = 1.5
 NS_PER_S = 1_000_000_000
 
 
@@ -111,6 +117,7 @@ class PlantServer:
         resend_s: float = 0.1,
         drogue_lead_ms: float = 2.0,
         lockstep_spin_ms: float = LOCKSTEP_SPIN_MS,
+        realtime_spin_ms: float | None = None,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
     ) -> None:
@@ -125,6 +132,8 @@ class PlantServer:
         self.resend_s = resend_s
         self.drogue_lead_ns = int(drogue_lead_ms * 1e6)
         self.spin_s = lockstep_spin_ms * 1e-3 if mode == "lockstep" and spin_allowed() else 0.0
+        rt_spin = REALTIME_SPIN_MS if realtime_spin_ms is None else realtime_spin_ms
+        self.rt_spin_s = rt_spin * 1e-3 if mode == "realtime" and spin_allowed() else 0.0
         self.stats_path = Path(stats_path) if stats_path else None
         m, r = settings.mavlink, settings.rates
         ratio(r.plant_hz, r.fcs_hz)  # integer multiples only (DESIGN.md "Time")
@@ -337,7 +346,7 @@ class PlantServer:
                         continue
                     time.sleep(left / NS_PER_S)
                     continue
-                for c, rx in self._frames(left / NS_PER_S):
+                for c, rx in self._frames(left / NS_PER_S, self.rt_spin_s):
                     if not ready and self._accept(c, rx, own.step):
                         last_cmd = c
                         own, drogue, ev = self.core.step(c)
