@@ -24,6 +24,9 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", choices=("standard", "probe"), default="probe")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--only", choices=("lockstep", "realtime"), default=None)
+    p.add_argument(
+        "--cpu", type=int, default=None, metavar="N", help="run both processes on CPU N only"
+    )
 
 
 def _fig(res: dict) -> dict:
@@ -46,13 +49,16 @@ def _fig(res: dict) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     from tools.sil_cmd import SilError, fly
+    from tools.sil_launch import check_cpu
+
+    check_cpu(args.cpu)  # bad CPU: one line, exit 2
 
     out: dict = {"seed": args.seed, "controller": args.controller, "cpus": _cpus()}
     modes = [args.only] if args.only else ["lockstep", "realtime"]
     try:
         for mode in modes:
             print(f"aar bench sil: flying {mode} ...", file=sys.stderr)
-            out[mode] = _fig(fly(mode, args.controller, args.seed, free_ports=True))
+            out[mode] = _fig(fly(mode, args.controller, args.seed, free_ports=True, cpu=args.cpu))
     except SilError as exc:
         print(f"aar bench sil: error: {exc}", file=sys.stderr)
         return 1

@@ -34,6 +34,7 @@ from tools.sil_launch import (
     Child,
     aar_argv,
     add_settings_args,
+    check_cpu,
     free_ports_overrides,
     load_link_settings,
     parse_overrides,
@@ -47,6 +48,10 @@ _TLOG_STAMP = struct.Struct(">Q")
 #: with a foreign process loading one core: FCS period jitter p99 0.33 ms (FIFO) against
 #: 1.6-3.6 ms (normal scheduling). Processes that are not permitted carry on normally.
 RT_PRIORITY = 10
+# ``--cpu N`` puts both processes (and their zenoh threads) on one CPU; they then block
+# instead of busy-polling (``link.udp.spin_allowed``). Measured here in lockstep (aar bench
+# sil --only lockstep, medians of 4): 9.7x with both on any CPU and no busy-polling, 12.8x
+# on one CPU, 15x on any CPU busy-polling (the default). Useful when the other CPU is busy.
 
 
 class SilError(RuntimeError):
@@ -72,6 +77,13 @@ def register(p: argparse.ArgumentParser) -> None:
         default=RT_PRIORITY,
         metavar="P",
         help=f"realtime: SCHED_FIFO priority of both processes (default {RT_PRIORITY}; 0 = off)",
+    )
+    p.add_argument(
+        "--cpu",
+        type=int,
+        default=None,
+        metavar="N",
+        help="run both processes on CPU N only (default: any CPU; lockstep is faster on two)",
     )
     p.add_argument("--timeout-s", type=float, default=900.0, help="wall-clock limit of the run")
     p.add_argument(
@@ -154,10 +166,13 @@ def fly(
     plant_extra: list[str] | None = None,
     gcs_forward: tuple[str, int] | None = None,
     rt_priority: int = RT_PRIORITY,
+    cpu: int | None = None,
 ) -> dict[str, Any]:
-    """Fly one SIL docking (see module doc) and return the figures. Raises SilError."""
+    """Fly one SIL docking (see module doc) and return the figures; ``cpu``: run both
+    processes on that CPU only. Raises SilError (ParamError for a CPU not allowed here)."""
     from link.settings import load_settings
 
+    cpus = check_cpu(cpu)
     sets = list(overrides or [])
     if free_ports:
         sets = free_ports_overrides() + sets
@@ -214,7 +229,7 @@ def fly(
     bar = None
     t_start = time.monotonic()
     try:
-        fcs.start()
+        fcs.start(cpus=cpus)
         t_end = time.monotonic() + ready_timeout_s
         while tap.heartbeats == 0:
             if fcs.poll() is not None:
@@ -227,7 +242,7 @@ def fly(
                     f"within {ready_timeout_s:g} s"
                 )
             tap.poll(0.05)
-        plant.start()
+        plant.start(cpus=cpus)
         if progress:
             from tqdm import tqdm
 
@@ -303,6 +318,7 @@ def run(args: argparse.Namespace) -> int:
         from link.params import ParamError
 
         raise ParamError("--rt-priority", f"{args.rt_priority} is not in 0..99 (0 = off)")
+    check_cpu(args.cpu)  # before anything starts
     forward = None
     if args.gcs_forward:
         host, _, port = args.gcs_forward.rpartition(":")
@@ -326,6 +342,7 @@ def run(args: argparse.Namespace) -> int:
             progress=sys.stderr.isatty() and not args.json,
             gcs_forward=forward,
             rt_priority=args.rt_priority,
+            cpu=args.cpu,
         )
     except SilError as exc:
         print(f"aar sil: error: {exc}", file=sys.stderr)

@@ -64,7 +64,10 @@ class Child:
     def stderr_path(self) -> Path:
         return self.log_dir / f"{self.name}.err"
 
-    def start(self, env: dict[str, str] | None = None) -> None:
+    def start(self, env: dict[str, str] | None = None, cpus: set[int] | None = None) -> None:
+        """Start the process; ``cpus``: the CPUs it (and its threads) may run on (default:
+        ours). The affinity is set on the launching thread around the fork, so the child has
+        it from its first instruction."""
         self.log_dir.mkdir(parents=True, exist_ok=True)
         out = open(self.stdout_path, "w")  # noqa: SIM115 (closed in stop())
         err = open(self.stderr_path, "w")  # noqa: SIM115
@@ -73,9 +76,17 @@ class Child:
         full_env.setdefault("PYTHONUNBUFFERED", "1")
         if env:
             full_env.update(env)
-        self.proc = subprocess.Popen(
-            self.argv, stdin=subprocess.DEVNULL, stdout=out, stderr=err, env=full_env
-        )
+        old_cpus = None
+        if cpus is not None:
+            old_cpus = os.sched_getaffinity(0)
+            os.sched_setaffinity(0, cpus)
+        try:
+            self.proc = subprocess.Popen(
+                self.argv, stdin=subprocess.DEVNULL, stdout=out, stderr=err, env=full_env
+            )
+        finally:
+            if old_cpus is not None:
+                os.sched_setaffinity(0, old_cpus)
 
     @property
     def pid(self) -> int:
@@ -183,6 +194,18 @@ def load_link_settings(args: Any) -> Any:
     from link.settings import load_settings
 
     return load_settings(args.settings, overrides=parse_overrides(args.set))
+
+
+def check_cpu(cpu: int | None) -> set[int] | None:
+    """``--cpu N`` -> ``{N}`` if this process may run on CPU N, else ParamError; None -> None."""
+    from link.params import ParamError
+
+    if cpu is None:
+        return None
+    allowed = sorted(os.sched_getaffinity(0))
+    if cpu not in allowed:
+        raise ParamError("--cpu", f"{cpu} is not one of the CPUs allowed here {allowed}")
+    return {cpu}
 
 
 def add_rt_priority_arg(p: Any) -> None:
