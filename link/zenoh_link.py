@@ -26,12 +26,13 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import struct
 import threading
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Literal, Self
+from typing import Any, Literal, Self
 
 import zenoh
 
@@ -263,10 +264,14 @@ class _Subscriber:
         self._version = settings.schema_version
         self._cond = threading.Condition()
         self._received = self._valid = self._malformed = self._wrong_version = 0
-        self._sub = self._session.declare_subscriber(key, self._on_sample)
+        self._sub = self._declare(key)
+
+    def _declare(self, key: str) -> Any:
+        """The zenoh subscriber; here with a callback on zenoh's thread."""
+        return self._session.declare_subscriber(key, self._on_sample)
 
     def _on_sample(self, sample: zenoh.Sample) -> None:
-        # zenoh thread, holding the GIL: copy, stamp, unpack, store; nothing else.
+        # on zenoh's thread (callback) or the caller's (queue): copy, stamp, unpack, store
         rx = time.monotonic_ns()
         data = sample.payload.to_bytes()
         try:
@@ -314,14 +319,48 @@ class _Subscriber:
         self.close()
 
 
+#: samples zenoh queues for a DrogueSubscriber between two looks (the oldest are dropped
+#: beyond it; the FCS looks every step, at 100 Hz, for 50 Hz samples)
+DROGUE_QUEUE = 256
+#: DrogueSubscriber.wait_newer: poll the queue without sleeping this long, then every
+#: DROGUE_POLL_S
+DROGUE_SPIN_S = 0.002
+DROGUE_POLL_S = 0.0002
+
+
 class DrogueSubscriber(_Subscriber):
     """The FCS's side: keeps the latest valid drogue sample (thread-safe) and counts
     malformed and wrong-version samples. ``session=None`` opens (and later closes) a
-    connecting session from ``settings``."""
+    connecting session from ``settings``.
+
+    Samples wait in zenoh's queue (a ring of ``DROGUE_QUEUE``) and are decoded by whoever
+    asks (:meth:`latest`, :meth:`wait_newer`, :attr:`counts`): no Python callback on zenoh's
+    thread, so no hand-over of the interpreter lock between that thread and the FCS loop
+    (measured in lockstep SIL: 0.1-0.15 ms per drogue sample). ``rx_mono_ns`` is therefore
+    the instant the sample was taken from the queue (at most the drogue age)."""
 
     def __init__(self, settings: ZenohSettings, session: zenoh.Session | None = None) -> None:
         self._latest: DrogueSample | None = None
         super().__init__(settings, settings.drogue_key, session)
+
+    def _declare(self, key: str) -> Any:
+        return self._session.declare_subscriber(key, zenoh.handlers.RingChannel(DROGUE_QUEUE))
+
+    def _pump(self) -> bool:
+        """Decode every queued sample; True if there was one."""
+        got = False
+        while True:
+            sample = self._sub.try_recv()
+            if sample is None:
+                return got
+            got = True
+            self._on_sample(sample)
+
+    @property
+    def counts(self) -> SubscriberCounts:
+        with self._cond:
+            self._pump()
+        return super().counts
 
     def _decode(self, data: bytes, rx: int) -> tuple[DrogueState, int, int]:
         st, pub = decode_drogue(data, self._version)
@@ -335,18 +374,27 @@ class DrogueSubscriber(_Subscriber):
     def latest(self) -> DrogueSample | None:
         """The newest valid sample, or None before the first one."""
         with self._cond:
+            self._pump()
             return self._latest
 
     def wait_newer(self, seq: int, timeout_s: float) -> DrogueSample | None:
-        """Wait at most ``timeout_s`` for a sample with ``seq`` greater than ``seq``."""
-        deadline = time.monotonic() + timeout_s
-        with self._cond:
-            while self._latest is None or self._latest.seq <= seq:
-                left = deadline - time.monotonic()
-                if left <= 0.0:
-                    return None
-                self._cond.wait(left)
-            return self._latest
+        """Wait at most ``timeout_s`` for a sample with ``seq`` greater than ``seq`` (polling
+        the queue: without sleeping for the first ``DROGUE_SPIN_S``, then every
+        ``DROGUE_POLL_S``)."""
+        now = time.monotonic()
+        deadline, spin_end = now + timeout_s, now + DROGUE_SPIN_S
+        while True:
+            with self._cond:
+                self._pump()
+                if self._latest is not None and self._latest.seq > seq:
+                    return self._latest
+            now = time.monotonic()
+            if now >= deadline:
+                return None
+            if now >= spin_end:
+                time.sleep(min(DROGUE_POLL_S, deadline - now))
+            else:
+                os.sched_yield()  # zenoh's thread may share our CPU
 
 
 class EventSubscriber(_Subscriber):
