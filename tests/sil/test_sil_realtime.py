@@ -27,12 +27,14 @@ def _check_rate(sil: dict) -> None:
     assert abs(sil["plant_stats"]["loop"]["rate_hz"] - 100.0) < 0.5, sil["plant_stats"]["loop"]
 
 
-#: HIL latency band, loosened from issue 5's 2 ms: the latency is mostly the FCS core step,
-#: and on this 2-vCPU VM that step takes 0.65 ms p50 / 1.0 ms p99 after each 9 ms sleep
-#: against 0.19 / 0.34 ms back to back (in-process, FcsCore alone: the vCPU's caches go cold
-#: while it sleeps); in the SIL the step is 0.75 ms p50 / 1.2-1.8 ms p99, the frame's decode
-#: and the drogue hand-over 0.15 / 0.4 ms, so latency p50 1.0-1.2 ms and p99 1.5-2.9 ms
-#: (aar bench sil, 10 runs). 3 ms keeps issue 5's intent (well inside one 10 ms period).
+#: HIL latency band, loosened from issue 5's 2 ms: the latency is mostly the FCS step, and on
+#: this 2-vCPU VM the step after each 9 ms sleep is ~4x the back-to-back one (the vCPU's
+#: caches go cold while it sleeps): FCS execution 0.46-0.58 ms p50 / 0.79-1.37 ms p99 in the
+#: realtime SIL against 0.13-0.15 ms p50 in lockstep. With both shells busy-polling for the
+#: frame and no zenoh callback in the FCS loop, latency is p50 0.71-0.87 ms, p99 1.33-1.91 ms
+#: (aar bench sil, 5 runs, quiet machine): under 2 ms every time, but by 5 % at worst, and an
+#: outside load has put p99 at 3.5 ms before. 3 ms keeps issue 5's intent (well inside one
+#: 10 ms period) on a loaded CI machine.
 LATENCY_P99_MS = 3.0
 
 
