@@ -308,7 +308,7 @@ class _Subscriber:
         return self._session
 
     def close(self) -> None:
-        self._sub.undeclare()  # type: ignore[no-untyped-call]
+        self._sub.undeclare()
         if self._own:
             self._session.close()  # type: ignore[no-untyped-call]
 
