@@ -32,11 +32,9 @@ MAV_TYPE_HELICOPTER = 4  # common.xml MAV_TYPE
 MAV_AUTOPILOT_GENERIC = 0  # common.xml MAV_AUTOPILOT
 
 
-@pytest.mark.skipif(
-    MAVPROXY is None,
-    reason="MAVProxy is not installed (make install: pip install --no-deps mavproxy)",
-)
 def test_mavproxy_detects_the_helicopter_and_lists_its_parameters(tmp_path, ports) -> None:
+    # a real ground station is part of the harness: missing it is a failure, not a skip
+    assert MAVPROXY is not None, "MAVProxy missing: make install (pip install --no-deps mavproxy)"
     from fcs.params import load_params
     from link.mavlink_codec import Heartbeat, MavlinkDecoder
     from link.udp import UdpEndpoint
