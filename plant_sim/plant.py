@@ -228,6 +228,19 @@ def full_deriv(
 
 
 @njit(cache=True)
+def _stage(t, x, xh, a, kx, kh, xs, hs, u, out_x, out_h, dg, hdg, args, packs):
+    """One RK4 stage: the derivative at (x + a kx, xh + a kh), kx passed as xdot_prev."""
+    for i in range(x.shape[0]):
+        xs[i] = x[i] + a * kx[i]
+    for i in range(xh.shape[0]):
+        hs[i] = xh[i] + a * kh[i]
+    cfg, tp, wind_steady, r_pts_B = args
+    ws, heli_packed, hose_packed, wind_packed = packs
+    full_deriv(t, xs, hs, u, kx, cfg, tp, wind_steady, r_pts_B, out_x, out_h, dg, hdg, ws,
+               heli_packed, hose_packed, wind_packed)  # fmt: skip
+
+
+@njit(cache=True)
 def full_rk4_steps(
     t0,
     dt,
@@ -270,76 +283,12 @@ def full_rk4_steps(
     n = p_nodes.shape[0] - 1
     h2 = 0.5 * dt
     t = t0
+    args = (cfg, tp, wind_steady, r_pts_B)
+    packs = (ws, heli_packed, hose_packed, wind_packed)
     for s in range(n_steps):
-        for i in range(nx):
-            xs[i] = x[i] + h2 * k1x[i]
-        for i in range(nh):
-            hs[i] = xh[i] + h2 * k1h[i]
-        full_deriv(
-            t + h2,
-            xs,
-            hs,
-            u,
-            k1x,
-            cfg,
-            tp,
-            wind_steady,
-            r_pts_B,
-            k2x,
-            k2h,
-            dg,
-            hdg,
-            ws,
-            heli_packed,
-            hose_packed,
-            wind_packed,
-        )
-        for i in range(nx):
-            xs[i] = x[i] + h2 * k2x[i]
-        for i in range(nh):
-            hs[i] = xh[i] + h2 * k2h[i]
-        full_deriv(
-            t + h2,
-            xs,
-            hs,
-            u,
-            k2x,
-            cfg,
-            tp,
-            wind_steady,
-            r_pts_B,
-            k3x,
-            k3h,
-            dg,
-            hdg,
-            ws,
-            heli_packed,
-            hose_packed,
-            wind_packed,
-        )
-        for i in range(nx):
-            xs[i] = x[i] + dt * k3x[i]
-        for i in range(nh):
-            hs[i] = xh[i] + dt * k3h[i]
-        full_deriv(
-            t + dt,
-            xs,
-            hs,
-            u,
-            k3x,
-            cfg,
-            tp,
-            wind_steady,
-            r_pts_B,
-            k4x,
-            k4h,
-            dg,
-            hdg,
-            ws,
-            heli_packed,
-            hose_packed,
-            wind_packed,
-        )
+        _stage(t + h2, x, xh, h2, k1x, k1h, xs, hs, u, k2x, k2h, dg, hdg, args, packs)
+        _stage(t + h2, x, xh, h2, k2x, k2h, xs, hs, u, k3x, k3h, dg, hdg, args, packs)
+        _stage(t + dt, x, xh, dt, k3x, k3h, xs, hs, u, k4x, k4h, dg, hdg, args, packs)
         for i in range(nx):
             x[i] += dt / 6.0 * (k1x[i] + 2.0 * k2x[i] + 2.0 * k3x[i] + k4x[i])
         for i in range(nh):
@@ -348,25 +297,8 @@ def full_rk4_steps(
         x[S.IAZ] = az if az >= 0.0 else az + _TWO_PI
         t = t0 + (s + 1) * dt
         # first stage of the next step = derivative at the new state (k4 as the previous)
-        full_deriv(
-            t,
-            x,
-            xh,
-            u,
-            k4x,
-            cfg,
-            tp,
-            wind_steady,
-            r_pts_B,
-            k1x,
-            k1h,
-            dg,
-            hdg,
-            ws,
-            heli_packed,
-            hose_packed,
-            wind_packed,
-        )
+        full_deriv(t, x, xh, u, k4x, cfg, tp, wind_steady, r_pts_B, k1x, k1h, dg, hdg, ws,
+                   heli_packed, hose_packed, wind_packed)  # fmt: skip
         # record: probe tip (c holds C_NB at the new state after full_deriv)
         rec[s, 0] = t
         om0, om1, om2 = x[S.IP], x[S.IQ], x[S.IR]
