@@ -30,10 +30,11 @@ The acceleration-dependent rotor loads take the previous stage's derivative
 (``uh60.model`` docstring).
 
 Start (DESIGN.md, "The paper's scenario"): the hose at its static equilibrium in the run's
-steady air; the helicopter trimmed at the tanker's true airspeed, its air-relative velocity
-along the tanker's (both crab into the crosswind and hold the northbound track), its probe
+steady air (crosswind and tanker wake); the helicopter trimmed in formation -- in the air it
+flies through at its hub, fuselage and tail (crosswind and wake), at the tanker's ground
+velocity, so both crab into the crosswind and hold the northbound track -- with its probe
 tip ``start_gap_m`` behind the drogue along the track, then offset by the run's delta0 on
-each axis.
+each axis (``PlantCore.reset``).
 """
 
 from __future__ import annotations
