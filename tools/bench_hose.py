@@ -141,6 +141,13 @@ def setup(scenario_name: str = "kc130j-110kt", seed: int = 1, duration_s: float 
     )
 
 
+def fly(s: dict, x: np.ndarray, dt: float, n: int, log: np.ndarray) -> None:
+    """Advance the hose state ``x`` (in place) ``n`` RK4 steps from t = 0 with the packed
+    arrays of :func:`setup` ``s``; the drogue position goes into ``log`` (n, 3)."""
+    run_hose(x, 0.0, dt, n, s["tp"], s["wind_steady"], s["rho"], s["nu"], s["heli"], s["wp"],
+             s["grid"], s["sc"], s["lengths"], s["hp"], s["work3"], s["work1"], log)  # fmt: skip
+
+
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seconds", type=float_in("seconds", 0.1, 36000.0), default=60.0)
     p.add_argument("--json", action="store_true")
@@ -152,45 +159,9 @@ def run(args: argparse.Namespace) -> int:
     s = setup(duration_s=args.seconds)
     log = np.zeros((max(n, 1), 3))
     warm = s["x"].copy()
-    run_hose(
-        warm,
-        0.0,
-        dt,
-        2,
-        s["tp"],
-        s["wind_steady"],
-        s["rho"],
-        s["nu"],
-        s["heli"],
-        s["wp"],
-        s["grid"],
-        s["sc"],
-        s["lengths"],
-        s["hp"],
-        s["work3"],
-        s["work1"],
-        log,
-    )
+    fly(s, warm, dt, 2, log)
     t0 = time.perf_counter()
-    run_hose(
-        s["x"],
-        0.0,
-        dt,
-        n,
-        s["tp"],
-        s["wind_steady"],
-        s["rho"],
-        s["nu"],
-        s["heli"],
-        s["wp"],
-        s["grid"],
-        s["sc"],
-        s["lengths"],
-        s["hp"],
-        s["work3"],
-        s["work1"],
-        log,
-    )
+    fly(s, s["x"], dt, n, log)
     wall = time.perf_counter() - t0
     sim = n * dt
     out = {

@@ -279,31 +279,13 @@ def test_turbulent_run_stays_taut_and_bounded():
     # 30 s of light Dryden turbulence + wake at 200 Hz RK4 (the benchmark's set-up): the
     # drogue RMS must be of the order drogue.md §9 B gives for light turbulence with the
     # tanker fixed (0.65 / 1.1 / 1.1 m, "upper-bound-style"): between 0.05 and 3 m per axis.
-    from tools.bench_hose import run_hose, setup
+    from tools.bench_hose import fly, setup
 
     s = setup(duration_s=30.0, seed=3)
     n = 6000
     log = np.zeros((n, 3))
     x = s["x"]
-    run_hose(
-        x,
-        0.0,
-        0.005,
-        n,
-        s["tp"],
-        s["wind_steady"],
-        s["rho"],
-        s["nu"],
-        s["heli"],
-        s["wp"],
-        s["grid"],
-        s["sc"],
-        s["lengths"],
-        s["hp"],
-        s["work3"],
-        s["work1"],
-        log,
-    )
+    fly(s, x, 0.005, n, log)
     assert np.all(np.isfinite(log))
     rms = log.std(axis=0)
     assert np.all((rms > 0.05) & (rms < 3.0))
