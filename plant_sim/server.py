@@ -208,9 +208,10 @@ class PlantServer:
             data = self.hil.recv(0.0)
         return out
 
-    def _accept(self, cmd: ActuatorCommand, rx_ns: int, step: int) -> bool:
-        """True if ``cmd`` answers ``step``; records its latency. Others are stale."""
-        if cmd.step != step or cmd.time_us != self._expected_time_us:
+    def _accept(self, cmd: ActuatorCommand, rx_ns: int, step: int, *, taken: bool) -> bool:
+        """True if ``cmd`` answers ``step`` and that step has not been ``taken`` (answered)
+        already; records its latency. Others (repeats included) are counted stale."""
+        if taken or cmd.step != step or cmd.time_us != self._expected_time_us:
             self.stale_frames += 1
             return False
         sent = self._sent_ns.pop(step, None)
@@ -258,7 +259,7 @@ class PlantServer:
                         f"FCS dead: no actuator frame for step {own.step} {what} {limit:g} s"
                     )
                 for c, rx in self._frames(min(left, self.resend_s / 2), self.spin_s):
-                    if cmd is None and self._accept(c, rx, own.step):
+                    if self._accept(c, rx, own.step, taken=cmd is not None):
                         cmd = c
                 if cmd is None and time.monotonic() - t_sent >= self.resend_s:
                     # no answer yet: send the same frame again (freewheel at start-up; later
@@ -293,7 +294,7 @@ class PlantServer:
             t_resend = time.monotonic() + self.resend_s
             while cmd is None and time.monotonic() < t_resend:
                 for c, rx in self._frames(self.resend_s / 4):
-                    if cmd is None and self._accept(c, rx, own.step):
+                    if self._accept(c, rx, own.step, taken=cmd is not None):
                         cmd = c
         if cmd is None:
             return
@@ -347,7 +348,7 @@ class PlantServer:
                     time.sleep(left / NS_PER_S)
                     continue
                 for c, rx in self._frames(left / NS_PER_S, self.rt_spin_s):
-                    if not ready and self._accept(c, rx, own.step):
+                    if self._accept(c, rx, own.step, taken=ready):
                         last_cmd = c
                         own, drogue, ev = self.core.step(c)
                         self.steps += 1

@@ -27,64 +27,98 @@ from tools.sil_cmd import fly
 pytestmark = pytest.mark.sil
 
 
-def _pester(stop: threading.Event, ports: list[str], sent: list[int], events: list) -> None:
-    """Until ``stop``: actuator frames for steps the plant has already passed (it publishes
-    the drogue state of step k only after stepping on the answer to k - 1) and for a step
-    far ahead, plus garbage datagrams, at both HIL ports."""
+def _endpoints(ports: list[str]):
     from link.mavlink_codec import MavlinkEncoder
-    from link.messages import ActuatorCommand
     from link.settings import load_settings
-    from link.udp import UdpEndpoint
-    from link.zenoh_link import DrogueSubscriber, EventSubscriber
     from tools.sil_launch import parse_overrides
 
     s = load_settings(overrides=parse_overrides(ports))
-    plant, fcs = s.mavlink.plant_addr, s.mavlink.fcs_addr
     enc = MavlinkEncoder(s.mavlink.fcs_system_id, s.mavlink.fcs_component_id)  # posing as it
-    ahead = ActuatorCommand(10**10, 10**6, 0.0, 100.0, 0.0, 100.0, 0.0)
+    return s, enc
+
+
+def _pester_blind(stop: threading.Event, ports: list[str], sent: list[int]) -> None:
+    """Until ``stop``, with no zenoh (so from before the plant binds its port): an actuator
+    frame for a step far ahead, and garbage datagrams, at both HIL ports. The plant binds
+    its HIL port before it trims, so these reach it on any host, however slow."""
+    from link.messages import ActuatorCommand
+    from link.udp import UdpEndpoint
+
+    s, enc = _endpoints(ports)
+    ahead = enc.actuators(ActuatorCommand(10**10, 10**6, 0.0, 100.0, 0.0, 100.0, 0.0))
+    n = 0
     with UdpEndpoint() as ep:
-        while not stop.is_set() and not wait_tcp_listening(s.zenoh.tanker_listen, stop, 0.05):
-            ep.send_to(enc.actuators(ahead), plant)
-            ep.send_to(bytes(range(256)), fcs)
-    with UdpEndpoint() as ep, DrogueSubscriber(s.zenoh) as sub, EventSubscriber(s.zenoh) as evs:
-        k = 0
         while not stop.is_set():
-            latest = sub.latest()
-            ep.send_to(enc.actuators(ahead), plant)
-            if latest is not None and latest.state.time_us >= 20_000:
-                passed = latest.state.time_us // 10_000 - 1
-                for step in (passed, passed - 1):
-                    cmd = ActuatorCommand(step * 10_000, step, 0.0, 100.0, 0.0, 100.0, 0.0)
-                    ep.send_to(enc.actuators(cmd), plant)
-                k += 1
-            ep.send_to(b"\xfd\x09garbage" * 3, plant)
-            ep.send_to(bytes(range(256)), fcs)
+            ep.send_to(ahead, s.mavlink.plant_addr)
+            ep.send_to(b"\xfd\x09garbage" * 3, s.mavlink.plant_addr)
+            ep.send_to(bytes(range(256)), s.mavlink.fcs_addr)
+            n += 1
             time.sleep(0.005)
-        sent.append(k)
-        evs.wait_count(1, 2.0)
-        events.extend(evs.events())
+    sent.append(n)
+
+
+def _pester_passed(stop: threading.Event, ports: list[str], sent: list[int], events: list) -> None:
+    """Until ``stop``: actuator frames for the two steps the plant has just passed (it
+    publishes the drogue state of step k only after stepping on the answer to k - 1), read
+    off the tanker's zenoh stream. Its session opens once the tanker listens; on a loaded
+    host that can take longer than the whole (short) lockstep flight, so the test does not
+    count on these frames arriving in time (the blind pester's do)."""
+    import zenoh
+
+    from link.messages import ActuatorCommand
+    from link.udp import UdpEndpoint
+    from link.zenoh_link import DrogueSubscriber, EventSubscriber, open_session
+
+    s, enc = _endpoints(ports)
+    if not wait_tcp_listening(s.zenoh.tanker_listen, stop, 120.0):
+        sent.append(0)
+        return
+    session: zenoh.Session = open_session(s.zenoh, "connect")  # one session for both
+    try:
+        with (
+            UdpEndpoint() as ep,
+            DrogueSubscriber(s.zenoh, session) as sub,
+            EventSubscriber(s.zenoh, session) as evs,
+        ):
+            k = 0
+            while not stop.is_set():
+                latest = sub.latest()
+                if latest is not None and latest.state.time_us >= 20_000:
+                    passed = latest.state.time_us // 10_000 - 1
+                    for step in (passed, passed - 1):
+                        cmd = ActuatorCommand(step * 10_000, step, 0.0, 100.0, 0.0, 100.0, 0.0)
+                        ep.send_to(enc.actuators(cmd), s.mavlink.plant_addr)
+                    k += 1
+                time.sleep(0.005)
+            sent.append(k)
+            evs.wait_count(1, 2.0)
+            events.extend(evs.events())
+    finally:
+        session.close()
 
 
 def test_lockstep_docking_error_equals_in_process(tmp_path, ports) -> None:
     stop = threading.Event()
-    sent: list[int] = []
+    blind: list[int] = []
+    passed: list[int] = []
     events: list = []
-    pest = threading.Thread(
-        target=_pester,
-        args=(stop, ports, sent, events),
-        daemon=True,
-    )
-    pest.start()
+    pesters = [
+        threading.Thread(target=_pester_blind, args=(stop, ports, blind), daemon=True),
+        threading.Thread(target=_pester_passed, args=(stop, ports, passed, events), daemon=True),
+    ]
+    for t in pesters:
+        t.start()
     try:
         sil = fly("lockstep", "probe", SEED, overrides=ports, log_dir=tmp_path, timeout_s=240.0)
     finally:
         stop.set()
-        pest.join(5.0)
+        for t in pesters:
+            t.join(5.0)
     ref = fly_docking(draw_run(SEED, 0), "probe", record=False)
     ps = sil["plant_stats"]
     assert ps["judged"], ps["exit_reason"]
     # the stale frames were seen and dropped, never stepped on
-    assert sent[0] > 0 and ps["stale_frames"] > 0
+    assert blind[0] > 0 and passed and ps["stale_frames"] > 0
     assert ps["hil_decoder"]["garbage_bytes"] > 0
     assert sil["fcs_stats"]["hil_decoder"]["garbage_bytes"] > 0
     # DESIGN.md: the same docking error within 1 mm; the only difference is the float32
