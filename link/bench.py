@@ -1,7 +1,8 @@
 """Link benchmarks: codec cost per own-ship datagram and zenoh one-way latency.
 
 ``python -m link.bench codec [--n N]`` and ``python -m link.bench zenoh [--n N] [--hz HZ]
-[--same-process]``, JSON on stdout. Same ``register(p)`` / ``run(args)`` shape as the
+[--same-process] [--json]``: a few lines of figures, or all of them as one JSON object
+with ``--json``. Same ``register(p)`` / ``run(args)`` shape as the
 ``aar bench`` targets, so ``tools/bench_cmd.py`` can list it as ``link``.
 
 The zenoh figure is publisher -> subscriber callback, one way, measured with the shared
@@ -162,18 +163,40 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--hz", type=int, default=200, help="zenoh publish rate (default 200)")
     p.add_argument("--same-process", action="store_true", help="zenoh subscriber in this process")
     p.add_argument("--no-express", action="store_true", help="zenoh batching on (express off)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.n < 1 or args.hz < 1:
-        print("link.bench: --n and --hz must be positive", file=sys.stderr)
-        return 2
+    for name in ("n", "hz"):
+        if getattr(args, name) < 1:
+            print(f"aar bench link: error: --{name}: must be positive", file=sys.stderr)
+            return 2
     if args.what == "codec":
         res = bench_codec(args.n)
     else:
         res = bench_zenoh(args.n, args.hz, args.same_process, not args.no_express)
-    print(json.dumps(res, indent=2))
+    if getattr(args, "json", False):
+        print(json.dumps(res, indent=2))
+    else:
+        print(_summary(args.what, res))
     return 0
+
+
+def _summary(what: str, res: dict[str, Any]) -> str:
+    """The figures of ``res`` in a few lines (``--json`` prints them all)."""
+    if what == "codec":
+        return "\n".join(
+            f"{name}: {r['bytes']} B, encode {r['encode_us_p50']:.1f} us, decode "
+            f"{r['decode_us_p50']:.1f} us (p50); encode+decode p99 "
+            f"{r['encode_decode_us_p99']:.1f} us"
+            for name, r in res.items()
+            if isinstance(r, dict)
+        )
+    return (
+        f"zenoh drogue sample, {res['processes']} process(es) at {res['rate_hz']} Hz: one-way "
+        f"p50 {res['one_way_us_p50']} us, p99 {res['one_way_us_p99']} us, "
+        f"max {res['one_way_us_max']} us"
+    )
 
 
 if __name__ == "__main__":
