@@ -18,14 +18,16 @@ import argparse
 import math
 import time
 
-from tools.common import print_json
+from tools.common import int_at_least, print_json
 
 HELP = "in-process closed loop of one docking, timed by part"
 
 
 def register(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
-    p.add_argument("--index", type=int, default=0, help="run index (default 0)")
+    p.add_argument("--seed", type=int_at_least("seed", 0), default=0, help="root seed (default 0)")
+    p.add_argument(
+        "--index", type=int_at_least("index", 0), default=0, help="run index (default 0)"
+    )
     p.add_argument("--controller", default="probe", help="standard or probe (default probe)")
     p.add_argument(
         "--repeat",
@@ -107,9 +109,6 @@ def run(args: argparse.Namespace) -> int:
             f"aar bench loop: error: controller: unknown {args.controller!r} "
             f"(known: {', '.join(CONTROLLERS)})"
         )
-        return 2
-    if args.index < 0:
-        print("aar bench loop: error: index: must be >= 0")
         return 2
     if args.repeat < 1:
         print("aar bench loop: error: repeat: must be >= 1")

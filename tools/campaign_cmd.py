@@ -16,23 +16,9 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from tools.common import print_json
+from tools.common import int_at_least, print_json
 
 HELP = "Monte-Carlo docking campaign (Table I)"
-
-
-def _int_at_least(name: str, lo: int) -> Callable[[str], int]:
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name}: not an integer: {text!r}") from None
-        if value < lo:
-            raise argparse.ArgumentTypeError(f"{name}: must be >= {lo}, got {value}")
-        return value
-
-    parse.__name__ = name
-    return parse
 
 
 def _controllers(text: str) -> tuple[str, ...]:
@@ -76,13 +62,13 @@ def _pct(x: float | None) -> str:
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--runs",
-        type=_int_at_least("runs", 1),
+        type=int_at_least("runs", 1),
         default=50,
         help="runs per controller (default 50, as in Table I)",
     )
     p.add_argument(
         "--seed",
-        type=_int_at_least("seed", 0),
+        type=int_at_least("seed", 0),
         default=0,
         help="root seed; run i is plant_sim.runs.draw_run(seed, i)",
     )
@@ -94,7 +80,7 @@ def register(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--workers",
-        type=_int_at_least("workers", 1),
+        type=int_at_least("workers", 1),
         default=None,
         help="worker processes (default: one per core)",
     )

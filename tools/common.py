@@ -56,6 +56,22 @@ def float_in(name: str, lo: float | None, hi: float | None):  # noqa: ANN201
     return parse
 
 
+def int_at_least(name: str, lo: int):  # noqa: ANN201
+    """argparse type: an integer >= ``lo``; a bad value is one line naming ``name``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}: not an integer: {text!r}") from None
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"{name}: must be >= {lo}, got {value}")
+        return value
+
+    parse.__name__ = name
+    return parse
+
+
 def float_list(name: str, n: int | None = None):  # noqa: ANN201
     """argparse type: comma-separated floats (exactly ``n`` of them if given)."""
 

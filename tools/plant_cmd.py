@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tools.common import float_in
+from tools.common import float_in, int_at_least
 from tools.sil_launch import (
     add_rt_priority_arg,
     add_settings_args,
@@ -21,8 +21,12 @@ HELP = "run the plant process (MAVLink + zenoh)"
 
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
-    p.add_argument("--seed", type=int, default=0, help="root seed (run 0 of the campaign)")
-    p.add_argument("--run", type=int, default=0, help="run index within the seed")
+    p.add_argument(
+        "--seed", type=int_at_least("seed", 0), default=0, help="root seed (run 0 of the campaign)"
+    )
+    p.add_argument(
+        "--run", type=int_at_least("run", 0), default=0, help="run index within the seed"
+    )
     p.add_argument(
         "--max-sim-s",
         type=float_in("--max-sim-s", 1.0, 3600.0),

@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from tools.common import print_json
+from tools.common import int_at_least, print_json
 from tools.sil_launch import (
     Child,
     aar_argv,
@@ -61,7 +61,9 @@ class SilError(RuntimeError):
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
     p.add_argument("--controller", choices=("standard", "probe"), default="probe")
-    p.add_argument("--seed", type=int, default=0, help="root seed (run 0 of the campaign)")
+    p.add_argument(
+        "--seed", type=int_at_least("seed", 0), default=0, help="root seed (run 0 of the campaign)"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument(
         "--tlog",
