@@ -263,8 +263,17 @@ def load_scenario_file(path: str | Path, name: str | None = None) -> Scenario:
 
 
 def load_scenario(name: str) -> Scenario:
-    """Load a shipped scenario by name; an unknown name raises ParamError listing them."""
+    """Load a shipped scenario by name, or a scenario file of one's own by its path (a name
+    ending in ``.toml``: copy a shipped one, ``aar drogue --scenario PATH`` checks it). An
+    unknown name raises ParamError listing the shipped ones."""
+    if name.endswith(".toml"):
+        if not Path(name).is_file():
+            raise ParamError("scenario", f"{name}: file not found")
+        return load_scenario_file(name)
     known = known_scenarios()
     if name not in known:
-        raise ParamError("scenario", f"unknown scenario {name!r} (known: {', '.join(known)})")
+        raise ParamError(
+            "scenario",
+            f"unknown scenario {name!r} (known: {', '.join(known)}; or a path to a .toml file)",
+        )
     return load_scenario_file(_scenario_dir() / f"{name}.toml", name)

@@ -391,6 +391,7 @@ def build_manifest(cfg: CampaignConfig, draws: Sequence[RunDraw], workers: int) 
             "options": to_jsonable(cfg.options),
             "kp_diag": list(_kp_diag(cfg.options)),
             "success_error_m": SUCCESS_ERROR_M,
+            "scenario_resolved": resolved_scenario(cfg.options),
         },
         "draws": [dataclasses.asdict(d) for d in draws],
         "git_revision": git_revision(),
@@ -398,6 +399,17 @@ def build_manifest(cfg: CampaignConfig, draws: Sequence[RunDraw], workers: int) 
         "versions": package_versions(),
         "start_time_utc": datetime.now(UTC).isoformat(timespec="seconds"),
     }
+
+
+def resolved_scenario(options: dict[str, Any]) -> dict[str, Any]:
+    """Every parameter of the scenario the runs fly (the runner's ``scenario`` option, else
+    the plant's default), as loaded: a campaign reads back whole even if a scenario file
+    changes later, and ``--resume`` refuses one that changed in between."""
+    from plant_sim.plant import PlantConfig
+    from plant_sim.scenario import load_scenario
+
+    name = options.get("scenario") or PlantConfig().scenario
+    return dict(to_jsonable(dataclasses.asdict(load_scenario(str(name)))))
 
 
 def _kp_diag(options: dict[str, Any]) -> tuple[float, float, float]:
@@ -447,6 +459,10 @@ def validate(cfg: CampaignConfig) -> None:
             raise ParamError("seed", f"{cfg.seed} differs from the campaign's {old.get('seed')}")
         if old.get("options") != to_jsonable(cfg.options):
             raise ParamError("options", "differ from the campaign's; resume with the same ones")
+        if "scenario_resolved" in old and old["scenario_resolved"] != to_jsonable(
+            resolved_scenario(cfg.options)
+        ):
+            raise ParamError("scenario", "its parameters changed since the campaign started")
 
 
 def collect(out: Path, cfg: CampaignConfig) -> list[dict[str, Any]]:

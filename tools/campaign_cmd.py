@@ -98,7 +98,8 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--scenario",
         default=None,
-        help="plant scenario (default: paper; see aar drogue --help for the shipped ones)",
+        help="plant scenario: a shipped name (paper, kc130j-110kt, rflysim-15m) or the path "
+        "of a .toml file (default: paper)",
     )
     p.add_argument(
         "--runner",

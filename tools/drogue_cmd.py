@@ -16,7 +16,9 @@ HELP = "hose-drogue static equilibrium and lowest modes"
 
 
 def register(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--scenario", default="kc130j-110kt", help="scenario name")
+    p.add_argument(
+        "--scenario", default="kc130j-110kt", help="a shipped scenario name or a .toml path"
+    )
     p.add_argument("--scenario-file", default=None, help="a scenario TOML instead of a name")
     p.add_argument("--speed-kt", type=float_in("speed_kt", 40.0, 400.0), default=None)
     p.add_argument("--crosswind-kt", type=float_in("crosswind_kt", -50.0, 50.0), default=None)

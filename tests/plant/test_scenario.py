@@ -55,6 +55,17 @@ def test_unknown_scenario_lists_known():
     assert "rflysim-15m" in str(ei.value) and "kc130j-110kt" in str(ei.value)
 
 
+def test_scenario_by_path(tmp_path):
+    # a file of one's own, by path: the same loader as the shipped ones, named by its stem
+    p = tmp_path / "gusty.toml"
+    p.write_text("[wind.turbulence]\nenabled = true\nseverity = 'moderate'\n")
+    sc = load_scenario(str(p))
+    assert sc.name == "gusty" and sc.wind.turbulence.severity == "moderate"
+    with pytest.raises(ParamError) as ei:
+        load_scenario(str(tmp_path / "missing.toml"))
+    assert ei.value.field == "scenario" and "not found" in str(ei.value)
+
+
 def test_cli_bad_input_exits_2(capsys):
     assert main(["drogue", "--scenario", "nope", "--json"]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -321,3 +321,25 @@ def test_bad_arguments_exit_2_with_one_line(args: list[str], field: str, tmp_pat
     assert len(lines) == 1 and field in lines[0], res.stderr
     assert "Traceback" not in res.stderr
     assert not (tmp_path / "c").exists()
+
+
+def test_manifest_holds_the_scenario_and_resume_refuses_a_changed_one(tmp_path: Path) -> None:
+    import shutil
+
+    from plant_sim.scenario import _scenario_dir
+
+    mine = tmp_path / "mine.toml"  # a scenario file of one's own, by path
+    shutil.copy(_scenario_dir() / "paper.toml", mine)
+    out = tmp_path / "c"
+    cfg = _cfg(out, runs=2, options={"scenario": str(mine)})
+    run_campaign(cfg, progress=False)
+    man = json.loads((out / "manifest.json").read_text())["parameters"]
+    assert man["scenario_resolved"]["wind"]["crosswind_kt"] == 0.0
+    assert man["scenario_resolved"]["tanker"]["tas_kt"] == 110.0
+    text = mine.read_text().replace("crosswind_kt = 0.0", "crosswind_kt = 3.0", 1)
+    assert text != mine.read_text()
+    mine.write_text(text)
+    with pytest.raises(ValueError, match="^scenario: .*changed"):
+        run_campaign(
+            _cfg(out, runs=2, options={"scenario": str(mine)}, resume=True), progress=False
+        )
