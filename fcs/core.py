@@ -49,14 +49,8 @@ from typing import Any
 
 import numpy as np
 
-from fcs.inner_loop import (
-    InnerCommand,
-    InnerState,
-    airspeed_kt,
-    inner_reset,
-    inner_step,
-)
-from fcs.outer_loop import G_M_S2, OuterCommand, closure_error, outer_command
+from fcs.inner_loop import InnerState, airspeed_kt, inner_law, inner_reset
+from fcs.outer_loop import G_M_S2, OuterCommand, outer_command
 from fcs.params import FcsParams, load_params
 from fcs.planner import (
     ApproachSegment,
@@ -65,18 +59,13 @@ from fcs.planner import (
     HoldSegment,
     Segment,
     backoff_duration_s,
-    reference,
 )
-from fcs.probe import cross3, rot_body_to_ned
+from fcs.probe import rot_body_to_ned
 from fcs.schedule import Schedule
 from link.messages import ActuatorCommand, DrogueState, OwnShipState, RefuelPhase
 
 Vec3 = tuple[float, float, float]
 _ZERO3: Vec3 = (0.0, 0.0, 0.0)
-
-
-_ZERO_ARR = np.zeros(3)
-_ZERO_ARR.flags.writeable = False
 
 
 def _t3(a: Any) -> Vec3:
@@ -87,6 +76,11 @@ def _t3(a: Any) -> Vec3:
 
 def _rdd_xbar(R: np.ndarray, w: Vec3, wd: Vec3, xbar: Vec3) -> Vec3:
     """R'' xbar = R ([wd]x + [w]x [w]x) xbar (fcs.probe.rot_ddot), in scalars."""
+    return _rdd_xbar_rows(R.tolist(), w, wd, xbar)
+
+
+def _rdd_xbar_rows(r: Any, w: Vec3, wd: Vec3, xbar: Vec3) -> Vec3:
+    """``_rdd_xbar`` with R given by its rows (``r[i][j]``, any nested sequence)."""
     w0, w1, w2 = w
     d0, d1, d2 = wd
     b0, b1, b2 = xbar
@@ -94,7 +88,6 @@ def _rdd_xbar(R: np.ndarray, w: Vec3, wd: Vec3, xbar: Vec3) -> Vec3:
     v0 = (d1 * b2 - d2 * b1) + (w1 * c2 - w2 * c1)
     v1 = (d2 * b0 - d0 * b2) + (w2 * c0 - w0 * c2)
     v2 = (d0 * b1 - d1 * b0) + (w0 * c1 - w1 * c0)
-    r = R.tolist()
     return (
         r[0][0] * v0 + r[0][1] * v1 + r[0][2] * v2,
         r[1][0] * v0 + r[1][1] * v1 + r[1][2] * v2,
@@ -107,12 +100,14 @@ class _Consts:
     """What the step needs of one parameter set, converted once."""
 
     params: FcsParams
-    xbar: np.ndarray
-    xbar3: Vec3
-    kp: np.ndarray
-    kd: np.ndarray
+    xbar: Vec3
+    kp: Vec3
+    kd: Vec3
     kd_z: float
     tilt_rad: float
+    max_zddot: float
+    drogue_timeout_s: float
+    probe_law: bool  # outer.controller == "probe"
 
 
 @dataclass(frozen=True, slots=True)
@@ -175,11 +170,45 @@ class FcsState:
     pending: tuple[str, ...] = ()
 
 
+def _advance(
+    st: FcsState,
+    inner: InnerState,
+    drogue: DrogueState | None,
+    theta_bar_rad: float,
+    phi_bar_rad: float,
+    last_c_PD_N_m: Vec3 | None,
+    last_omega_B_rad_s: Vec3,
+    last_time_us: int,
+) -> FcsState:
+    """``replace(st, ...)`` of the fields every step changes, as one constructor call with
+    every field named (``dataclasses.replace`` costs ~4 us, this ~2.5 us; the equivalence
+    test checks that it carries every other field over)."""
+    return FcsState(
+        phase=st.phase,
+        engaged=st.engaged,
+        inner=inner,
+        theta_bar_rad=theta_bar_rad,
+        phi_bar_rad=phi_bar_rad,
+        euler_ref_rad=st.euler_ref_rad,
+        segment=st.segment,
+        drogue_plan=st.drogue_plan,
+        c_hold_N_m=st.c_hold_N_m,
+        drogue=drogue,
+        t_arm_s=st.t_arm_s,
+        auto_armed=st.auto_armed,
+        auto_approached=st.auto_approached,
+        contact_error_m=st.contact_error_m,
+        last_omega_B_rad_s=last_omega_B_rad_s,
+        last_time_us=last_time_us,
+        last_c_PD_N_m=last_c_PD_N_m,
+        pending=st.pending,
+    )
+
+
 @dataclass(frozen=True, slots=True)
 class _Drogue:
-    p: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
+    p: Vec3
+    v: Vec3
     age_s: float
 
 
@@ -196,7 +225,7 @@ class FcsCore:
         self.schedule = Schedule.load() if schedule is None else schedule
         self.state = FcsState() if state is None else state
         self._kc: _Consts | None = None
-        self._xbar_ref: tuple[tuple[Vec3, int], np.ndarray] | None = None
+        self._xbar_ref: tuple[tuple[Vec3, Vec3], Vec3] | None = None
 
     # ------------------------------------------------------------------ commands
     def arm(self) -> bool:
@@ -236,88 +265,126 @@ class FcsCore:
     ) -> tuple[ActuatorCommand, FcsTelemetry]:
         """One FCS cycle at ``own.time_us`` (see module doc).
 
-        Hot path (100 Hz in every loop that flies the FCS): the state is rebuilt once per
-        step (``dataclasses.replace`` costs ~4 us a call), the 3-vector algebra of the
-        telemetry is written out in scalars, and the gain vectors are converted once per
-        parameter set."""
+        Hot path (100 Hz in every loop that flies the FCS): all of it in Python floats and
+        tuples (numpy costs ~1 us per call on a 3-vector; the planner's ``at_tuple``, the
+        packed schedule ``Schedule.packed_at`` and the scalar ``inner_law`` are the array
+        functions' numbers), the state rebuilt once per step (``_advance``), the gains
+        converted once per parameter set. Elementwise sums give numpy's numbers bit for
+        bit; the 3 x 3 and 6 x 8 products and the 4 x 4 solve agree with numpy's BLAS and
+        LAPACK to rounding only (measured on three dockings: sticks within 5e-13 %
+        replayed on the same inputs, 4e-11 % in closed loop, docking errors within
+        3e-13 m)."""
         st = self.state
         prm = self.params
         kc = self._consts()
-        xbar = kc.xbar
         t_s = own.time_us * 1e-6
-        euler = np.array(own.euler_rad, dtype=float)
-        omega = np.array(own.omega_B_rad_s, dtype=float)
-        p_N = np.array(own.p_N_m, dtype=float)
-        v_N = np.array(own.v_N_m_s, dtype=float)
+        phi, theta, psi = _t3(own.euler_rad)
+        w0, w1, w2 = _t3(own.omega_B_rad_s)
+        px, py, pz = _t3(own.p_N_m)
+        vx, vy, vz = _t3(own.v_N_m_s)
 
         if not st.engaged:
             st = replace(
                 st,
                 engaged=True,
-                inner=inner_reset(euler, omega, v_N),
-                theta_bar_rad=float(euler[1]),
-                phi_bar_rad=float(euler[0]),
-                euler_ref_rad=_t3(euler),
+                inner=inner_reset((phi, theta, psi), (w0, w1, w2), (vx, vy, vz)),
+                theta_bar_rad=theta,
+                phi_bar_rad=phi,
+                euler_ref_rad=(phi, theta, psi),
             )
 
         # ---- drogue estimate
         drogue_last = st.drogue if drogue is None else drogue
         dr = self._drogue_at(drogue_last, own.time_us)
-        drogue_ok = dr is not None and dr.age_s <= prm.modes.drogue_timeout_s
+        drogue_ok = dr is not None and dr.age_s <= kc.drogue_timeout_s
 
-        # ---- probe geometry (eq. 7; fcs.probe.probe_position / probe_velocity)
-        R = rot_body_to_ned(euler)
-        p_P = p_N + R @ xbar
-        v_P = v_N + R @ cross3(omega, xbar)
+        # ---- probe geometry (eq. 7; fcs.probe.probe_position / probe_velocity), in
+        # scalars: R = rot_body_to_ned(euler), x_P = x + R xbar, xdot_P = xdot + R (w x xbar)
+        cf, sf = math.cos(phi), math.sin(phi)
+        ct, st_ = math.cos(theta), math.sin(theta)
+        cp, sp = math.cos(psi), math.sin(psi)
+        R = (
+            (ct * cp, sf * st_ * cp - cf * sp, cf * st_ * cp + sf * sp),
+            (ct * sp, sf * st_ * sp + cf * cp, cf * st_ * sp - sf * cp),
+            (-st_, sf * ct, cf * ct),
+        )
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+        b0, b1, b2 = kc.xbar
+        p_P = (
+            px + (r00 * b0 + r01 * b1 + r02 * b2),
+            py + (r10 * b0 + r11 * b1 + r12 * b2),
+            pz + (r20 * b0 + r21 * b1 + r22 * b2),
+        )
+        c0, c1, c2 = w1 * b2 - w2 * b1, w2 * b0 - w0 * b2, w0 * b1 - w1 * b0
+        v_P = (
+            vx + (r00 * c0 + r01 * c1 + r02 * c2),
+            vy + (r10 * c0 + r11 * c1 + r12 * c2),
+            vz + (r20 * c0 + r21 * c1 + r22 * c2),
+        )
 
         # ---- modes
-        st, last_c = self._modes(st, t_s, euler, p_P, v_P, dr if drogue_ok else None)
+        st, last_c = self._modes(st, t_s, (phi, theta, psi), p_P, v_P, dr if drogue_ok else None)
 
         # ---- trim-attitude estimate for eq. 2
-        v_air = own.v_air_B_m_s
-        V_kt = airspeed_kt(v_air)
-        model = self.schedule.at(V_kt)
-        theta_bar, phi_bar = self._trim_estimate(st, euler, own.a_N_m_s2, dt_s)
+        va0, va1, va2 = _t3(own.v_air_B_m_s)
+        V_kt = airspeed_kt((va0, va1, va2))
+        model = self.schedule.packed_at(V_kt)
+        theta_bar, phi_bar = self._trim_estimate(st, phi, theta, psi, own.a_N_m_s2, dt_s)
 
         # ---- planner + outer loop
-        kp, kd = kc.kp, kc.kd
-        e_probe = e_probe_dot = e_law = c_ref = _ZERO_ARR
-        tracking = (
+        e_probe = e_probe_dot = e_law = c_ref = _ZERO3
+        seg, plan = st.segment, st.drogue_plan
+        oc: OuterCommand
+        if (
             st.phase != RefuelPhase.STANDBY
-            and st.segment is not None
-            and st.drogue_plan is not None
+            and seg is not None
+            and plan is not None
             and dr is not None
             and drogue_ok
-        )
-        oc: OuterCommand
-        if tracking:
-            assert st.segment is not None and st.drogue_plan is not None and dr is not None
-            ref = reference(t_s, st.segment, st.drogue_plan, st.euler_ref_rad[2])
-            c_ref = ref.c_N_m
-            e_probe, e_probe_dot = closure_error(ref.c_N_m, ref.c_dot_N_m_s, p_P, v_P, dr.p, dr.v)
-            a_ref = ref.c_ddot_N_m_s2 + ref.a_D_N_m_s2  # - Rddot* xbar = 0 (constant Psi*)
-            if prm.outer.controller == "probe":
+        ):
+            # planner.reference(t_s, seg, plan, psi*) as tuples; psidot* = 0
+            c_ref, c_dot, c_ddot = seg.at_tuple(t_s)
+            _pD, _vD, a_D = plan.at_tuple(t_s)
+            (dp0, dp1, dp2), (dv0, dv1, dv2) = dr.p, dr.v
+            # outer_loop.closure_error of the probe tip: e = c* - (x_P - x_D), and its rate
+            e_probe = (
+                c_ref[0] - (p_P[0] - dp0),
+                c_ref[1] - (p_P[1] - dp1),
+                c_ref[2] - (p_P[2] - dp2),
+            )
+            e_probe_dot = (
+                c_dot[0] - (v_P[0] - dv0),
+                c_dot[1] - (v_P[1] - dv1),
+                c_dot[2] - (v_P[2] - dv2),
+            )
+            # - Rddot* xbar = 0 (constant Psi*)
+            a_ref = (c_ddot[0] + a_D[0], c_ddot[1] + a_D[1], c_ddot[2] + a_D[2])
+            if kc.probe_law:
                 e, e_dot = e_probe, e_probe_dot
             else:
                 # standard law (eq. 3): the CG's planned closure, probe at the planned attitude
-                c_cg = ref.c_N_m - self._xbar_N_at(st.euler_ref_rad, xbar)
-                e, e_dot = closure_error(c_cg, ref.c_dot_N_m_s, p_N, v_N, dr.p, dr.v)
+                x0, x1, x2 = self._xbar_N_at(st.euler_ref_rad, kc.xbar)
+                g0, g1, g2 = c_ref[0] - x0, c_ref[1] - x1, c_ref[2] - x2
+                e = (g0 - (px - dp0), g1 - (py - dp1), g2 - (pz - dp2))
+                e_dot = (
+                    c_dot[0] - (vx - dv0), c_dot[1] - (vy - dv1), c_dot[2] - (vz - dv2)
+                )  # fmt: skip
             e_law = e
             oc = outer_command(
-                a_ref, e, e_dot, kp, kd, ref.psi_rad, ref.psidot_rad_s,
-                theta_bar, phi_bar, kc.tilt_rad, prm.outer.max_zddot_m_s2, G_M_S2,
+                a_ref, e, e_dot, kc.kp, kc.kd, float(st.euler_ref_rad[2]), 0.0,
+                theta_bar, phi_bar, kc.tilt_rad, kc.max_zddot, G_M_S2,
             )  # fmt: skip
         else:
-            zdd = min(max(-kc.kd_z * float(v_N[2]), -prm.outer.max_zddot_m_s2),
-                      prm.outer.max_zddot_m_s2)  # fmt: skip
+            zdd = min(max(-kc.kd_z * vz, -kc.max_zddot), kc.max_zddot)
             oc = OuterCommand(phi_bar, theta_bar, zdd, 0.0, (0.0, 0.0, zdd))
 
         # ---- inner loop
-        icmd = InnerCommand(oc.phi_c_rad, oc.theta_c_rad, oc.zddot_c_m_s2, oc.psidot_c_rad_s)
-        iout, inner = inner_step(st.inner, icmd, euler, omega, v_air, v_N, model, prm.inner, dt_s)
+        u, _raw, _od, _edd, _zdd, saturated, inner = inner_law(
+            st.inner, oc.phi_c_rad, oc.theta_c_rad, oc.zddot_c_m_s2, oc.psidot_c_rad_s,
+            phi, theta, psi, w0, w1, w2, va0, va1, va2, vx, vy, vz, model, prm.inner, dt_s,
+        )  # fmt: skip
 
         # ---- telemetry
-        w0, w1, w2 = own.omega_B_rad_s
         wprev = st.last_omega_B_rad_s
         if wprev is not None and st.last_time_us is not None:
             h = (own.time_us - st.last_time_us) * 1e-6
@@ -327,33 +394,22 @@ class FcsCore:
                 wd = _ZERO3
         else:
             wd = _ZERO3
-        rdd = _rdd_xbar(R, (w0, w1, w2), wd, kc.xbar3)
+        rdd = _rdd_xbar_rows(R, (w0, w1, w2), wd, kc.xbar)
         if dr is not None:
-            p_PD = p_P - dr.p
-            v_PD = v_P - dr.v
-            d0, d1, d2 = float(p_PD[0]), float(p_PD[1]), float(p_PD[2])
+            d0, d1, d2 = p_P[0] - dr.p[0], p_P[1] - dr.p[1], p_P[2] - dr.p[2]
             p_PD_t = (d0, d1, d2)
-            closure = float(v_PD[0])
+            closure = v_P[0] - dr.v[0]
         else:
             d0 = d1 = d2 = 0.0
             p_PD_t = _ZERO3
             closure = 0.0
-        seg = st.segment
         t_dock = seg.t_dock_s if isinstance(seg, ApproachSegment) else None
-        self.state = replace(
-            st,
-            inner=inner,
-            drogue=drogue_last,
-            theta_bar_rad=theta_bar,
-            phi_bar_rad=phi_bar,
-            last_c_PD_N_m=last_c,
-            last_omega_B_rad_s=(float(w0), float(w1), float(w2)),
-            last_time_us=own.time_us,
+        self.state = _advance(
+            st, inner, drogue_last, theta_bar, phi_bar, last_c, (w0, w1, w2), own.time_us
         )
-        u = iout.u_pct
         cmd = ActuatorCommand(
-            time_us=own.time_us, step=own.step, lat_pct=float(u[0]), lon_pct=float(u[1]),
-            col_pct=float(u[2]), ped_pct=float(u[3]), throttle_pct=100.0,
+            time_us=own.time_us, step=own.step, lat_pct=u[0], lon_pct=u[1],
+            col_pct=u[2], ped_pct=u[3], throttle_pct=100.0,
         )  # fmt: skip
         tel = FcsTelemetry(
             time_us=own.time_us,
@@ -363,10 +419,10 @@ class FcsCore:
             contact_error_m=st.contact_error_m,
             p_PD_N_m=p_PD_t,
             closure_rate_m_s=closure,
-            e_N_m=_t3(e_probe),
-            e_dot_N_m_s=_t3(e_probe_dot),
-            e_law_N_m=_t3(e_law),
-            c_ref_N_m=_t3(c_ref),
+            e_N_m=e_probe,
+            e_dot_N_m_s=e_probe_dot,
+            e_law_N_m=e_law,
+            c_ref_N_m=c_ref,
             phi_c_rad=oc.phi_c_rad,
             theta_c_rad=oc.theta_c_rad,
             zddot_c_m_s2=oc.zddot_c_m_s2,
@@ -376,7 +432,7 @@ class FcsCore:
             phi_bar_rad=phi_bar,
             rdd_xbar_N_m_s2=rdd,
             airspeed_kt=V_kt,
-            stick_saturated=iout.saturated,
+            stick_saturated=saturated,
             drogue_age_s=None if dr is None else dr.age_s,
             t_dock_planned_s=t_dock,
         )
@@ -387,52 +443,56 @@ class FcsCore:
         prm = self.params
         kc = self._kc
         if kc is None or kc.params is not prm:
-            xb = np.array(prm.probe.xbar_B_m, dtype=float)
             kc = _Consts(
                 params=prm,
-                xbar=xb,
-                xbar3=(float(xb[0]), float(xb[1]), float(xb[2])),
-                kp=np.array(prm.outer.kp, dtype=float),
-                kd=np.array(prm.outer.kd, dtype=float),
+                xbar=_t3(prm.probe.xbar_B_m),
+                kp=_t3(prm.outer.kp),
+                kd=_t3(prm.outer.kd),
                 kd_z=float(prm.outer.kd[2]),
                 tilt_rad=math.radians(prm.outer.max_tilt_deg),
+                max_zddot=prm.outer.max_zddot_m_s2,
+                drogue_timeout_s=prm.modes.drogue_timeout_s,
+                probe_law=prm.outer.controller == "probe",
             )
             self._kc = kc
         return kc
 
-    def _xbar_N_at(self, euler_ref: Vec3, xbar: np.ndarray) -> np.ndarray:
+    def _xbar_N_at(self, euler_ref: Vec3, xbar: Vec3) -> Vec3:
         """R(euler_ref) xbar, cached: the planned attitude is fixed per engagement."""
-        key = (euler_ref, id(xbar))
+        key = (euler_ref, xbar)
         c = self._xbar_ref
         if c is None or c[0] != key:
-            c = (key, rot_body_to_ned(euler_ref) @ xbar)
+            c = (key, _t3(rot_body_to_ned(euler_ref) @ np.array(xbar)))
             self._xbar_ref = c
         return c[1]
 
     # ------------------------------------------------------------------ helpers
     @staticmethod
     def _drogue_at(d: DrogueState | None, time_us: int) -> _Drogue | None:
+        """The last drogue sample extrapolated at constant acceleration to ``time_us``."""
         if d is None:
             return None
         age = (time_us - d.time_us) * 1e-6
-        p = np.array(d.p_N_m, dtype=float)
-        v = np.array(d.v_N_m_s, dtype=float)
-        a = np.array(d.a_N_m_s2, dtype=float)
+        p0, p1, p2 = _t3(d.p_N_m)
+        v0, v1, v2 = _t3(d.v_N_m_s)
         if age > 0.0:
-            p = p + v * age + 0.5 * a * age * age
-            v = v + a * age
-        return _Drogue(p, v, a, age)
+            a0, a1, a2 = _t3(d.a_N_m_s2)
+            p0 = p0 + v0 * age + 0.5 * a0 * age * age
+            p1 = p1 + v1 * age + 0.5 * a1 * age * age
+            p2 = p2 + v2 * age + 0.5 * a2 * age * age
+            v0, v1, v2 = v0 + a0 * age, v1 + a1 * age, v2 + a2 * age
+        return _Drogue((p0, p1, p2), (v0, v1, v2), age)
 
     def _trim_estimate(
-        self, st: FcsState, euler: np.ndarray, a_N: Vec3, dt_s: float
+        self, st: FcsState, phi: float, theta: float, psi: float, a_N: Vec3, dt_s: float
     ) -> tuple[float, float]:
         """(theta_bar, phi_bar) after this step's update (module doc)."""
         if not self.params.outer.trim_adapt:
             return st.theta_bar_rad, st.phi_bar_rad
-        phi, theta, psi = float(euler[0]), float(euler[1]), float(euler[2])
         c, s = math.cos(psi), math.sin(psi)
-        a_fwd = float(a_N[0]) * c + float(a_N[1]) * s
-        a_lat = -float(a_N[0]) * s + float(a_N[1]) * c
+        a0, a1 = float(a_N[0]), float(a_N[1])
+        a_fwd = a0 * c + a1 * s
+        a_lat = -a0 * s + a1 * c
         th_obs = theta + math.atan(a_fwd / G_M_S2)
         ph_obs = phi - math.atan(a_lat * math.cos(theta - th_obs) / G_M_S2)
         k = 1.0 - math.exp(-dt_s / self.params.outer.trim_tau_s)
@@ -445,9 +505,9 @@ class FcsCore:
         self,
         st: FcsState,
         t_s: float,
-        euler: np.ndarray,
-        p_P: np.ndarray,
-        v_P: np.ndarray,
+        euler: Vec3,
+        p_P: Vec3,
+        v_P: Vec3,
         dr: _Drogue | None,
     ) -> tuple[FcsState, Vec3 | None]:
         """The mode logic; returns the new state and the probe-drogue offset measured now
@@ -457,20 +517,25 @@ class FcsCore:
         if prm.modes.auto_arm and not st.auto_armed and st.phase == RefuelPhase.STANDBY and dr:
             pending.insert(0, "arm")
             st = replace(st, auto_armed=True)
-        measured_c = (p_P - dr.p) if dr is not None else None
+        measured_c: Vec3 | None = None
+        measured_c_dot: Vec3 | None = None
+        if dr is not None:
+            measured_c = (p_P[0] - dr.p[0], p_P[1] - dr.p[1], p_P[2] - dr.p[2])
+        if pending and dr is not None:
+            measured_c_dot = (v_P[0] - dr.v[0], v_P[1] - dr.v[1], v_P[2] - dr.v[2])
         for cmd in pending:
             if cmd == "arm" and st.phase == RefuelPhase.STANDBY and dr is not None:
                 assert measured_c is not None
                 if prm.planner.closure_from_measured:
-                    c_hold = _t3(measured_c)
+                    c_hold = measured_c
                 else:
                     c_hold = prm.planner.initial_closure_N_m
                 st = replace(
                     st,
                     phase=RefuelPhase.STATION_KEEP,
                     t_arm_s=t_s,
-                    euler_ref_rad=_t3(euler),
-                    drogue_plan=DroguePlan(t_s, _t3(dr.p), prm.planner.tanker_speed_m_s),
+                    euler_ref_rad=euler,
+                    drogue_plan=DroguePlan(t_s, dr.p, prm.planner.tanker_speed_m_s),
                     c_hold_N_m=c_hold,
                     segment=HoldSegment(c_hold),
                 )
@@ -479,7 +544,7 @@ class FcsCore:
             elif cmd == "breakaway" and st.phase in (
                 RefuelPhase.STATION_KEEP, RefuelPhase.APPROACH, RefuelPhase.CONTACT
             ):  # fmt: skip
-                st = self._start_backoff(st, t_s, measured_c, v_P - dr.v if dr else None)
+                st = self._start_backoff(st, t_s, measured_c, measured_c_dot)
         if st.pending:
             st = replace(st, pending=())
 
@@ -504,15 +569,21 @@ class FcsCore:
             c_now = measured_c
             prev = st.last_c_PD_N_m
             if prev is not None and prev[0] < 0.0:
-                f = -prev[0] / (float(c_now[0]) - prev[0])
-                c_now = np.array(prev) + f * (c_now - np.array(prev))
+                f = -prev[0] / (c_now[0] - prev[0])
+                c_now = (
+                    prev[0] + f * (c_now[0] - prev[0]),
+                    prev[1] + f * (c_now[1] - prev[1]),
+                    prev[2] + f * (c_now[2] - prev[2]),
+                )
+            # numpy's norm (once per docking): the value the array code always gave
             st = replace(
                 st, phase=RefuelPhase.CONTACT, contact_error_m=float(np.linalg.norm(c_now))
             )
-        last_c = None if measured_c is None else _t3(measured_c)
+        last_c = measured_c
         if st.phase == RefuelPhase.BREAKAWAY:
             if st.segment is None and dr is not None and measured_c is not None:
-                st = self._start_backoff(st, t_s, measured_c, v_P - dr.v)
+                c_dot = (v_P[0] - dr.v[0], v_P[1] - dr.v[1], v_P[2] - dr.v[2])
+                st = self._start_backoff(st, t_s, measured_c, c_dot)
             seg = st.segment
             if isinstance(seg, BackoffSegment) and seg.done(t_s):
                 st = replace(st, phase=RefuelPhase.STATION_KEEP, segment=HoldSegment(st.c_hold_N_m))
@@ -521,7 +592,7 @@ class FcsCore:
     def _start_approach(self, st: FcsState, t_s: float) -> FcsState:
         pl = self.params.planner
         assert st.segment is not None and st.drogue_plan is not None
-        c0 = _t3(st.segment.at(t_s)[0])
+        c0 = _t3(st.segment.at_tuple(t_s)[0])
         seg = ApproachSegment(
             t_s, c0, pl.closure_rate_m_s, pl.closure_ramp_s, pl.align_s, pl.seat_depth_m
         )
@@ -531,13 +602,13 @@ class FcsCore:
         self,
         st: FcsState,
         t_s: float,
-        measured_c: np.ndarray | None,
-        measured_c_dot: np.ndarray | None,
+        measured_c: Vec3 | None,
+        measured_c_dot: Vec3 | None,
     ) -> FcsState:
         if st.segment is not None:
-            c, cd, cdd = st.segment.at(t_s)
+            c, cd, cdd = st.segment.at_tuple(t_s)
         elif measured_c is not None and measured_c_dot is not None:
-            c, cd, cdd = measured_c, measured_c_dot, np.zeros(3)
+            c, cd, cdd = measured_c, measured_c_dot, _ZERO3
         else:
             return replace(st, phase=RefuelPhase.BREAKAWAY, segment=None)
         T = backoff_duration_s(float(c[0]), st.c_hold_N_m[0], self.params.planner.closure_rate_m_s)

@@ -94,7 +94,7 @@ import numpy.typing as npt
 
 from fcs.params import InnerLoopParams
 from fcs.probe import euler_rate_matrix
-from fcs.schedule import ScheduledModel
+from fcs.schedule import PACKED_A, PACKED_B, PACKED_U, PACKED_X, ScheduledModel
 
 Vec = npt.NDArray[np.float64]
 
@@ -217,30 +217,192 @@ def inner_step(
 ) -> tuple[InnerOutput, InnerState]:
     """One step of the inner loop (see module doc). Pure: returns the output and new state.
 
-    The 3-vector algebra is written out in scalars (numpy costs ~1 us per call on 3-vectors,
-    and this runs at 100 Hz in the closed loop and the SIL executive); W^-1 is taken in
-    closed form (omega = W^-1 etadot, 3-2-1: [[1, 0, -st], [0, cf, sf ct], [0, -sf, cf ct]])."""
+    The arrays of ``InnerOutput`` around :func:`inner_law` (the scalar law the FCS step
+    calls with the packed model of ``Schedule.packed_at``)."""
     phi, theta, psi = _xyz(euler_rad)
     p_, q_, r_ = _xyz(omega_B_rad_s)
     va0, va1, va2 = _xyz(v_air_B_m_s)
     vn0, vn1, vn2 = _xyz(v_N_m_s)
+    law = inner_law(
+        state, cmd.phi_rad, cmd.theta_rad, cmd.zddot_m_s2, cmd.psidot_rad_s,
+        phi, theta, psi, p_, q_, r_, va0, va1, va2, vn0, vn1, vn2,
+        pack_model(model), p, dt_s, stick_min_pct, stick_max_pct,
+    )  # fmt: skip
+    u, u_raw, od, eta_dd, z_dd, saturated, new = law
+    out = InnerOutput(np.array(u), np.array(u_raw), np.array(od), np.array(eta_dd), z_dd, saturated)
+    return out, new
+
+
+@dataclass(frozen=True, slots=True)
+class _Gains:
+    """Products of the inner-loop parameters the law uses, formed once per (params, dt) in
+    the order the law's expressions associate them (so the results are bit-identical)."""
+
+    wc2: float  # wc^2 (command model)
+    kc: float  # 2 zeta_c wc
+    kp_r: float  # 2 zeta wr, wr^2, wr^2 w_i (roll)
+    wr2: float
+    ki_r: float
+    kp_q: float  # the same, pitch
+    wq2: float
+    ki_q: float
+    alpha_yaw: float  # 1 - exp(-dt / tau_yaw)
+    tau_yaw: float
+    kp_y: float  # 2 wy, wy^2
+    ki_y: float
+    kp_z: float  # 2 wz, wz^2
+    ki_z: float
+    emax: float
+    col_eff: float
+    heave: tuple[float, float, float, float, float] | None  # biquad (b0, b1, b2, a1, a2)
+
+
+_gains_cache: list[tuple[InnerLoopParams, float, _Gains]] = []
+
+
+def _gains(p: InnerLoopParams, dt_s: float) -> _Gains:
+    """The law's parameter products, cached on the identity of ``p`` and on ``dt_s``."""
+    if _gains_cache:
+        cp, cdt, g = _gains_cache[0]
+        if cp is p and cdt == dt_s:
+            return g
+    wc, zc = p.att_cmd_wn_rad_s, p.att_cmd_zeta
+    zf = p.att_zeta
+    wr, wq = p.roll_wn_rad_s, p.pitch_wn_rad_s
+    wy, wz = p.yaw_wn_rad_s, p.zdot_wn_rad_s
+    w = p.heave_mode_wn_rad_s
+    g = _Gains(
+        wc2=wc * wc,
+        kc=2.0 * zc * wc,
+        kp_r=2.0 * zf * wr,
+        wr2=wr * wr,
+        ki_r=wr * wr * p.att_int_rad_s,
+        kp_q=2.0 * zf * wq,
+        wq2=wq * wq,
+        ki_q=wq * wq * p.att_int_rad_s,
+        alpha_yaw=1.0 - math.exp(-dt_s / p.yaw_cmd_tau_s),
+        tau_yaw=p.yaw_cmd_tau_s,
+        kp_y=2.0 * wy,
+        ki_y=wy * wy,
+        kp_z=2.0 * wz,
+        ki_z=wz * wz,
+        emax=p.zdot_err_max_m_s,
+        col_eff=p.heave_col_eff,
+        heave=(
+            _heave_coefficients(w, p.heave_mode_zeta, p.heave_comp_zeta, dt_s) if w > 0.0 else None
+        ),
+    )
+    _gains_cache[:] = [(p, dt_s, g)]
+    return g
+
+
+def pack_model(model: ScheduledModel) -> list[float]:
+    """The part of ``model`` the law uses, flat (``fcs.schedule.PACKED_*`` layout)."""
+    out: list[float] = (
+        model.A[0:6].ravel().tolist()
+        + model.B[0:6].ravel().tolist()
+        + model.x_trim.tolist()
+        + model.u_trim_pct.tolist()
+    )
+    return out
+
+
+def solve4(a: list[list[float]]) -> tuple[float, float, float, float]:
+    """x with G x = b for the augmented rows ``a`` = [G | b] (4 x 5, overwritten).
+
+    Gaussian elimination with partial pivoting (the LU of LAPACK's dgesv, which
+    ``numpy.linalg.solve`` calls), written out for 4 x 4: some 40 float operations against
+    ~15 us of numpy's call overhead. Agrees with ``numpy.linalg.solve`` to rounding (not
+    bit for bit: LAPACK's blocked kernels sum in another order). A zero pivot raises
+    ``numpy.linalg.LinAlgError`` as ``numpy.linalg.solve`` does."""
+    for k in range(3):
+        piv = k
+        best = abs(a[k][k])
+        for i in range(k + 1, 4):
+            v = abs(a[i][k])
+            if v > best:
+                piv, best = i, v
+        if best == 0.0:
+            raise np.linalg.LinAlgError("Singular matrix")
+        if piv != k:
+            a[k], a[piv] = a[piv], a[k]
+        rk = a[k]
+        inv = 1.0 / rk[k]
+        for i in range(k + 1, 4):
+            ri = a[i]
+            f = ri[k] * inv
+            if f != 0.0:
+                for j in range(k + 1, 5):
+                    ri[j] -= f * rk[j]
+    r0, r1, r2, r3 = a
+    if r3[3] == 0.0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    x3 = r3[4] / r3[3]
+    x2 = (r2[4] - r2[3] * x3) / r2[2]
+    x1 = (r1[4] - r1[2] * x2 - r1[3] * x3) / r1[1]
+    x0 = (r0[4] - r0[1] * x1 - r0[2] * x2 - r0[3] * x3) / r0[0]
+    return x0, x1, x2, x3
+
+
+InnerLaw = tuple[
+    tuple[float, float, float, float],  # sticks after clipping (lat, lon, col, ped), %
+    tuple[float, float, float, float],  # before clipping
+    tuple[float, float, float],  # omega_dot_des, rad/s^2
+    tuple[float, float, float],  # eta_ddot_des, rad/s^2
+    float,  # Zddot_des (after the heave compensator), m/s^2
+    bool,  # saturated
+    InnerState,
+]
+
+
+def inner_law(
+    state: InnerState,
+    phi_c: float,
+    theta_c: float,
+    zddot_c: float,
+    psidot_c: float,
+    phi: float,
+    theta: float,
+    psi: float,
+    p_: float,
+    q_: float,
+    r_: float,
+    va0: float,
+    va1: float,
+    va2: float,
+    vn0: float,
+    vn1: float,
+    vn2: float,
+    m: list[float],
+    p: InnerLoopParams,
+    dt_s: float,
+    stick_min_pct: float = STICK_MIN_PCT,
+    stick_max_pct: float = STICK_MAX_PCT,
+) -> InnerLaw:
+    """The law of :func:`inner_step` in scalars: commands (rad, m/s^2 NED down, rad/s),
+    Euler angles, body rates, air-relative body velocity, NED velocity, the packed model
+    ``m`` (``fcs.schedule.PACKED_*``: rows u..r of A and B, x_trim, u_trim_pct).
+
+    The 3-vector algebra is written out (numpy costs ~1 us per call on 3-vectors, and this
+    runs at 100 Hz in the closed loop and the SIL executive); W^-1 is taken in closed form
+    (omega = W^-1 etadot, 3-2-1: [[1, 0, -st], [0, cf, sf ct], [0, -sf, cf ct]])."""
+    k = _gains(p, dt_s)
 
     # --- command models (advanced first: semi-implicit Euler)
-    wc, zc = p.att_cmd_wn_rad_s, p.att_cmd_zeta
-    a_phi = wc * wc * (cmd.phi_rad - state.phi_m) - 2.0 * zc * wc * state.phi_m_dot
+    wc2, kc = k.wc2, k.kc
+    a_phi = wc2 * (phi_c - state.phi_m) - kc * state.phi_m_dot
     phi_m_dot = state.phi_m_dot + a_phi * dt_s
     phi_m = state.phi_m + phi_m_dot * dt_s
-    a_phi = wc * wc * (cmd.phi_rad - phi_m) - 2.0 * zc * wc * phi_m_dot
-    a_th = wc * wc * (cmd.theta_rad - state.theta_m) - 2.0 * zc * wc * state.theta_m_dot
+    a_phi = wc2 * (phi_c - phi_m) - kc * phi_m_dot
+    a_th = wc2 * (theta_c - state.theta_m) - kc * state.theta_m_dot
     theta_m_dot = state.theta_m_dot + a_th * dt_s
     theta_m = state.theta_m + theta_m_dot * dt_s
-    a_th = wc * wc * (cmd.theta_rad - theta_m) - 2.0 * zc * wc * theta_m_dot
-    alpha = 1.0 - math.exp(-dt_s / p.yaw_cmd_tau_s)
-    psidot_m = state.psidot_m + alpha * (cmd.psidot_rad_s - state.psidot_m)
-    psidot_m_dot = (cmd.psidot_rad_s - psidot_m) / p.yaw_cmd_tau_s
+    a_th = wc2 * (theta_c - theta_m) - kc * theta_m_dot
+    psidot_m = state.psidot_m + k.alpha_yaw * (psidot_c - state.psidot_m)
+    psidot_m_dot = (psidot_c - psidot_m) / k.tau_yaw
     zdot = vn2
-    emax = p.zdot_err_max_m_s
-    zdot_m = min(max(state.zdot_m + cmd.zddot_m_s2 * dt_s, zdot - emax), zdot + emax)
+    emax = k.emax
+    zdot_m = min(max(state.zdot_m + zddot_c * dt_s, zdot - emax), zdot + emax)
 
     # --- measured outputs: etadot = W omega, Wdot (probe.euler_rate_matrix[_dot])
     cf, sf = math.cos(phi), math.sin(phi)
@@ -262,21 +424,18 @@ def inner_step(
     e_th = theta_m - theta
     e_r = psidot_m - ed2
     e_z = zdot_m - zdot
-    zf = p.att_zeta
-    wr, wq = p.roll_wn_rad_s, p.pitch_wn_rad_s
-    phi_dd = (
-        a_phi + 2.0 * zf * wr * (phi_m_dot - ed0) + wr * wr * e_phi
-        + wr * wr * p.att_int_rad_s * state.int_phi
-    )  # fmt: skip
-    th_dd = (
-        a_th + 2.0 * zf * wq * (theta_m_dot - ed1) + wq * wq * e_th
-        + wq * wq * p.att_int_rad_s * state.int_theta
-    )  # fmt: skip
-    wy = p.yaw_wn_rad_s
-    psi_dd = psidot_m_dot + 2.0 * wy * e_r + wy * wy * state.int_psidot
-    wz = p.zdot_wn_rad_s
-    z_dd_raw = cmd.zddot_m_s2 + 2.0 * wz * e_z + wz * wz * state.int_zdot
-    z_dd, h1, h2 = heave_compensator(z_dd_raw, state.heave_s1, state.heave_s2, p, dt_s)
+    phi_dd = a_phi + k.kp_r * (phi_m_dot - ed0) + k.wr2 * e_phi + k.ki_r * state.int_phi
+    th_dd = a_th + k.kp_q * (theta_m_dot - ed1) + k.wq2 * e_th + k.ki_q * state.int_theta
+    psi_dd = psidot_m_dot + k.kp_y * e_r + k.ki_y * state.int_psidot
+    z_dd_raw = zddot_c + k.kp_z * e_z + k.ki_z * state.int_zdot
+    hv = k.heave
+    if hv is None:  # heave_compensator's bypass
+        z_dd, h1, h2 = z_dd_raw, 0.0, 0.0
+    else:
+        b0, b1, b2, a1, a2 = hv
+        z_dd = b0 * z_dd_raw + state.heave_s1
+        h1 = b1 * z_dd_raw - a1 * z_dd + state.heave_s2
+        h2 = b2 * z_dd_raw - a2 * z_dd
 
     # omega_dot_des = W^-1 (eta_dd - Wdot omega)
     g0 = phi_dd - (wd01 * q_ + wd02 * r_)
@@ -286,10 +445,16 @@ def inner_step(
     od1 = cf * g1 + sf * ct * g2
     od2 = -sf * g1 + cf * ct * g2
 
-    # --- inversion of the quasi-static model
-    dxi = np.array((va0, va1, va2, p_, q_, r_, phi, theta)) - model.x_trim
-    A, B = model.A, model.B
-    fv0, fv1, fv2, fw0, fw1, fw2 = (A[0:6] @ dxi).tolist()  # rows u v w p q r of A dxi
+    # --- inversion of the quasi-static model: rows u v w p q r of A dxi
+    x = m[PACKED_X : PACKED_X + 8]
+    d0, d1, d2, d3 = va0 - x[0], va1 - x[1], va2 - x[2], p_ - x[3]
+    d4, d5, d6, d7 = q_ - x[4], r_ - x[5], phi - x[6], theta - x[7]
+    f = [
+        m[i] * d0 + m[i + 1] * d1 + m[i + 2] * d2 + m[i + 3] * d3
+        + m[i + 4] * d4 + m[i + 5] * d5 + m[i + 6] * d6 + m[i + 7] * d7
+        for i in range(PACKED_A, PACKED_A + 48, 8)
+    ]  # fmt: skip
+    fv0, fv1, fv2, fw0, fw1, fw2 = f
     # R = body-to-NED (probe.rot_body_to_ned); R3 its third row; v_B = R^T v_N
     r30, r31, r32 = -st, sf * ct, cf * ct
     vb0 = ct * cp * vn0 + ct * sp * vn1 + r30 * vn2
@@ -297,19 +462,32 @@ def inner_step(
     vb2 = (cf * st * cp + sf * sp) * vn0 + (cf * st * sp - sf * cp) * vn1 + r32 * vn2
     f_z = (r30 * (fv0 + (q_ * vb2 - r_ * vb1)) + r31 * (fv1 + (r_ * vb0 - p_ * vb2))
            + r32 * (fv2 + (p_ * vb1 - q_ * vb0)))  # fmt: skip
-    G = np.empty((4, 4))
-    G[0:3] = B[3:6]
-    G[3] = np.array((r30, r31, r32)) @ B[0:3]
-    G[3, 2] *= p.heave_col_eff
-    rhs = np.array((od0 - fw0, od1 - fw1, od2 - fw2, z_dd - f_z))
-    du = np.linalg.solve(G, rhs)
-    u_raw = model.u_trim_pct + du
-    raw = u_raw.tolist()
-    clipped = [min(max(v, stick_min_pct), stick_max_pct) for v in raw]
-    saturated = clipped != raw
-    u = np.array(clipped) if saturated else u_raw.copy()
-    omega_dot_des = np.array((od0, od1, od2))
-    eta_dd = np.array((phi_dd, th_dd, psi_dd))
+    # [B_pqr; R3 B_uvw] du = rhs, the collective's heave column scaled by heave_col_eff
+    b = PACKED_B
+    du0, du1, du2, du3 = solve4(
+        [
+            [m[b + 12], m[b + 13], m[b + 14], m[b + 15], od0 - fw0],
+            [m[b + 16], m[b + 17], m[b + 18], m[b + 19], od1 - fw1],
+            [m[b + 20], m[b + 21], m[b + 22], m[b + 23], od2 - fw2],
+            [
+                r30 * m[b] + r31 * m[b + 4] + r32 * m[b + 8],
+                r30 * m[b + 1] + r31 * m[b + 5] + r32 * m[b + 9],
+                (r30 * m[b + 2] + r31 * m[b + 6] + r32 * m[b + 10]) * k.col_eff,
+                r30 * m[b + 3] + r31 * m[b + 7] + r32 * m[b + 11],
+                z_dd - f_z,
+            ],
+        ]
+    )
+    t = PACKED_U
+    raw = (m[t] + du0, m[t + 1] + du1, m[t + 2] + du2, m[t + 3] + du3)
+    lo, hi = stick_min_pct, stick_max_pct
+    u = (
+        min(max(raw[0], lo), hi),
+        min(max(raw[1], lo), hi),
+        min(max(raw[2], lo), hi),
+        min(max(raw[3], lo), hi),
+    )
+    saturated = u != raw
 
     if saturated:
         ip, it, ir, iz = state.int_phi, state.int_theta, state.int_psidot, state.int_zdot
@@ -319,9 +497,6 @@ def inner_step(
         ir = state.int_psidot + e_r * dt_s
         iz = state.int_zdot + e_z * dt_s
     new = InnerState(
-        phi_m=phi_m, phi_m_dot=phi_m_dot, theta_m=theta_m, theta_m_dot=theta_m_dot,
-        psidot_m=psidot_m, zdot_m=zdot_m, int_phi=ip, int_theta=it, int_psidot=ir, int_zdot=iz,
-        heave_s1=h1, heave_s2=h2,
-    )  # fmt: skip
-    out = InnerOutput(u, u_raw, omega_dot_des, eta_dd, z_dd, saturated)
-    return out, new
+        phi_m, phi_m_dot, theta_m, theta_m_dot, psidot_m, zdot_m, ip, it, ir, iz, h1, h2
+    )
+    return u, raw, (od0, od1, od2), (phi_dd, th_dd, psi_dd), z_dd, saturated, new

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -142,19 +143,33 @@ def outer_command(
     (g tan(max_tilt)) by scaling the vector, so its direction is kept; Zddot_c is clipped
     to +-max_zddot. Within the limits the result is eq. 4 exactly.
     """
-    a_c = commanded_acceleration(a_ref_N_m_s2, e_m, e_dot_m_s, kp, kd)
+    # eqs. 3/8 in scalars (commanded_acceleration's elementwise sum, the same numbers)
+    ar0, ar1, ar2 = _xyz(a_ref_N_m_s2)
+    e0, e1, e2 = _xyz(e_m)
+    ed0, ed1, ed2 = _xyz(e_dot_m_s)
+    kp0, kp1, kp2 = _xyz(kp)
+    kd0, kd1, kd2 = _xyz(kd)
+    a0 = ar0 + kd0 * ed0 + kp0 * e0
+    a1 = ar1 + kd1 * ed1 + kp1 * e1
+    a2 = ar2 + kd2 * ed2 + kp2 * e2
     a_h_max = g * math.tan(max_tilt_rad)
-    a_h = math.hypot(float(a_c[0]), float(a_c[1]))
+    a_h = math.hypot(a0, a1)
     if a_h > a_h_max:
-        a_c[0:2] *= a_h_max / a_h
-    a_c[2] = min(max(float(a_c[2]), -max_zddot_m_s2), max_zddot_m_s2)
-    theta_c, phi_c = attitude_from_acceleration(
-        float(a_c[0]), float(a_c[1]), psi_c_rad, theta_bar_rad, phi_bar_rad, g
-    )
+        k = a_h_max / a_h
+        a0 *= k
+        a1 *= k
+    a2 = min(max(a2, -max_zddot_m_s2), max_zddot_m_s2)
+    theta_c, phi_c = attitude_from_acceleration(a0, a1, psi_c_rad, theta_bar_rad, phi_bar_rad, g)
     return OuterCommand(
         phi_c_rad=phi_c,
         theta_c_rad=theta_c,
-        zddot_c_m_s2=float(a_c[2]),
+        zddot_c_m_s2=a2,
         psidot_c_rad_s=float(psidot_ref_rad_s),
-        a_c_N_m_s2=(float(a_c[0]), float(a_c[1]), float(a_c[2])),
+        a_c_N_m_s2=(a0, a1, a2),
     )
+
+
+def _xyz(v: Any) -> tuple[float, float, float]:
+    """The three components of a 3-vector (tuple, list or array (3,)) as floats."""
+    a, b, c = v
+    return float(a), float(b), float(c)

@@ -37,6 +37,13 @@ import numpy as np
 import numpy.typing as npt
 
 Vec = npt.NDArray[np.float64]
+Vec3 = tuple[float, float, float]
+Triple = tuple[Vec3, Vec3, Vec3]  # (value, rate, acceleration) of a 3-vector
+_ZERO3: Vec3 = (0.0, 0.0, 0.0)
+
+
+def _arrays(t: Triple) -> tuple[Vec, Vec, Vec]:
+    return np.array(t[0]), np.array(t[1]), np.array(t[2])
 
 
 def smoothstep5(s: float) -> tuple[float, float, float, float]:
@@ -101,9 +108,13 @@ class DroguePlan:
     v_T_m_s: float
 
     def at(self, t_s: float) -> tuple[Vec, Vec, Vec]:
+        return _arrays(self.at_tuple(t_s))
+
+    def at_tuple(self, t_s: float) -> Triple:
+        """``at`` as tuples (the FCS step's form; the same numbers)."""
         dt = t_s - self.t0_s
-        p = np.array([self.p0_N_m[0] + self.v_T_m_s * dt, self.p0_N_m[1], self.p0_N_m[2]])
-        return p, np.array([self.v_T_m_s, 0.0, 0.0]), np.zeros(3)
+        p0 = self.p0_N_m
+        return (p0[0] + self.v_T_m_s * dt, p0[1], p0[2]), (self.v_T_m_s, 0.0, 0.0), _ZERO3
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,7 +122,12 @@ class HoldSegment:
     c_N_m: tuple[float, float, float]
 
     def at(self, t_s: float) -> tuple[Vec, Vec, Vec]:
-        return np.array(self.c_N_m), np.zeros(3), np.zeros(3)
+        return _arrays(self.at_tuple(t_s))
+
+    def at_tuple(self, t_s: float) -> Triple:
+        """``at`` as tuples (the FCS step's form; the same numbers)."""
+        c = self.c_N_m
+        return (c[0], c[1], c[2]), _ZERO3, _ZERO3
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,6 +154,10 @@ class ApproachSegment:
         return self.t0_s + T1 + (d0 - 0.5 * self.rate_m_s * T1) / self.rate_m_s
 
     def at(self, t_s: float) -> tuple[Vec, Vec, Vec]:
+        return _arrays(self.at_tuple(t_s))
+
+    def at_tuple(self, t_s: float) -> Triple:
+        """``at`` as tuples (the FCS step's form; the same numbers)."""
         v = self.rate_m_s
         T1 = self.ramp_eff_s
         tau = t_s - self.t0_s
@@ -164,7 +184,7 @@ class ApproachSegment:
         Ta = min(self.align_s, t_dock)
         y, yd, ydd = quintic(tau, Ta, self.c0_N_m[1], 0.0, 0.0, 0.0)
         z, zd, zdd = quintic(tau, Ta, self.c0_N_m[2], 0.0, 0.0, 0.0)
-        return np.array([x, y, z]), np.array([xd, yd, zd]), np.array([xdd, ydd, zdd])
+        return (x, y, z), (xd, yd, zd), (xdd, ydd, zdd)
 
 
 @dataclass(frozen=True, slots=True)
@@ -179,17 +199,17 @@ class BackoffSegment:
     duration_s: float
 
     def at(self, t_s: float) -> tuple[Vec, Vec, Vec]:
+        return _arrays(self.at_tuple(t_s))
+
+    def at_tuple(self, t_s: float) -> Triple:
+        """``at`` as tuples (the FCS step's form; the same numbers)."""
         tau = t_s - self.t0_s
-        out = [
-            quintic(tau, self.duration_s, self.c_N_m[i], self.c_dot_N_m_s[i],
-                    self.c_ddot_N_m_s2[i], self.c1_N_m[i])
-            for i in range(3)
-        ]  # fmt: skip
-        return (
-            np.array([o[0] for o in out]),
-            np.array([o[1] for o in out]),
-            np.array([o[2] for o in out]),
-        )
+        c, cd, cdd, c1 = self.c_N_m, self.c_dot_N_m_s, self.c_ddot_N_m_s2, self.c1_N_m
+        T = self.duration_s
+        x0, v0, a0 = quintic(tau, T, c[0], cd[0], cdd[0], c1[0])
+        x1, v1, a1 = quintic(tau, T, c[1], cd[1], cdd[1], c1[1])
+        x2, v2, a2 = quintic(tau, T, c[2], cd[2], cdd[2], c1[2])
+        return (x0, x1, x2), (v0, v1, v2), (a0, a1, a2)
 
     def done(self, t_s: float) -> bool:
         return t_s - self.t0_s >= self.duration_s

@@ -20,6 +20,7 @@ linearly on airspeed and clamps at the table ends.
 
 from __future__ import annotations
 
+import bisect
 import json
 import math
 from dataclasses import dataclass
@@ -40,6 +41,12 @@ INPUTS: tuple[str, ...] = ("lat", "lon", "col", "ped")
 NX, NU = len(STATES), len(INPUTS)
 _TOP_KEYS = {"version", "generated_by", "alt_m", "weight_lb", "states", "inputs", "points"}
 _POINT_KEYS = {"speed_kt", "x_trim", "u_trim_pct", "A", "B"}
+
+# The packed model (``Schedule.packed_at``, ``fcs.inner_loop.pack_model``): what the inner
+# loop uses of one ScheduledModel, flat: rows u, v, w, p, q, r of A (6 x 8, row-major), the
+# same rows of B (6 x 4), x_trim (8), u_trim_pct (4).
+PACKED_A, PACKED_B, PACKED_X, PACKED_U = 0, 48, 72, 80
+PACKED_LEN = 84
 
 
 @dataclass(frozen=True)
@@ -100,6 +107,14 @@ class Schedule:
         self.u_trim_pct = _matrix(f"{w}.u_trim_pct", u_trim_pct, (n, NU))
         for arr in (self.speeds_kt, self.A, self.B, self.x_trim, self.u_trim_pct):
             arr.setflags(write=False)
+        self._packed = np.concatenate(
+            (self.A[:, 0:6].reshape(n, 48), self.B[:, 0:6].reshape(n, 24), self.x_trim,
+             self.u_trim_pct),
+            axis=1,
+        )  # fmt: skip
+        self._packed.setflags(write=False)
+        self._packed_rows = list(self._packed)  # row views, indexed without numpy's overhead
+        self._speeds = self.speeds_kt.tolist()
         self.alt_m = float(alt_m)
         self.weight_lb = float(weight_lb)
         self.generated_by = str(generated_by)
@@ -213,3 +228,25 @@ class Schedule:
             g * self.x_trim[i] + f * self.x_trim[i + 1],
             g * self.u_trim_pct[i] + f * self.u_trim_pct[i + 1],
         )
+
+    def packed_at(self, speed_kt: float) -> list[float]:
+        """``at(speed_kt)`` packed (``PACKED_*``) for the inner loop, bit for bit the same
+        numbers (the same interpolation, elementwise), without the model's arrays."""
+        s = self._speeds
+        rows = self._packed_rows
+        v = float(speed_kt)
+        n = len(s)
+        out: list[float]
+        if n == 1:
+            out = rows[0].tolist()
+            return out
+        if v <= s[0]:
+            i, f = 0, 0.0
+        elif v >= s[-1]:
+            i, f = n - 2, 1.0
+        else:
+            i = bisect.bisect_right(s, v) - 1
+            f = (v - s[i]) / (s[i + 1] - s[i])
+        g = 1.0 - f
+        out = (g * rows[i] + f * rows[i + 1]).tolist()
+        return out
