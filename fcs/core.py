@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from fcs.inner_loop import InnerState, airspeed_kt, inner_law, inner_reset
-from fcs.outer_loop import G_M_S2, OuterCommand, outer_command
+from fcs.outer_loop import G_M_S2, OuterCommand, outer_command_xyz
 from fcs.params import FcsParams, load_params
 from fcs.planner import (
     ApproachSegment,
@@ -370,7 +370,7 @@ class FcsCore:
                     c_dot[0] - (vx - dv0), c_dot[1] - (vy - dv1), c_dot[2] - (vz - dv2)
                 )  # fmt: skip
             e_law = e
-            oc = outer_command(
+            oc = outer_command_xyz(
                 a_ref, e, e_dot, kc.kp, kc.kd, float(st.euler_ref_rad[2]), 0.0,
                 theta_bar, phi_bar, kc.tilt_rad, kc.max_zddot, G_M_S2,
             )  # fmt: skip

@@ -86,6 +86,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -307,40 +308,61 @@ def pack_model(model: ScheduledModel) -> list[float]:
     return out
 
 
-def solve4(a: list[list[float]]) -> tuple[float, float, float, float]:
-    """x with G x = b for the augmented rows ``a`` = [G | b] (4 x 5, overwritten).
+def solve4(a: Sequence[Sequence[float]]) -> tuple[float, float, float, float]:
+    """x with G x = b for the augmented rows ``a`` = [G | b] (4 rows of 5 numbers).
 
-    Gaussian elimination with partial pivoting (the LU of LAPACK's dgesv, which
-    ``numpy.linalg.solve`` calls), written out for 4 x 4: some 40 float operations against
-    ~15 us of numpy's call overhead. Agrees with ``numpy.linalg.solve`` to rounding (not
-    bit for bit: LAPACK's blocked kernels sum in another order). A zero pivot raises
-    ``numpy.linalg.LinAlgError`` as ``numpy.linalg.solve`` does."""
-    for k in range(3):
-        piv = k
-        best = abs(a[k][k])
-        for i in range(k + 1, 4):
-            v = abs(a[i][k])
-            if v > best:
-                piv, best = i, v
-        if best == 0.0:
-            raise np.linalg.LinAlgError("Singular matrix")
-        if piv != k:
-            a[k], a[piv] = a[piv], a[k]
-        rk = a[k]
-        inv = 1.0 / rk[k]
-        for i in range(k + 1, 4):
-            ri = a[i]
-            f = ri[k] * inv
-            if f != 0.0:
-                for j in range(k + 1, 5):
-                    ri[j] -= f * rk[j]
+    Gaussian elimination with partial pivoting (the first largest pivot, as LAPACK's dgesv,
+    which ``numpy.linalg.solve`` calls, picks it; multipliers by the pivot's reciprocal),
+    written out for 4 x 4: ~1 us against ~15 us of numpy's call. Agrees with
+    ``numpy.linalg.solve`` to rounding, not bit for bit (LAPACK's kernels order the sums
+    otherwise). A zero pivot raises ``numpy.linalg.LinAlgError`` as numpy does."""
     r0, r1, r2, r3 = a
-    if r3[3] == 0.0:
+    # column 0: pivot, then eliminate it from rows 1-3
+    m0, m1, m2, m3 = abs(r0[0]), abs(r1[0]), abs(r2[0]), abs(r3[0])
+    if m1 > m0 and m1 >= m2 and m1 >= m3:
+        r0, r1 = r1, r0
+    elif m2 > m0 and m2 > m1 and m2 >= m3:
+        r0, r2 = r2, r0
+    elif m3 > m0 and m3 > m1 and m3 > m2:
+        r0, r3 = r3, r0
+    a00 = r0[0]
+    if a00 == 0.0:
         raise np.linalg.LinAlgError("Singular matrix")
-    x3 = r3[4] / r3[3]
-    x2 = (r2[4] - r2[3] * x3) / r2[2]
-    x1 = (r1[4] - r1[2] * x2 - r1[3] * x3) / r1[1]
-    x0 = (r0[4] - r0[1] * x1 - r0[2] * x2 - r0[3] * x3) / r0[0]
+    inv = 1.0 / a00
+    a01, a02, a03, b0 = r0[1], r0[2], r0[3], r0[4]
+    f = r1[0] * inv
+    a11, a12, a13, b1 = r1[1] - f * a01, r1[2] - f * a02, r1[3] - f * a03, r1[4] - f * b0
+    f = r2[0] * inv
+    a21, a22, a23, b2 = r2[1] - f * a01, r2[2] - f * a02, r2[3] - f * a03, r2[4] - f * b0
+    f = r3[0] * inv
+    a31, a32, a33, b3 = r3[1] - f * a01, r3[2] - f * a02, r3[3] - f * a03, r3[4] - f * b0
+    # column 1
+    m1, m2, m3 = abs(a11), abs(a21), abs(a31)
+    if m2 > m1 and m2 >= m3:
+        a11, a12, a13, b1, a21, a22, a23, b2 = a21, a22, a23, b2, a11, a12, a13, b1
+    elif m3 > m1 and m3 > m2:
+        a11, a12, a13, b1, a31, a32, a33, b3 = a31, a32, a33, b3, a11, a12, a13, b1
+    if a11 == 0.0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    inv = 1.0 / a11
+    f = a21 * inv
+    a22, a23, b2 = a22 - f * a12, a23 - f * a13, b2 - f * b1
+    f = a31 * inv
+    a32, a33, b3 = a32 - f * a12, a33 - f * a13, b3 - f * b1
+    # column 2
+    if abs(a32) > abs(a22):
+        a22, a23, b2, a32, a33, b3 = a32, a33, b3, a22, a23, b2
+    if a22 == 0.0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    f = a32 * (1.0 / a22)
+    a33, b3 = a33 - f * a23, b3 - f * b2
+    if a33 == 0.0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    # back substitution
+    x3 = b3 / a33
+    x2 = (b2 - a23 * x3) / a22
+    x1 = (b1 - a12 * x2 - a13 * x3) / a11
+    x0 = (b0 - a01 * x1 - a02 * x2 - a03 * x3) / a00
     return x0, x1, x2, x3
 
 
@@ -465,18 +487,18 @@ def inner_law(
     # [B_pqr; R3 B_uvw] du = rhs, the collective's heave column scaled by heave_col_eff
     b = PACKED_B
     du0, du1, du2, du3 = solve4(
-        [
-            [m[b + 12], m[b + 13], m[b + 14], m[b + 15], od0 - fw0],
-            [m[b + 16], m[b + 17], m[b + 18], m[b + 19], od1 - fw1],
-            [m[b + 20], m[b + 21], m[b + 22], m[b + 23], od2 - fw2],
-            [
+        (
+            (m[b + 12], m[b + 13], m[b + 14], m[b + 15], od0 - fw0),
+            (m[b + 16], m[b + 17], m[b + 18], m[b + 19], od1 - fw1),
+            (m[b + 20], m[b + 21], m[b + 22], m[b + 23], od2 - fw2),
+            (
                 r30 * m[b] + r31 * m[b + 4] + r32 * m[b + 8],
                 r30 * m[b + 1] + r31 * m[b + 5] + r32 * m[b + 9],
                 (r30 * m[b + 2] + r31 * m[b + 6] + r32 * m[b + 10]) * k.col_eff,
                 r30 * m[b + 3] + r31 * m[b + 7] + r32 * m[b + 11],
                 z_dd - f_z,
-            ],
-        ]
+            ),
+        )
     )
     t = PACKED_U
     raw = (m[t] + du0, m[t + 1] + du1, m[t + 2] + du2, m[t + 3] + du3)

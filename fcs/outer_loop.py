@@ -36,6 +36,7 @@ import numpy as np
 import numpy.typing as npt
 
 Vec = npt.NDArray[np.float64]
+Vec3 = tuple[float, float, float]
 
 G_M_S2 = 9.80665  # standard gravity (ISO 80000-3); the plant's ISA uses the same value
 
@@ -143,15 +144,32 @@ def outer_command(
     (g tan(max_tilt)) by scaling the vector, so its direction is kept; Zddot_c is clipped
     to +-max_zddot. Within the limits the result is eq. 4 exactly.
     """
-    # eqs. 3/8 in scalars (commanded_acceleration's elementwise sum, the same numbers)
-    ar0, ar1, ar2 = _xyz(a_ref_N_m_s2)
-    e0, e1, e2 = _xyz(e_m)
-    ed0, ed1, ed2 = _xyz(e_dot_m_s)
-    kp0, kp1, kp2 = _xyz(kp)
-    kd0, kd1, kd2 = _xyz(kd)
-    a0 = ar0 + kd0 * ed0 + kp0 * e0
-    a1 = ar1 + kd1 * ed1 + kp1 * e1
-    a2 = ar2 + kd2 * ed2 + kp2 * e2
+    return outer_command_xyz(
+        _xyz(a_ref_N_m_s2), _xyz(e_m), _xyz(e_dot_m_s), _xyz(kp), _xyz(kd), float(psi_c_rad),
+        float(psidot_ref_rad_s), theta_bar_rad, phi_bar_rad, max_tilt_rad, max_zddot_m_s2, g,
+    )  # fmt: skip
+
+
+def outer_command_xyz(
+    a_ref: Vec3,
+    e: Vec3,
+    e_dot: Vec3,
+    kp: Vec3,
+    kd: Vec3,
+    psi_c_rad: float,
+    psidot_ref_rad_s: float,
+    theta_bar_rad: float,
+    phi_bar_rad: float,
+    max_tilt_rad: float,
+    max_zddot_m_s2: float,
+    g: float = G_M_S2,
+) -> OuterCommand:
+    """:func:`outer_command` on tuples of floats (the FCS step's form, no conversions).
+
+    Eqs. 3/8 in scalars: commanded_acceleration's elementwise sum, the same numbers."""
+    a0 = a_ref[0] + kd[0] * e_dot[0] + kp[0] * e[0]
+    a1 = a_ref[1] + kd[1] * e_dot[1] + kp[1] * e[1]
+    a2 = a_ref[2] + kd[2] * e_dot[2] + kp[2] * e[2]
     a_h_max = g * math.tan(max_tilt_rad)
     a_h = math.hypot(a0, a1)
     if a_h > a_h_max:
@@ -160,13 +178,7 @@ def outer_command(
         a1 *= k
     a2 = min(max(a2, -max_zddot_m_s2), max_zddot_m_s2)
     theta_c, phi_c = attitude_from_acceleration(a0, a1, psi_c_rad, theta_bar_rad, phi_bar_rad, g)
-    return OuterCommand(
-        phi_c_rad=phi_c,
-        theta_c_rad=theta_c,
-        zddot_c_m_s2=a2,
-        psidot_c_rad_s=float(psidot_ref_rad_s),
-        a_c_N_m_s2=(a0, a1, a2),
-    )
+    return OuterCommand(phi_c, theta_c, a2, psidot_ref_rad_s, (a0, a1, a2))
 
 
 def _xyz(v: Any) -> tuple[float, float, float]:

@@ -31,7 +31,7 @@ All times are simulation seconds (from ``time_us``); the planner holds no clock.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -140,18 +140,25 @@ class ApproachSegment:
     ramp_s: float
     align_s: float
     seat_m: float
+    # derived once (``at_tuple`` runs every FCS step): ramp_eff_s, t_dock_s
+    _ramp_eff_s: float = field(init=False, repr=False, compare=False)
+    _t_dock_s: float = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        d0 = -self.c0_N_m[0]
+        T1 = min(self.ramp_s, 2.0 * d0 / self.rate_m_s)
+        object.__setattr__(self, "_ramp_eff_s", T1)
+        t_dock = self.t0_s + T1 + (d0 - 0.5 * self.rate_m_s * T1) / self.rate_m_s
+        object.__setattr__(self, "_t_dock_s", t_dock)
 
     @property
     def ramp_eff_s(self) -> float:
-        d0 = -self.c0_N_m[0]
-        return min(self.ramp_s, 2.0 * d0 / self.rate_m_s)
+        return self._ramp_eff_s
 
     @property
     def t_dock_s(self) -> float:
         """Planned docking instant (absolute sim time): c*_x reaches 0."""
-        d0 = -self.c0_N_m[0]
-        T1 = self.ramp_eff_s
-        return self.t0_s + T1 + (d0 - 0.5 * self.rate_m_s * T1) / self.rate_m_s
+        return self._t_dock_s
 
     def at(self, t_s: float) -> tuple[Vec, Vec, Vec]:
         return _arrays(self.at_tuple(t_s))
