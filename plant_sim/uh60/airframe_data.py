@@ -480,3 +480,19 @@ def interp2_k4(
         a = k[w, iy, ix] + tx * (k[w, iy, ix + 1] - k[w, iy, ix])
         b = k[w, iy + 1, ix] + tx * (k[w, iy + 1, ix + 1] - k[w, iy + 1, ix])
         out[w] = a + ty * (b - a)
+
+
+@njit(cache=True, inline="always")
+def _bilin(k, w, iy, ix, ty, tx):
+    a = k[w, iy, ix] + tx * (k[w, iy, ix + 1] - k[w, iy, ix])
+    b = k[w, iy + 1, ix] + tx * (k[w, iy + 1, ix + 1] - k[w, iy + 1, ix])
+    return a + ty * (b - a)
+
+
+@njit(cache=True)
+def interp2_k4_sc(ys: np.ndarray, xs: np.ndarray, k: np.ndarray, y: float, x: float):
+    """:func:`interp2_k4` for a 4-layer ``k``, returning the 4 values as a tuple."""
+    iy, ty = _locate(ys, y)
+    ix, tx = _locate(xs, x)
+    return (_bilin(k, 0, iy, ix, ty, tx), _bilin(k, 1, iy, ix, ty, tx),
+            _bilin(k, 2, iy, ix, ty, tx), _bilin(k, 3, iy, ix, ty, tx))  # fmt: skip

@@ -32,6 +32,12 @@ _D2R = math.pi / 180.0
 @njit(cache=True)
 def blade_angles(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias, out):
     """Fill ``out[0:4]`` = theta0, theta1c, theta1s, theta_tr (rad) from stick ``u`` (%)."""
+    out[0], out[1], out[2], out[3] = blade_angles_s(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias)
+
+
+@njit(cache=True)
+def blade_angles_s(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias):
+    """(theta0, theta1c, theta1s, theta_tr) (rad) from stick ``u`` (%), as a tuple."""
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
@@ -46,10 +52,8 @@ def blade_angles(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias, out):
     th1s = ctrl_swash[1, 0] * s0 + ctrl_swash[1, 1] * s1 + ctrl_swash[1, 2] * s2 + ctrl_bias[1]
     th0 = ctrl_swash[2, 0] * s0 + ctrl_swash[2, 1] * s1 + ctrl_swash[2, 2] * s2 + ctrl_bias[2]
     sg = P[_CYCSIGN]
-    out[0] = th0 * _D2R
-    out[1] = sg * th1c * _D2R
-    out[2] = sg * th1s * _D2R
-    out[3] = (P[_TRGAIN] * s3 + P[_TRBIAS]) * _D2R
+    return (th0 * _D2R, sg * th1c * _D2R, sg * th1s * _D2R,
+            (P[_TRGAIN] * s3 + P[_TRBIAS]) * _D2R)  # fmt: skip
 
 
 def blade_angles_deg(af: Airframe, u_pct) -> dict[str, float]:

@@ -64,49 +64,70 @@ def tail_flow(v_B, w_B, r, alf_f, psi_f, dvx, dvz, which, qloss_h_alpha, qloss_h
     """Local flow ``out[0:3]`` at arm ``r`` for ``which`` = 0 stabilator, 1 fin,
     2 tail rotor (see the module docstring). ``v_B`` air-relative body velocity at the
     point before wash, ``w_B`` body rates, (dvx, dvz) wake increments."""
-    u, v, w = v_B[0], v_B[1], v_B[2]
+    qf_h, qf_v, eps, sig = tail_washes(alf_f, psi_f, qloss_h_alpha, qloss_h, qloss_v_psi,
+                                       qloss_v, dw_alpha, dw_eps, sw_psi, sw_sig)  # fmt: skip
+    qf = qf_h if which == 0 else qf_v
+    out[0], out[1], out[2] = tail_flow_sc(v_B[0], v_B[1], v_B[2], w_B[0], w_B[1], w_B[2],
+                                          r[0], r[1], r[2], qf, eps, sig, dvx, dvz,
+                                          which)  # fmt: skip
+
+
+@njit(cache=True)
+def tail_washes(alf_f, psi_f, qloss_h_alpha, qloss_h, qloss_v_psi, qloss_v, dw_alpha, dw_eps,
+                sw_psi, sw_sig):  # fmt: skip
+    """(sqrt of the horizontal q-loss, sqrt of the vertical q-loss, downwash eps, sidewash
+    sigma) on the fuselage flow angles, the lookups :func:`tail_flow` uses."""
+    qf_h = math.sqrt(interp1(qloss_h_alpha, qloss_h, alf_f))
+    qf_v = math.sqrt(interp1(qloss_v_psi, qloss_v, psi_f))
+    eps = interp1(dw_alpha, dw_eps, alf_f)
+    sig = interp1(sw_psi, sw_sig, psi_f)
+    return qf_h, qf_v, eps, sig
+
+
+@njit(cache=True)
+def tail_flow_sc(u, v, w, p, q, rr, rx, ry, rz, qf, eps, sig, dvx, dvz, which):
+    """:func:`tail_flow` on scalars, its lookups given (``qf`` the square root of the
+    surface's q-loss, :func:`tail_washes`); returns the local flow (u, v, w)."""
     if which == 0:
-        qf = math.sqrt(interp1(qloss_h_alpha, qloss_h, alf_f))
-        eps = interp1(dw_alpha, dw_eps, alf_f)
         ul = u * qf + dvx
         vl = v
         wl = (w - u * eps) * qf + dvz
     elif which == 1:
-        qf = math.sqrt(interp1(qloss_v_psi, qloss_v, psi_f))
-        sig = interp1(sw_psi, sw_sig, psi_f)
         ul = u * qf + dvx
         vl = v - u * sig
         wl = w * qf + dvz
     else:
-        qf = math.sqrt(interp1(qloss_v_psi, qloss_v, psi_f))
-        sig = interp1(sw_psi, sw_sig, psi_f)
-        eps = interp1(dw_alpha, dw_eps, alf_f)
         ul = u * qf + dvx
         vl = (v - u * sig) * qf
         wl = (w - u * eps) * qf + dvz
-    p, q, rr = w_B[0], w_B[1], w_B[2]
-    out[0] = ul + q * r[2] - rr * r[1]
-    out[1] = vl - p * r[2] + rr * r[0]
-    out[2] = wl + p * r[1] - q * r[0]
+    return ul + q * rz - rr * ry, vl - p * rz + rr * rx, wl + p * ry - q * rx
 
 
 @njit(cache=True)
 def surface_loads(v_l, incidence, dihedral, area, emp_alpha, emp_cl, emp_cd, row, rho, r, out):
     """Lift and drag of one tail surface (``row`` of the tables) for local flow ``v_l``
     (body axes); ``out``: 0-2 force (N, body), 3-5 moment about the CG (N m)."""
+    res = surface_loads_sc(v_l[0], v_l[1], v_l[2], incidence, dihedral, area, emp_alpha,
+                           emp_cl, emp_cd, row, rho, r[0], r[1], r[2])  # fmt: skip
+    for i in range(6):
+        out[i] = res[i]
+
+
+@njit(cache=True)
+def surface_loads_sc(vlx, vly, vlz, incidence, dihedral, area, emp_alpha, emp_cl, emp_cd, row,
+                     rho, rx, ry, rz):  # fmt: skip
+    """:func:`surface_loads` on scalars (local flow, arm); returns (force, moment)."""
     ct, st = math.cos(incidence), math.sin(incidence)
     cf, sf = math.cos(dihedral), math.sin(dihedral)
     # T = [[ct, st sf, -st cf], [0, cf, sf], [st, -sf ct, cf ct]]
-    ut = ct * v_l[0] + st * sf * v_l[1] - st * cf * v_l[2]
-    vt = cf * v_l[1] + sf * v_l[2]
-    wt = st * v_l[0] - sf * ct * v_l[1] + cf * ct * v_l[2]
+    ut = ct * vlx + st * sf * vly - st * cf * vlz
+    vt = cf * vly + sf * vlz
+    wt = st * vlx - sf * ct * vly + cf * ct * vlz
     v2 = ut * ut + vt * vt + wt * wt
     vtot = math.sqrt(v2)
     vxz = math.sqrt(ut * ut + wt * wt)
     if vtot < 1e-6 or vxz < 1e-6:
-        for i in range(6):
-            out[i] = 0.0
-        return
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     qt = 0.5 * rho * v2
     alf = math.atan2(wt, ut)
     sa, ca = wt / vxz, ut / vxz
@@ -121,9 +142,4 @@ def surface_loads(v_l, incidence, dihedral, area, emp_alpha, emp_cl, emp_cd, row
     fx = ct * a + st * c
     fy = st * sf * a + cf * b - sf * ct * c
     fz = -st * cf * a + sf * b + cf * ct * c
-    out[0] = fx
-    out[1] = fy
-    out[2] = fz
-    out[3] = r[1] * fz - r[2] * fy
-    out[4] = r[2] * fx - r[0] * fz
-    out[5] = r[0] * fy - r[1] * fx
+    return fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx

@@ -37,6 +37,14 @@ def engine_deriv(omega, w_f, q_e, q_mr, q_tr_shaft, throttle_pct, P, out):
     """``q_mr`` main-rotor aerodynamic torque, ``q_tr_shaft`` = gear * Q_TR (N m at the
     main-rotor shaft). ``out``: 0 dOmega/dt, 1 dw_f/dt, 2 dQ_e/dt, 3 engine power (W),
     4 delivered fuel flow (kg/s), 5 Q_load (N m)."""
+    out[0], out[1], out[2], out[3], out[4], out[5] = engine_deriv_sc(
+        omega, w_f, q_e, q_mr, q_tr_shaft, throttle_pct, P
+    )
+
+
+@njit(cache=True)
+def engine_deriv_sc(omega, w_f, q_e, q_mr, q_tr_shaft, throttle_pct, P):
+    """:func:`engine_deriv`, returning ``out`` as a tuple."""
     q_load = q_mr + q_tr_shaft + P[_QACC]
     om_dot = (q_e - q_load) / P[_J]
     e = P[_OREF] * throttle_pct / 100.0 - omega
@@ -48,9 +56,4 @@ def engine_deriv(omega, w_f, q_e, q_mr, q_tr_shaft, throttle_pct, P, out):
     if (w_f >= w_max and wf_dot > 0.0) or (w_f <= 0.0 and wf_dot < 0.0):
         wf_dot = 0.0
     om = omega if omega > 1.0 else 1.0
-    out[0] = om_dot
-    out[1] = wf_dot
-    out[2] = (P[_KE] * w_cmd / om - q_e) / P[_TAU]
-    out[3] = q_e * omega
-    out[4] = w_cmd
-    out[5] = q_load
+    return om_dot, wf_dot, (P[_KE] * w_cmd / om - q_e) / P[_TAU], q_e * omega, w_cmd, q_load

@@ -23,7 +23,7 @@ import math
 
 from numba import njit
 
-from plant_sim.uh60.airframe_data import interp1_row, interp2_k4, p_index
+from plant_sim.uh60.airframe_data import interp1_row, interp2_k4_sc, p_index
 
 _FX = p_index("FUS_X")
 N_OUT_FUS = 9
@@ -32,13 +32,17 @@ N_OUT_FUS = 9
 @njit(cache=True)
 def wake_interference(mu_x, mu_z, lam0, a1f, v_tip, if_chi, if_a1f, if_k, out):
     """Fill ``out[0:4]`` = (dvx_fus, dvz_fus, dvx_tail, dvz_tail) in m/s."""
+    out[0], out[1], out[2], out[3] = wake_interference_sc(mu_x, mu_z, lam0, a1f, v_tip, if_chi,
+                                                          if_a1f, if_k)  # fmt: skip
+
+
+@njit(cache=True)
+def wake_interference_sc(mu_x, mu_z, lam0, a1f, v_tip, if_chi, if_a1f, if_k):
+    """:func:`wake_interference`, returning (dvx_fus, dvz_fus, dvx_tail, dvz_tail) (m/s)."""
     chi = math.atan2(mu_x, abs(lam0 - mu_z)) + a1f
-    interp2_k4(if_a1f, if_chi, if_k, a1f, chi, out)  # kx_f, kz_f, kx_t, kz_t
+    kx_f, kz_f, kx_t, kz_t = interp2_k4_sc(if_a1f, if_chi, if_k, a1f, chi)
     s = lam0 * v_tip
-    out[0] = out[0] * s
-    out[1] = -out[1] * s
-    out[2] = out[2] * s
-    out[3] = -out[3] * s
+    return kx_f * s, -kz_f * s, kx_t * s, -kz_t * s
 
 
 @njit(cache=True)
@@ -49,7 +53,16 @@ def fuselage_loads(
     """Loads of the fuselage for local air-relative velocity ``v_B`` (m/s, body axes, at
     the fuselage reference, interference included). ``out``: 0-2 force (N, body),
     3-5 moment about the CG (N m), 6 alpha (rad), 7 beta (rad), 8 dynamic pressure (Pa)."""
-    vx, vy, vz = v_B[0], v_B[1], v_B[2]
+    fo = fuselage_loads_sc(v_B[0], v_B[1], v_B[2], rho, P, fus_alpha, fus_beta, fus_abs_beta,
+                           fus_tab_alpha, fus_tab_abs_beta, fus_tab_beta)  # fmt: skip
+    for i in range(9):
+        out[i] = fo[i]
+
+
+@njit(cache=True)
+def fuselage_loads_sc(vx, vy, vz, rho, P, fus_alpha, fus_beta, fus_abs_beta, fus_tab_alpha,
+                      fus_tab_abs_beta, fus_tab_beta):  # fmt: skip
+    """:func:`fuselage_loads` on the velocity's components; returns ``out`` as a tuple."""
     avx = abs(vx)
     if avx < 1e-6:
         avx = 1e-6
@@ -85,12 +98,5 @@ def fuselage_loads(
     my = sb * a - cb * b
     mz = sa * cb * a + sa * sb * b + ca * c
     x, y, z = P[_FX], P[_FX + 1], P[_FX + 2]
-    out[0] = fx
-    out[1] = fy
-    out[2] = fz
-    out[3] = mx + y * fz - z * fy
-    out[4] = my + z * fx - x * fz
-    out[5] = mz + x * fy - y * fx
-    out[6] = alf
-    out[7] = bet
-    out[8] = q
+    return (fx, fy, fz, mx + y * fz - z * fy, my + z * fx - x * fz, mz + x * fy - y * fx, alf,
+            bet, q)  # fmt: skip

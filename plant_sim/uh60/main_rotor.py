@@ -221,6 +221,28 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
                       geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
                       cl_s, cd_s, cl_f, cd_f):  # fmt: skip
     """Main-rotor loads, flap accelerations and inflow rates (module docstring)."""
+    r = main_rotor_loads(beta[0], beta[1], beta[2], beta[3],
+                         beta_dot[0], beta_dot[1], beta_dot[2], beta_dot[3],
+                         lam[0], lam[1], lam[2], psi1, omega, omega_dot,
+                         v_S[0], v_S[1], v_S[2], w_S[0], w_S[1], w_S[2],
+                         wdot_S[0], wdot_S[1], wdot_S[2], acc_S[0], acc_S[1], acc_S[2],
+                         theta0, theta1c, theta1s, rho, a_sound,
+                         geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                         cl_s, cd_s, cl_f, cd_f)  # fmt: skip
+    for i in range(N_OUT - 1):
+        out[i] = r[i]
+    out[N_OUT - 1] = 0.0
+
+
+@njit(cache=True, fastmath=False)
+def main_rotor_loads(b0, b1c, b1s, bd, db0, db1c, db1s, dbd, l0, l1s, l1c, psi1, omega,
+                     omega_dot, vx, vy, vz, wx, wy, wz, dwx, dwy, dwz, ax, ay, az,
+                     theta0, theta1c, theta1s, rho, a_sound,
+                     geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                     cl_s, cd_s, cl_f, cd_f):  # fmt: skip
+    """The kernel on scalars (no arrays in or out, for the plant's derivative): the
+    entries of beta, beta_dot, lam, v_S, w_S, wdot_S, acc_S in order; returns ``out[0:23]``
+    as a tuple (``main_rotor_kernel`` is this, unpacked into ``out``)."""
     R = geom[G_R]
     chord = geom[G_C]
     e = geom[G_E]
@@ -249,29 +271,6 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
     if OR < 1e-3:
         OR = 1e-3
     inv_or = 1.0 / OR
-    vx = v_S[0]
-    vy = v_S[1]
-    vz = v_S[2]
-    wx = w_S[0]
-    wy = w_S[1]
-    wz = w_S[2]
-    dwx = wdot_S[0]
-    dwy = wdot_S[1]
-    dwz = wdot_S[2]
-    ax = acc_S[0]
-    ay = acc_S[1]
-    az = acc_S[2]
-    b0 = beta[0]
-    b1c = beta[1]
-    b1s = beta[2]
-    bd = beta[3]
-    db0 = beta_dot[0]
-    db1c = beta_dot[1]
-    db1s = beta_dot[2]
-    dbd = beta_dot[3]
-    l0 = lam[0]
-    l1s = lam[1]
-    l1c = lam[2]
     om2 = omega * omega
 
     # totals: aerodynamic (FA, MA) and all (F, M) loads on the airframe, about the hub
@@ -550,30 +549,8 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
     ld1s = ld1s_w * cw - ld1c_w * sw
     ld1c = ld1c_w * cw + ld1s_w * sw
 
-    out[0] = Fx
-    out[1] = Fy
-    out[2] = Fz
-    out[3] = Mx
-    out[4] = My
-    out[5] = Mz
-    out[6] = q_aero
-    out[7] = q0
-    out[8] = q1c
-    out[9] = q1s
-    out[10] = qd
-    out[11] = ld0
-    out[12] = ld1s
-    out[13] = ld1c
-    out[14] = ct
-    out[15] = c_l
-    out[16] = c_m
-    out[17] = chi
-    out[18] = mu
-    out[19] = muz
-    out[20] = thrust
-    out[21] = q_aero * omega
-    out[22] = -b1c
-    out[23] = 0.0
+    return (Fx, Fy, Fz, Mx, My, Mz, q_aero, q0, q1c, q1s, qd, ld0, ld1s, ld1c, ct, c_l,
+            c_m, chi, mu, muz, thrust, q_aero * omega, -b1c)  # fmt: skip
 
 
 def rotor_loads(

@@ -92,14 +92,14 @@ from plant_sim.uh60.airframe_data import (
     p_index,
     pack_airframe,
 )
-from plant_sim.uh60.controls import blade_angles
-from plant_sim.uh60.empennage import stabilator_deg, surface_loads, tail_flow
-from plant_sim.uh60.engine import engine_deriv
-from plant_sim.uh60.fuselage import fuselage_loads, wake_interference
-from plant_sim.uh60.main_rotor import N_OUT, main_rotor_kernel
-from plant_sim.uh60.rigid_body import G0, c_body_to_ned, rigid_body_deriv
+from plant_sim.uh60.controls import blade_angles_s
+from plant_sim.uh60.empennage import stabilator_deg, surface_loads_sc, tail_flow_sc, tail_washes
+from plant_sim.uh60.engine import engine_deriv_sc
+from plant_sim.uh60.fuselage import fuselage_loads_sc, wake_interference_sc
+from plant_sim.uh60.main_rotor import main_rotor_loads
+from plant_sim.uh60.rigid_body import G0, dcm_sc, rigid_body_deriv_sc
 from plant_sim.uh60.rotor_data import G_R, RotorData, load_rotor
-from plant_sim.uh60.tail_rotor import tail_rotor
+from plant_sim.uh60.tail_rotor import tail_rotor_sc
 
 (D_POWER, D_POWER_MR, D_POWER_TR, D_STAB, D_THETA0, D_THETA1C, D_THETA1S, D_THETA_TR,
  D_THETA_TR_EFF, D_CT, D_THRUST, D_THRUST_TR, D_Q_MR, D_Q_TR, D_CHI, D_MU, D_A1F, D_VEQ,
@@ -128,9 +128,20 @@ def _cross(a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True)
+def _ned_to_body(c00, c01, c02, c10, c11, c12, c20, c21, c22, w_N, k):
+    """C_NB^T w_N[k] (C_NB's entries row by row)."""
+    w0, w1, w2 = w_N[k, 0], w_N[k, 1], w_N[k, 2]
+    return (c00 * w0 + c10 * w1 + c20 * w2, c01 * w0 + c11 * w1 + c21 * w2,
+            c02 * w0 + c12 * w1 + c22 * w2)  # fmt: skip
+
+
+@njit(cache=True)
 def uh60_deriv(x, u, wind_N, xdot_prev, rho, a_sound, xdot_out, diag_out, *packed):
     """Fill ``xdot_out`` (28,) and ``diag_out`` (N_DIAG,) (module docstring).
-    ``packed`` = (airframe pack, rotor pack), ``UH60Model.packed``."""
+    ``packed`` = (airframe pack, rotor pack), ``UH60Model.packed``.
+
+    No array is allocated or sliced here: the subsystems are called in their scalar forms
+    (``*_sc``, the same arithmetic as the array forms the tests call)."""
     af = packed[0]
     rt = packed[1]
     P = af[0]
@@ -146,64 +157,60 @@ def uh60_deriv(x, u, wind_N, xdot_prev, rho, a_sound, xdot_out, diag_out, *packe
     p, q, r = x[S.IP], x[S.IQ], x[S.IR]
     phi, theta, psi = x[S.IPHI], x[S.ITHETA], x[S.IPSI]
     omega = x[S.IOMEGA]
+    sf, cf = math.sin(phi), math.cos(phi)
+    st, ct = math.sin(theta), math.cos(theta)
+    sp, cp = math.sin(psi), math.cos(psi)
 
     # 2. wind -> body axes (C_NB^T w_N) at the three points
-    C = c_body_to_ned(phi, theta, psi)
-    wB = np.empty((3, 3))
-    for k in range(3):
-        for i in range(3):
-            wB[k, i] = C[0, i] * wind_N[k, 0] + C[1, i] * wind_N[k, 1] + C[2, i] * wind_N[k, 2]
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = dcm_sc(sf, cf, st, ct, sp, cp)
+    whx, why, whz = _ned_to_body(c00, c01, c02, c10, c11, c12, c20, c21, c22, wind_N,
+                                 S.WIND_HUB)  # fmt: skip
+    wfx, wfy, wfz = _ned_to_body(c00, c01, c02, c10, c11, c12, c20, c21, c22, wind_N,
+                                 S.WIND_FUS)  # fmt: skip
+    wtx, wty, wtz = _ned_to_body(c00, c01, c02, c10, c11, c12, c20, c21, c22, wind_N,
+                                 S.WIND_TAIL)  # fmt: skip
 
     # 3. controls
-    th = np.empty(4)
-    blade_angles(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias, th)
+    th0, th1c, th1s, th_tr = blade_angles_s(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias)
 
     # 4. main rotor
     hx, hy, hz = P[_HUB], P[_HUB + 1], P[_HUB + 2]
     tau = P[P_SHAFT_TILT]
     ct_, st_ = math.cos(tau), math.sin(tau)
     wrx, wry, wrz = _cross(p, q, r, hx, hy, hz)
-    vhx = ub + wrx - wB[S.WIND_HUB, 0]
-    vhy = vb + wry - wB[S.WIND_HUB, 1]
-    vhz = wb + wrz - wB[S.WIND_HUB, 2]
+    vhx = ub + wrx - whx
+    vhy = vb + wry - why
+    vhz = wb + wrz - whz
     du, dv, dw = xdot_prev[S.IU], xdot_prev[S.IV], xdot_prev[S.IW]
     dp, dq, dr = xdot_prev[S.IP], xdot_prev[S.IQ], xdot_prev[S.IR]
     cvx, cvy, cvz = _cross(p, q, r, ub, vb, wb)
     ax_, ay_, az_ = _cross(dp, dq, dr, hx, hy, hz)
     bx_, by_, bz_ = _cross(p, q, r, wrx, wry, wrz)
-    gx = -G0 * math.sin(theta)
-    gy = G0 * math.cos(theta) * math.sin(phi)
-    gz = G0 * math.cos(theta) * math.cos(phi)
+    gx = -G0 * st
+    gy = G0 * ct * sf
+    gz = G0 * ct * cf
     accx = du + cvx + ax_ + bx_ - gx
     accy = dv + cvy + ay_ + by_ - gy
     accz = dw + cvz + az_ + bz_ - gz
     # body -> shaft: x_S = c x_B + s z_B, z_S = -s x_B + c z_B (shaft tilted forward)
-    v_S = np.empty(3)
-    w_S = np.empty(3)
-    wd_S = np.empty(3)
-    a_S = np.empty(3)
-    v_S[0] = ct_ * vhx + st_ * vhz
-    v_S[1] = vhy
-    v_S[2] = -st_ * vhx + ct_ * vhz
-    w_S[0] = ct_ * p + st_ * r
-    w_S[1] = q
-    w_S[2] = -st_ * p + ct_ * r
-    wd_S[0] = ct_ * dp + st_ * dr
-    wd_S[1] = dq
-    wd_S[2] = -st_ * dp + ct_ * dr
-    a_S[0] = ct_ * accx + st_ * accz
-    a_S[1] = accy
-    a_S[2] = -st_ * accx + ct_ * accz
-    mr = np.empty(N_OUT)
-    main_rotor_kernel(x[12:16], x[16:20], x[20:23], x[S.IAZ], omega, xdot_prev[S.IOMEGA],
-                      v_S, w_S, wd_S, a_S, th[0], th[1], th[2], rho, a_sound, mr, *rt)  # fmt: skip
+    vsx = ct_ * vhx + st_ * vhz
+    vsz = -st_ * vhx + ct_ * vhz
+    (mr_fx, mr_fy, mr_fz, mr_mx, mr_my, mr_mz, q_mr, bdd0, bdd1c, bdd1s, bddd, ld0, ld1s, ld1c,
+     ct_mr, _cl, _cm, chi, mu, _muz, thrust, p_mr, a1f) = main_rotor_loads(
+        x[S.IB0], x[S.IB0 + 1], x[S.IB0 + 2], x[S.IB0 + 3],
+        x[S.IB0D], x[S.IB0D + 1], x[S.IB0D + 2], x[S.IB0D + 3],
+        x[S.IL0], x[S.IL1S], x[S.IL1C], x[S.IAZ], omega, xdot_prev[S.IOMEGA],
+        vsx, vhy, vsz, ct_ * p + st_ * r, q, -st_ * p + ct_ * r,
+        ct_ * dp + st_ * dr, dq, -st_ * dp + ct_ * dr,
+        ct_ * accx + st_ * accz, accy, -st_ * accx + ct_ * accz,
+        th0, th1c, th1s, rho, a_sound, *rt)  # fmt: skip
     # shaft -> body, moments to the CG
-    fx = ct_ * mr[0] - st_ * mr[2]
-    fy = mr[1]
-    fz = st_ * mr[0] + ct_ * mr[2]
-    mx = ct_ * mr[3] - st_ * mr[5]
-    my = mr[4]
-    mz = st_ * mr[3] + ct_ * mr[5]
+    fx = ct_ * mr_fx - st_ * mr_fz
+    fy = mr_fy
+    fz = st_ * mr_fx + ct_ * mr_fz
+    mx = ct_ * mr_mx - st_ * mr_mz
+    my = mr_my
+    mz = st_ * mr_mx + ct_ * mr_mz
     tx, ty, tz = _cross(hx, hy, hz, fx, fy, fz)
     Fx, Fy, Fz = fx, fy, fz
     Mx, My, Mz = mx + tx, my + ty, mz + tz
@@ -211,54 +218,46 @@ def uh60_deriv(x, u, wind_N, xdot_prev, rho, a_sound, xdot_out, diag_out, *packe
     # interference (wake skew from the lambda0 state, shifted by a1f)
     v_tip = omega * rt[0][G_R]
     lam0 = x[S.IL0]
-    wk = np.empty(4)
-    wake_interference(v_S[0] / v_tip, v_S[2] / v_tip, lam0, mr[22], v_tip, if_chi, if_a1f,
-                      if_k, wk)  # fmt: skip
+    wk0, wk1, wk2, wk3 = wake_interference_sc(vsx / v_tip, vsz / v_tip, lam0, a1f, v_tip,
+                                              if_chi, if_a1f, if_k)  # fmt: skip
     # fuselage flow angles without interference (for the tail tables and the TR blockage)
-    fux = ub - wB[S.WIND_FUS, 0]
-    fuy = vb - wB[S.WIND_FUS, 1]
-    fuz = wb - wB[S.WIND_FUS, 2]
+    fux = ub - wfx
+    fuy = vb - wfy
+    fuz = wb - wfz
     alf_f = math.atan2(fuz, abs(fux))
     bet_f = math.atan2(fuy, math.sqrt(fux * fux + fuz * fuz))
     psi_f = -bet_f
+    # the tail tables on the fuselage flow angles, shared by the three tail points
+    qf_h, qf_v, eps, sig = tail_washes(alf_f, psi_f, qh_a, qh, qv_p, qv, dw_a, dw_e, sw_p, sw_s)
 
     # 5. tail rotor
-    w_B = np.empty(3)
-    w_B[0] = p
-    w_B[1] = q
-    w_B[2] = r
-    vt_air = np.empty(3)
-    vt_air[0] = ub - wB[S.WIND_TAIL, 0]
-    vt_air[1] = vb - wB[S.WIND_TAIL, 1]
-    vt_air[2] = wb - wB[S.WIND_TAIL, 2]
-    v_loc = np.empty(3)
-    tail_flow(vt_air, w_B, P[_TR : _TR + 3], alf_f, psi_f, wk[0], wk[1], 2, qh_a, qh, qv_p,
-              qv, dw_a, dw_e, sw_p, sw_s, v_loc)  # fmt: skip
+    vtx = ub - wtx
+    vty = vb - wty
+    vtz = wb - wtz
+    lx, ly, lz = tail_flow_sc(vtx, vty, vtz, p, q, r, P[_TR], P[_TR + 1], P[_TR + 2], qf_v, eps,
+                              sig, wk0, wk1, 2)  # fmt: skip
     gear = P[_GEAR]
     omega_tr = gear * omega
-    tro = np.empty(10)
-    v_blk = math.sqrt(vt_air[0] * vt_air[0] + vt_air[2] * vt_air[2])
-    tail_rotor(v_loc, th[3], x[S.ILTR], omega_tr, v_blk, rho, P, tro)
-    Fx += tro[0]
-    Fy += tro[1]
-    Fz += tro[2]
-    Mx += tro[3]
-    My += tro[4]
-    Mz += tro[5]
+    v_blk = math.sqrt(vtx * vtx + vtz * vtz)
+    (tr_fx, tr_fy, tr_fz, tr_mx, tr_my, tr_mz, q_tr, thrust_tr, lam_tr_dot,
+     th_tr_eff) = tail_rotor_sc(lx, ly, lz, th_tr, x[S.ILTR], omega_tr, v_blk, rho, P)  # fmt: skip
+    Fx += tr_fx
+    Fy += tr_fy
+    Fz += tr_fz
+    Mx += tr_mx
+    My += tr_my
+    Mz += tr_mz
 
     # 6. engine
-    eng = np.empty(6)
-    engine_deriv(omega, x[S.IFUEL], x[S.IQENG], mr[6], gear * tro[6], u[S.UTHR], P, eng)
+    om_dot, wf_dot, qe_dot, p_eng, fuel, _q_load = engine_deriv_sc(
+        omega, x[S.IFUEL], x[S.IQENG], q_mr, gear * q_tr, u[S.UTHR], P
+    )
 
     # 7. fuselage
-    v_f = np.empty(3)
     frx, fry, frz = _cross(p, q, r, P[_FUS], P[_FUS + 1], P[_FUS + 2])
-    v_f[0] = fux + frx + wk[0]
-    v_f[1] = fuy + fry
-    v_f[2] = fuz + frz + wk[1]
-    fo = np.empty(9)
-    fuselage_loads(v_f, rho, P, fus_alpha, fus_beta, fus_abs_beta, fus_tab_alpha,
-                   fus_tab_abs_beta, fus_tab_beta, fo)  # fmt: skip
+    fo = fuselage_loads_sc(fux + frx + wk0, fuy + fry, fuz + frz + wk1, rho, P, fus_alpha,
+                           fus_beta, fus_abs_beta, fus_tab_alpha, fus_tab_abs_beta,
+                           fus_tab_beta)  # fmt: skip
     Fx += fo[0]
     Fy += fo[1]
     Fz += fo[2]
@@ -269,23 +268,22 @@ def uh60_deriv(x, u, wind_N, xdot_prev, rho, a_sound, xdot_out, diag_out, *packe
     # 8. empennage: stabilator schedule (source units: kt, %, g, rad/s), then the surfaces
     vtot = math.sqrt(fux * fux + fuy * fuy + fuz * fuz)
     veq = vtot * math.sqrt(rho / P[_RHO_SL])
-    ay_g = (dv + r * ub - p * wb) / G0 - math.cos(theta) * math.sin(phi)
+    ay_g = (dv + r * ub - p * wb) / G0 - ct * sf
     stab = stabilator_deg(u[S.UCOL], veq / _KT, ay_g, q, P) * (math.pi / 180.0)
-    so = np.empty(6)
-    tail_flow(vt_air, w_B, P[_HT : _HT + 3], alf_f, psi_f, wk[2], wk[3], 0, qh_a, qh, qv_p,
-              qv, dw_a, dw_e, sw_p, sw_s, v_loc)  # fmt: skip
-    surface_loads(v_loc, stab, emp_dih[0], emp_area[0], emp_alpha, emp_cl, emp_cd, 0, rho,
-                  P[_HT : _HT + 3], so)  # fmt: skip
+    lx, ly, lz = tail_flow_sc(vtx, vty, vtz, p, q, r, P[_HT], P[_HT + 1], P[_HT + 2], qf_h, eps,
+                              sig, wk2, wk3, 0)  # fmt: skip
+    so = surface_loads_sc(lx, ly, lz, stab, emp_dih[0], emp_area[0], emp_alpha, emp_cl, emp_cd,
+                          0, rho, P[_HT], P[_HT + 1], P[_HT + 2])  # fmt: skip
     Fx += so[0]
     Fy += so[1]
     Fz += so[2]
     Mx += so[3]
     My += so[4]
     Mz += so[5]
-    tail_flow(vt_air, w_B, P[_VT : _VT + 3], alf_f, psi_f, wk[2], wk[3], 1, qh_a, qh, qv_p,
-              qv, dw_a, dw_e, sw_p, sw_s, v_loc)  # fmt: skip
-    surface_loads(v_loc, 0.0, emp_dih[1], emp_area[1], emp_alpha, emp_cl, emp_cd, 1, rho,
-                  P[_VT : _VT + 3], so)  # fmt: skip
+    lx, ly, lz = tail_flow_sc(vtx, vty, vtz, p, q, r, P[_VT], P[_VT + 1], P[_VT + 2], qf_v, eps,
+                              sig, wk2, wk3, 1)  # fmt: skip
+    so = surface_loads_sc(lx, ly, lz, 0.0, emp_dih[1], emp_area[1], emp_alpha, emp_cl, emp_cd,
+                          1, rho, P[_VT], P[_VT + 1], P[_VT + 2])  # fmt: skip
     Fx += so[0]
     Fy += so[1]
     Fz += so[2]
@@ -294,50 +292,46 @@ def uh60_deriv(x, u, wind_N, xdot_prev, rho, a_sound, xdot_out, diag_out, *packe
     Mz += so[5]
 
     # 9. rigid body
-    F = np.empty(3)
-    M = np.empty(3)
-    F[0] = Fx
-    F[1] = Fy
-    F[2] = Fz
-    M[0] = Mx
-    M[1] = My
-    M[2] = Mz
-    rigid_body_deriv(x, F, M, P[P_MASS], P[P_IXX], P[P_IYY], P[P_IZZ], P[P_IXZ], xdot_out)
+    rigid_body_deriv_sc(x, Fx, Fy, Fz, Mx, My, Mz, P[P_MASS], P[P_IXX], P[P_IYY], P[P_IZZ],
+                        P[P_IXZ], sf, cf, st, ct, sp, cp, xdot_out)  # fmt: skip
     for i in range(4):
         xdot_out[S.IB0 + i] = x[S.IB0D + i]
-        xdot_out[S.IB0D + i] = mr[7 + i]
-    xdot_out[S.IL0] = mr[11]
-    xdot_out[S.IL1S] = mr[12]
-    xdot_out[S.IL1C] = mr[13]
-    xdot_out[S.ILTR] = tro[8]
-    xdot_out[S.IOMEGA] = eng[0]
-    xdot_out[S.IFUEL] = eng[1]
-    xdot_out[S.IQENG] = eng[2]
+    xdot_out[S.IB0D] = bdd0
+    xdot_out[S.IB0D + 1] = bdd1c
+    xdot_out[S.IB0D + 2] = bdd1s
+    xdot_out[S.IB0D + 3] = bddd
+    xdot_out[S.IL0] = ld0
+    xdot_out[S.IL1S] = ld1s
+    xdot_out[S.IL1C] = ld1c
+    xdot_out[S.ILTR] = lam_tr_dot
+    xdot_out[S.IOMEGA] = om_dot
+    xdot_out[S.IFUEL] = wf_dot
+    xdot_out[S.IQENG] = qe_dot
     xdot_out[S.IAZ] = omega
 
-    diag_out[D_POWER] = (mr[6] + gear * tro[6]) * omega
-    diag_out[D_POWER_MR] = mr[21]
-    diag_out[D_POWER_TR] = tro[6] * omega_tr
+    diag_out[D_POWER] = (q_mr + gear * q_tr) * omega
+    diag_out[D_POWER_MR] = p_mr
+    diag_out[D_POWER_TR] = q_tr * omega_tr
     diag_out[D_STAB] = stab
-    diag_out[D_THETA0] = th[0]
-    diag_out[D_THETA1C] = th[1]
-    diag_out[D_THETA1S] = th[2]
-    diag_out[D_THETA_TR] = th[3]
-    diag_out[D_THETA_TR_EFF] = tro[9]
-    diag_out[D_CT] = mr[14]
-    diag_out[D_THRUST] = mr[20]
-    diag_out[D_THRUST_TR] = tro[7]
-    diag_out[D_Q_MR] = mr[6]
-    diag_out[D_Q_TR] = tro[6]
-    diag_out[D_CHI] = mr[17]
-    diag_out[D_MU] = mr[18]
-    diag_out[D_A1F] = mr[22]
+    diag_out[D_THETA0] = th0
+    diag_out[D_THETA1C] = th1c
+    diag_out[D_THETA1S] = th1s
+    diag_out[D_THETA_TR] = th_tr
+    diag_out[D_THETA_TR_EFF] = th_tr_eff
+    diag_out[D_CT] = ct_mr
+    diag_out[D_THRUST] = thrust
+    diag_out[D_THRUST_TR] = thrust_tr
+    diag_out[D_Q_MR] = q_mr
+    diag_out[D_Q_TR] = q_tr
+    diag_out[D_CHI] = chi
+    diag_out[D_MU] = mu
+    diag_out[D_A1F] = a1f
     diag_out[D_VEQ] = veq
     diag_out[D_ALPHA_F] = alf_f
     diag_out[D_BETA_F] = bet_f
     diag_out[D_AY_G] = ay_g
-    diag_out[D_P_ENGINE] = eng[3]
-    diag_out[D_FUEL] = eng[4]
+    diag_out[D_P_ENGINE] = p_eng
+    diag_out[D_FUEL] = fuel
     diag_out[D_LAMBDA0] = lam0
 
 

@@ -30,20 +30,20 @@ G0 = 9.80665
 @njit(cache=True)
 def c_body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
     """Direction-cosine matrix C_NB: v_N = C_NB @ v_B (3-2-1 Euler angles)."""
-    sf, cf = math.sin(phi), math.cos(phi)
-    st, ct = math.sin(theta), math.cos(theta)
-    sp, cp = math.sin(psi), math.cos(psi)
     c = np.empty((3, 3))
-    c[0, 0] = ct * cp
-    c[0, 1] = sf * st * cp - cf * sp
-    c[0, 2] = cf * st * cp + sf * sp
-    c[1, 0] = ct * sp
-    c[1, 1] = sf * st * sp + cf * cp
-    c[1, 2] = cf * st * sp - sf * cp
-    c[2, 0] = -st
-    c[2, 1] = sf * ct
-    c[2, 2] = cf * ct
+    (c[0, 0], c[0, 1], c[0, 2], c[1, 0], c[1, 1], c[1, 2], c[2, 0], c[2, 1],
+     c[2, 2]) = dcm_sc(math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta),
+                       math.sin(psi), math.cos(psi))  # fmt: skip
     return c
+
+
+@njit(cache=True)
+def dcm_sc(sf, cf, st, ct, sp, cp):
+    """C_NB's entries c00, c01, ..., c22 (row by row) from the sines and cosines of
+    phi, theta, psi."""
+    return (ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp,
+            ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp,
+            -st, sf * ct, cf * ct)  # fmt: skip
 
 
 @njit(cache=True)
@@ -78,16 +78,22 @@ def euler_from_dcm(c: np.ndarray) -> tuple[float, float, float]:
 @njit(cache=True)
 def rigid_body_deriv(x, F_B, M_B, mass, ixx, iyy, izz, ixz, xdot):
     """Fill ``xdot[0:12]`` from state ``x[0:12]``, loads (no gravity) and mass properties."""
+    phi, theta, psi = x[6], x[7], x[8]
+    rigid_body_deriv_sc(x, F_B[0], F_B[1], F_B[2], M_B[0], M_B[1], M_B[2], mass, ixx, iyy,
+                        izz, ixz, math.sin(phi), math.cos(phi), math.sin(theta),
+                        math.cos(theta), math.sin(psi), math.cos(psi), xdot)  # fmt: skip
+
+
+@njit(cache=True)
+def rigid_body_deriv_sc(x, Fx, Fy, Fz, L, M, N, mass, ixx, iyy, izz, ixz, sf, cf, st, ct,
+                        sp, cp, xdot):  # fmt: skip
+    """``rigid_body_deriv`` on scalar loads, with the sines and cosines of the Euler angles
+    of ``x`` given (``sf`` = sin(phi), ...)."""
     u, v, w = x[0], x[1], x[2]
     p, q, r = x[3], x[4], x[5]
-    phi, theta, psi = x[6], x[7], x[8]
-    sf, cf = math.sin(phi), math.cos(phi)
-    st, ct = math.sin(theta), math.cos(theta)
-    sp, cp = math.sin(psi), math.cos(psi)
-    xdot[0] = F_B[0] / mass - G0 * st - q * w + r * v
-    xdot[1] = F_B[1] / mass + G0 * ct * sf - r * u + p * w
-    xdot[2] = F_B[2] / mass + G0 * ct * cf - p * v + q * u
-    L, M, N = M_B[0], M_B[1], M_B[2]
+    xdot[0] = Fx / mass - G0 * st - q * w + r * v
+    xdot[1] = Fy / mass + G0 * ct * sf - r * u + p * w
+    xdot[2] = Fz / mass + G0 * ct * cf - p * v + q * u
     gam = ixx * izz - ixz * ixz
     xdot[3] = (izz * L + ixz * N + ixz * (ixx - iyy + izz) * p * q
                - (izz * izz - iyy * izz + ixz * ixz) * q * r) / gam  # fmt: skip

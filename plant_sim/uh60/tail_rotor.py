@@ -48,6 +48,14 @@ def blockage(v: float, blk0: float, v_blk: float) -> float:
 
 @njit(cache=True)
 def tail_rotor(v_T_B, theta_cmd, lam, omega_tr, v_blk, rho, P, out):
+    (out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[8],
+     out[9]) = tail_rotor_sc(v_T_B[0], v_T_B[1], v_T_B[2], theta_cmd, lam, omega_tr, v_blk, rho,
+                             P)  # fmt: skip
+
+
+@njit(cache=True)
+def tail_rotor_sc(vx, vy, vz, theta_cmd, lam, omega_tr, v_blk, rho, P):
+    """:func:`tail_rotor` on the components of ``v_T_B``; returns ``out[0:10]``."""
     R = P[_R]
     nb = P[_NB]
     c = P[_C]
@@ -57,9 +65,9 @@ def tail_rotor(v_T_B, theta_cmd, lam, omega_tr, v_blk, rho, P, out):
     # body -> tail-rotor frame (rotation about x by gam = 90 deg - cant)
     gam = 0.5 * math.pi - P[_CANT]
     cg, sg = math.cos(gam), math.sin(gam)
-    ut = v_T_B[0]
-    vt = cg * v_T_B[1] + sg * v_T_B[2]
-    wt = -sg * v_T_B[1] + cg * v_T_B[2]
+    ut = vx
+    vt = cg * vy + sg * vz
+    wt = -sg * vy + cg * vz
     vtip = omega_tr * R
     mux = ut / vtip
     muy = vt / vtip
@@ -177,13 +185,5 @@ def tail_rotor(v_T_B, theta_cmd, lam, omega_tr, v_blk, rho, P, out):
     mly = -sg * (-Q)
     mlz = cg * (-Q)
     x, y, z = P[_X], P[_X + 1], P[_X + 2]
-    out[0] = fx
-    out[1] = fy
-    out[2] = fz
-    out[3] = y * fz - z * fy + mlx
-    out[4] = z * fx - x * fz + mly
-    out[5] = x * fy - y * fx + mlz
-    out[6] = Q
-    out[7] = T
-    out[8] = lam_dot
-    out[9] = th
+    return (fx, fy, fz, y * fz - z * fy + mlx, z * fx - x * fz + mly, x * fy - y * fx + mlz, Q,
+            T, lam_dot, th)  # fmt: skip
