@@ -265,15 +265,15 @@ class FcsCore:
     ) -> tuple[ActuatorCommand, FcsTelemetry]:
         """One FCS cycle at ``own.time_us`` (see module doc).
 
-        Hot path (100 Hz in every loop that flies the FCS): all of it in Python floats and
-        tuples (numpy costs ~1 us per call on a 3-vector; the planner's ``at_tuple``, the
-        packed schedule ``Schedule.packed_at`` and the scalar ``inner_law`` are the array
-        functions' numbers), the state rebuilt once per step (``_advance``), the gains
-        converted once per parameter set. Elementwise sums give numpy's numbers bit for
-        bit; the 3 x 3 and 6 x 8 products and the 4 x 4 solve agree with numpy's BLAS and
-        LAPACK to rounding only (measured on three dockings: sticks within 5e-13 %
-        replayed on the same inputs, 4e-11 % in closed loop, docking errors within
-        3e-13 m)."""
+        Hot path (100 Hz in every loop that flies the FCS): Python floats and tuples
+        (numpy costs ~1 us per call on a 3-vector; the planner's ``at_tuple`` gives the
+        numbers of its ``at``), the inner loop one compiled kernel (``inner_law``: schedule
+        interpolation, inversion, 4 x 4 solve), the state rebuilt once per step
+        (``_advance``), the gains converted once per parameter set. Elementwise sums give
+        numpy's numbers bit for bit; the 3 x 3 and 6 x 8 products and the 4 x 4 solve
+        agree with numpy's BLAS and LAPACK to rounding only (measured on three dockings:
+        sticks within 5e-13 % replayed on the same inputs, 4e-11 % in closed loop,
+        docking errors within 3e-13 m)."""
         st = self.state
         prm = self.params
         kc = self._consts()
@@ -328,7 +328,6 @@ class FcsCore:
         # ---- trim-attitude estimate for eq. 2
         va0, va1, va2 = _t3(own.v_air_B_m_s)
         V_kt = airspeed_kt((va0, va1, va2))
-        model = self.schedule.packed_at(V_kt)
         theta_bar, phi_bar = self._trim_estimate(st, phi, theta, psi, own.a_N_m_s2, dt_s)
 
         # ---- planner + outer loop
@@ -379,9 +378,11 @@ class FcsCore:
             oc = OuterCommand(phi_bar, theta_bar, zdd, 0.0, (0.0, 0.0, zdd))
 
         # ---- inner loop
+        speeds, table = self.schedule.packed_table()
         u, _raw, _od, _edd, _zdd, saturated, inner = inner_law(
-            st.inner, oc.phi_c_rad, oc.theta_c_rad, oc.zddot_c_m_s2, oc.psidot_c_rad_s,
-            phi, theta, psi, w0, w1, w2, va0, va1, va2, vx, vy, vz, model, prm.inner, dt_s,
+            st.inner, (oc.phi_c_rad, oc.theta_c_rad, oc.zddot_c_m_s2, oc.psidot_c_rad_s),
+            (phi, theta, psi, w0, w1, w2, va0, va1, va2, vx, vy, vz), speeds, table, V_kt,
+            prm.inner, dt_s,
         )  # fmt: skip
 
         # ---- telemetry

@@ -80,16 +80,22 @@ Zdot step (K_dZ loop)       t63 = 0.14 s         16 % overshoot, no limit cycle
 Anti-windup: integrators (and nothing else) stop integrating on a step where any stick is at
 its limit (conditional integration). Command-model states are advanced before the law is
 evaluated (semi-implicit Euler), so a command step acts on the same step.
+
+Implementation: the law is one numba kernel (``_law``, ``cache=True``, explicit signature:
+importing the module compiles it or loads it from the cache, ~2 s or ~0.1 s, so no step
+waits for a compile) on plain floats and the schedule's packed table; ``inner_law`` is the
+FCS step's entry, ``inner_step`` the array form. The 4 x 4 solve is :func:`solve4`
+(Gaussian elimination with partial pivoting, numpy's LAPACK numbers to rounding).
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numba as nb
 import numpy as np
 import numpy.typing as npt
 
@@ -218,51 +224,35 @@ def inner_step(
 ) -> tuple[InnerOutput, InnerState]:
     """One step of the inner loop (see module doc). Pure: returns the output and new state.
 
-    The arrays of ``InnerOutput`` around :func:`inner_law` (the scalar law the FCS step
-    calls with the packed model of ``Schedule.packed_at``)."""
-    phi, theta, psi = _xyz(euler_rad)
-    p_, q_, r_ = _xyz(omega_B_rad_s)
-    va0, va1, va2 = _xyz(v_air_B_m_s)
-    vn0, vn1, vn2 = _xyz(v_N_m_s)
+    :func:`inner_law` (the form the FCS step calls, on the packed schedule) on the one
+    model ``model``, its results as the arrays of ``InnerOutput``."""
+    meas = (*_xyz(euler_rad), *_xyz(omega_B_rad_s), *_xyz(v_air_B_m_s), *_xyz(v_N_m_s))
+    cmds = (
+        float(cmd.phi_rad), float(cmd.theta_rad), float(cmd.zddot_m_s2), float(cmd.psidot_rad_s)
+    )  # fmt: skip
+    table = np.array([pack_model(model)])
     law = inner_law(
-        state, cmd.phi_rad, cmd.theta_rad, cmd.zddot_m_s2, cmd.psidot_rad_s,
-        phi, theta, psi, p_, q_, r_, va0, va1, va2, vn0, vn1, vn2,
-        pack_model(model), p, dt_s, stick_min_pct, stick_max_pct,
+        state, cmds, meas, np.array([float(model.speed_kt)]), table, float(model.speed_kt),
+        p, dt_s, float(stick_min_pct), float(stick_max_pct),
     )  # fmt: skip
     u, u_raw, od, eta_dd, z_dd, saturated, new = law
     out = InnerOutput(np.array(u), np.array(u_raw), np.array(od), np.array(eta_dd), z_dd, saturated)
     return out, new
 
 
-@dataclass(frozen=True, slots=True)
-class _Gains:
-    """Products of the inner-loop parameters the law uses, formed once per (params, dt) in
-    the order the law's expressions associate them (so the results are bit-identical)."""
+# The law's parameter products (``_gains``), formed once per (params, dt) in the order the
+# law's expressions associate them, so that the results are those of the written-out
+# formulas bit for bit. Indices into the tuple:
+(_WC2, _KC, _KP_R, _WR2, _KI_R, _KP_Q, _WQ2, _KI_Q, _ALPHA_YAW, _TAU_YAW, _KP_Y, _KI_Y,
+ _KP_Z, _KI_Z, _EMAX, _COL_EFF, _HEAVE_ON, _HB0, _HB1, _HB2, _HA1, _HA2) = range(22)  # fmt: skip
+N_GAINS = 22
 
-    wc2: float  # wc^2 (command model)
-    kc: float  # 2 zeta_c wc
-    kp_r: float  # 2 zeta wr, wr^2, wr^2 w_i (roll)
-    wr2: float
-    ki_r: float
-    kp_q: float  # the same, pitch
-    wq2: float
-    ki_q: float
-    alpha_yaw: float  # 1 - exp(-dt / tau_yaw)
-    tau_yaw: float
-    kp_y: float  # 2 wy, wy^2
-    ki_y: float
-    kp_z: float  # 2 wz, wz^2
-    ki_z: float
-    emax: float
-    col_eff: float
-    heave: tuple[float, float, float, float, float] | None  # biquad (b0, b1, b2, a1, a2)
+_gains_cache: list[tuple[InnerLoopParams, float, tuple[float, ...]]] = []
 
 
-_gains_cache: list[tuple[InnerLoopParams, float, _Gains]] = []
-
-
-def _gains(p: InnerLoopParams, dt_s: float) -> _Gains:
-    """The law's parameter products, cached on the identity of ``p`` and on ``dt_s``."""
+def _gains(p: InnerLoopParams, dt_s: float) -> tuple[float, ...]:
+    """The law's parameter products (layout above), cached on the identity of ``p`` and
+    on ``dt_s``."""
     if _gains_cache:
         cp, cdt, g = _gains_cache[0]
         if cp is p and cdt == dt_s:
@@ -272,26 +262,32 @@ def _gains(p: InnerLoopParams, dt_s: float) -> _Gains:
     wr, wq = p.roll_wn_rad_s, p.pitch_wn_rad_s
     wy, wz = p.yaw_wn_rad_s, p.zdot_wn_rad_s
     w = p.heave_mode_wn_rad_s
-    g = _Gains(
-        wc2=wc * wc,
-        kc=2.0 * zc * wc,
-        kp_r=2.0 * zf * wr,
-        wr2=wr * wr,
-        ki_r=wr * wr * p.att_int_rad_s,
-        kp_q=2.0 * zf * wq,
-        wq2=wq * wq,
-        ki_q=wq * wq * p.att_int_rad_s,
-        alpha_yaw=1.0 - math.exp(-dt_s / p.yaw_cmd_tau_s),
-        tau_yaw=p.yaw_cmd_tau_s,
-        kp_y=2.0 * wy,
-        ki_y=wy * wy,
-        kp_z=2.0 * wz,
-        ki_z=wz * wz,
-        emax=p.zdot_err_max_m_s,
-        col_eff=p.heave_col_eff,
-        heave=(
-            _heave_coefficients(w, p.heave_mode_zeta, p.heave_comp_zeta, dt_s) if w > 0.0 else None
-        ),
+    heave = (
+        (1.0, *_heave_coefficients(w, p.heave_mode_zeta, p.heave_comp_zeta, dt_s))
+        if w > 0.0
+        else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # heave_compensator's bypass
+    )
+    g = tuple(
+        float(v)
+        for v in (
+            wc * wc,  # command model: wc^2, 2 zeta_c wc
+            2.0 * zc * wc,
+            2.0 * zf * wr,  # roll PID: 2 zeta wr, wr^2, wr^2 w_i
+            wr * wr,
+            wr * wr * p.att_int_rad_s,
+            2.0 * zf * wq,  # pitch: the same
+            wq * wq,
+            wq * wq * p.att_int_rad_s,
+            1.0 - math.exp(-dt_s / p.yaw_cmd_tau_s),  # yaw command filter
+            p.yaw_cmd_tau_s,
+            2.0 * wy,  # yaw-rate PI
+            wy * wy,
+            2.0 * wz,  # vertical-speed PI
+            wz * wz,
+            p.zdot_err_max_m_s,
+            p.heave_col_eff,
+            *heave,  # on (1/0), b0, b1, b2, a1, a2
+        )
     )
     _gains_cache[:] = [(p, dt_s, g)]
     return g
@@ -308,14 +304,20 @@ def pack_model(model: ScheduledModel) -> list[float]:
     return out
 
 
-def solve4(a: Sequence[Sequence[float]]) -> tuple[float, float, float, float]:
+# Kernel signatures, as numba's type strings (explicit: compiled, or loaded from the cache,
+# when the module is imported, so no step waits for a compile).
+_T = "UniTuple(float64, {})"
+
+
+@nb.njit(f"{_T.format(4)}(UniTuple({_T.format(5)}, 4))", cache=True)
+def solve4(a: tuple[tuple[float, ...], ...]) -> tuple[float, float, float, float]:
     """x with G x = b for the augmented rows ``a`` = [G | b] (4 rows of 5 numbers).
 
     Gaussian elimination with partial pivoting (the first largest pivot, as LAPACK's dgesv,
     which ``numpy.linalg.solve`` calls, picks it; multipliers by the pivot's reciprocal),
-    written out for 4 x 4: ~1 us against ~15 us of numpy's call. Agrees with
-    ``numpy.linalg.solve`` to rounding, not bit for bit (LAPACK's kernels order the sums
-    otherwise). A zero pivot raises ``numpy.linalg.LinAlgError`` as numpy does."""
+    written out for 4 x 4. Agrees with ``numpy.linalg.solve`` to rounding, not bit for bit
+    (LAPACK's kernels order the sums otherwise). A zero pivot raises
+    ``numpy.linalg.LinAlgError`` as numpy does."""
     r0, r1, r2, r3 = a
     # column 0: pivot, then eliminate it from rows 1-3
     m0, m1, m2, m3 = abs(r0[0]), abs(r1[0]), abs(r2[0]), abs(r3[0])
@@ -366,65 +368,65 @@ def solve4(a: Sequence[Sequence[float]]) -> tuple[float, float, float, float]:
     return x0, x1, x2, x3
 
 
-InnerLaw = tuple[
-    tuple[float, float, float, float],  # sticks after clipping (lat, lon, col, ped), %
-    tuple[float, float, float, float],  # before clipping
-    tuple[float, float, float],  # omega_dot_des, rad/s^2
-    tuple[float, float, float],  # eta_ddot_des, rad/s^2
-    float,  # Zddot_des (after the heave compensator), m/s^2
-    bool,  # saturated
-    InnerState,
-]
+_RO = "Array(float64, {}, 'C', readonly=True)"
+_LAW_SIG = (
+    f"Tuple(({_T.format(12)}, {_T.format(4)}, {_T.format(4)}, {_T.format(3)}, {_T.format(3)},"
+    " float64, boolean))("
+    f"{_T.format(12)},"  # InnerState's fields, in order
+    f"{_T.format(4)},"  # phi_c, theta_c, Zddot_c, psidot_c
+    f"{_T.format(12)},"  # euler, omega_B, v_air_B, v_N
+    f"{_T.format(N_GAINS)},"  # _gains
+    f"{_RO.format(1)},"  # schedule speeds (kt)
+    f"{_RO.format(2)},"  # packed schedule (PACKED_*), a row a speed
+    "float64, float64, float64, float64)"  # airspeed (kt), dt_s, stick_min_pct, stick_max_pct
+)
 
 
-def inner_law(
-    state: InnerState,
-    phi_c: float,
-    theta_c: float,
-    zddot_c: float,
-    psidot_c: float,
-    phi: float,
-    theta: float,
-    psi: float,
-    p_: float,
-    q_: float,
-    r_: float,
-    va0: float,
-    va1: float,
-    va2: float,
-    vn0: float,
-    vn1: float,
-    vn2: float,
-    m: list[float],
-    p: InnerLoopParams,
+@nb.njit(_LAW_SIG, cache=True)
+def _law(
+    x: tuple[float, ...],
+    c: tuple[float, float, float, float],
+    y: tuple[float, ...],
+    k: tuple[float, ...],
+    speeds: npt.NDArray[np.float64],
+    packed: npt.NDArray[np.float64],
+    speed_kt: float,
     dt_s: float,
-    stick_min_pct: float = STICK_MIN_PCT,
-    stick_max_pct: float = STICK_MAX_PCT,
-) -> InnerLaw:
-    """The law of :func:`inner_step` in scalars: commands (rad, m/s^2 NED down, rad/s),
-    Euler angles, body rates, air-relative body velocity, NED velocity, the packed model
-    ``m`` (``fcs.schedule.PACKED_*``: rows u..r of A and B, x_trim, u_trim_pct).
-
-    The 3-vector algebra is written out (numpy costs ~1 us per call on 3-vectors, and this
-    runs at 100 Hz in the closed loop and the SIL executive); W^-1 is taken in closed form
-    (omega = W^-1 etadot, 3-2-1: [[1, 0, -st], [0, cf, sf ct], [0, -sf, cf ct]])."""
-    k = _gains(p, dt_s)
+    lo: float,
+    hi: float,
+) -> tuple[
+    tuple[float, ...],
+    tuple[float, float, float, float],
+    tuple[float, float, float, float],
+    tuple[float, float, float],
+    tuple[float, float, float],
+    float,
+    bool,
+]:
+    """The law (module doc) on plain numbers: see :func:`inner_law`. Compiled ahead (an
+    explicit signature, ``cache=True``: importing the module loads it, the first step pays
+    no compile); ``_law.py_func`` is the same code in Python (the equivalence test's
+    reference)."""
+    (phi_m0, phi_m_dot0, theta_m0, theta_m_dot0, psidot_m0, zdot_m0, int_phi, int_theta,
+     int_psidot, int_zdot, heave_s1, heave_s2) = x  # fmt: skip
+    phi_c, theta_c, zddot_c, psidot_c = c
+    phi, theta, psi, p_, q_, r_, va0, va1, va2, vn0, vn1, vn2 = y
 
     # --- command models (advanced first: semi-implicit Euler)
-    wc2, kc = k.wc2, k.kc
-    a_phi = wc2 * (phi_c - state.phi_m) - kc * state.phi_m_dot
-    phi_m_dot = state.phi_m_dot + a_phi * dt_s
-    phi_m = state.phi_m + phi_m_dot * dt_s
+    wc2, kc = k[_WC2], k[_KC]
+    a_phi = wc2 * (phi_c - phi_m0) - kc * phi_m_dot0
+    phi_m_dot = phi_m_dot0 + a_phi * dt_s
+    phi_m = phi_m0 + phi_m_dot * dt_s
     a_phi = wc2 * (phi_c - phi_m) - kc * phi_m_dot
-    a_th = wc2 * (theta_c - state.theta_m) - kc * state.theta_m_dot
-    theta_m_dot = state.theta_m_dot + a_th * dt_s
-    theta_m = state.theta_m + theta_m_dot * dt_s
+    a_th = wc2 * (theta_c - theta_m0) - kc * theta_m_dot0
+    theta_m_dot = theta_m_dot0 + a_th * dt_s
+    theta_m = theta_m0 + theta_m_dot * dt_s
     a_th = wc2 * (theta_c - theta_m) - kc * theta_m_dot
-    psidot_m = state.psidot_m + k.alpha_yaw * (psidot_c - state.psidot_m)
-    psidot_m_dot = (psidot_c - psidot_m) / k.tau_yaw
+    psidot_m = psidot_m0 + k[_ALPHA_YAW] * (psidot_c - psidot_m0)
+    psidot_m_dot = (psidot_c - psidot_m) / k[_TAU_YAW]
     zdot = vn2
-    emax = k.emax
-    zdot_m = min(max(state.zdot_m + zddot_c * dt_s, zdot - emax), zdot + emax)
+    emax = k[_EMAX]
+    zdot_m = min(max(zdot_m0 + zddot_c * dt_s, zdot - emax), zdot + emax)
 
     # --- measured outputs: etadot = W omega, Wdot (probe.euler_rate_matrix[_dot])
     cf, sf = math.cos(phi), math.sin(phi)
@@ -446,18 +448,16 @@ def inner_law(
     e_th = theta_m - theta
     e_r = psidot_m - ed2
     e_z = zdot_m - zdot
-    phi_dd = a_phi + k.kp_r * (phi_m_dot - ed0) + k.wr2 * e_phi + k.ki_r * state.int_phi
-    th_dd = a_th + k.kp_q * (theta_m_dot - ed1) + k.wq2 * e_th + k.ki_q * state.int_theta
-    psi_dd = psidot_m_dot + k.kp_y * e_r + k.ki_y * state.int_psidot
-    z_dd_raw = zddot_c + k.kp_z * e_z + k.ki_z * state.int_zdot
-    hv = k.heave
-    if hv is None:  # heave_compensator's bypass
-        z_dd, h1, h2 = z_dd_raw, 0.0, 0.0
+    phi_dd = a_phi + k[_KP_R] * (phi_m_dot - ed0) + k[_WR2] * e_phi + k[_KI_R] * int_phi
+    th_dd = a_th + k[_KP_Q] * (theta_m_dot - ed1) + k[_WQ2] * e_th + k[_KI_Q] * int_theta
+    psi_dd = psidot_m_dot + k[_KP_Y] * e_r + k[_KI_Y] * int_psidot
+    z_dd_raw = zddot_c + k[_KP_Z] * e_z + k[_KI_Z] * int_zdot
+    if k[_HEAVE_ON] != 0.0:  # heave_compensator, transposed direct form II
+        z_dd = k[_HB0] * z_dd_raw + heave_s1
+        h1 = k[_HB1] * z_dd_raw - k[_HA1] * z_dd + heave_s2
+        h2 = k[_HB2] * z_dd_raw - k[_HA2] * z_dd
     else:
-        b0, b1, b2, a1, a2 = hv
-        z_dd = b0 * z_dd_raw + state.heave_s1
-        h1 = b1 * z_dd_raw - a1 * z_dd + state.heave_s2
-        h2 = b2 * z_dd_raw - a2 * z_dd
+        z_dd, h1, h2 = z_dd_raw, 0.0, 0.0
 
     # omega_dot_des = W^-1 (eta_dd - Wdot omega)
     g0 = phi_dd - (wd01 * q_ + wd02 * r_)
@@ -467,16 +467,33 @@ def inner_law(
     od1 = cf * g1 + sf * ct * g2
     od2 = -sf * g1 + cf * ct * g2
 
+    # --- the model at this airspeed: Schedule.at's interpolation, elementwise
+    n = speeds.shape[0]
+    if n == 1:
+        m = packed[0].copy()
+    else:
+        v = speed_kt
+        if v <= speeds[0]:
+            i, f = 0, 0.0
+        elif v >= speeds[n - 1]:
+            i, f = n - 2, 1.0
+        else:
+            i = 0
+            while speeds[i + 1] <= v:  # the last speed <= v (bisect_right - 1)
+                i += 1
+            f = (v - speeds[i]) / (speeds[i + 1] - speeds[i])
+        m = (1.0 - f) * packed[i] + f * packed[i + 1]
+
     # --- inversion of the quasi-static model: rows u v w p q r of A dxi
-    x = m[PACKED_X : PACKED_X + 8]
-    d0, d1, d2, d3 = va0 - x[0], va1 - x[1], va2 - x[2], p_ - x[3]
-    d4, d5, d6, d7 = q_ - x[4], r_ - x[5], phi - x[6], theta - x[7]
-    f = [
-        m[i] * d0 + m[i + 1] * d1 + m[i + 2] * d2 + m[i + 3] * d3
-        + m[i + 4] * d4 + m[i + 5] * d5 + m[i + 6] * d6 + m[i + 7] * d7
-        for i in range(PACKED_A, PACKED_A + 48, 8)
-    ]  # fmt: skip
-    fv0, fv1, fv2, fw0, fw1, fw2 = f
+    xt = PACKED_X
+    d0, d1, d2, d3 = va0 - m[xt], va1 - m[xt + 1], va2 - m[xt + 2], p_ - m[xt + 3]
+    d4, d5, d6, d7 = q_ - m[xt + 4], r_ - m[xt + 5], phi - m[xt + 6], theta - m[xt + 7]
+    fr = np.empty(6)
+    for j in range(6):
+        o = PACKED_A + 8 * j
+        fr[j] = (m[o] * d0 + m[o + 1] * d1 + m[o + 2] * d2 + m[o + 3] * d3
+                 + m[o + 4] * d4 + m[o + 5] * d5 + m[o + 6] * d6 + m[o + 7] * d7)  # fmt: skip
+    fv0, fv1, fv2, fw0, fw1, fw2 = fr[0], fr[1], fr[2], fr[3], fr[4], fr[5]
     # R = body-to-NED (probe.rot_body_to_ned); R3 its third row; v_B = R^T v_N
     r30, r31, r32 = -st, sf * ct, cf * ct
     vb0 = ct * cp * vn0 + ct * sp * vn1 + r30 * vn2
@@ -494,7 +511,7 @@ def inner_law(
             (
                 r30 * m[b] + r31 * m[b + 4] + r32 * m[b + 8],
                 r30 * m[b + 1] + r31 * m[b + 5] + r32 * m[b + 9],
-                (r30 * m[b + 2] + r31 * m[b + 6] + r32 * m[b + 10]) * k.col_eff,
+                (r30 * m[b + 2] + r31 * m[b + 6] + r32 * m[b + 10]) * k[_COL_EFF],
                 r30 * m[b + 3] + r31 * m[b + 7] + r32 * m[b + 11],
                 z_dd - f_z,
             ),
@@ -502,23 +519,61 @@ def inner_law(
     )
     t = PACKED_U
     raw = (m[t] + du0, m[t + 1] + du1, m[t + 2] + du2, m[t + 3] + du3)
-    lo, hi = stick_min_pct, stick_max_pct
     u = (
         min(max(raw[0], lo), hi),
         min(max(raw[1], lo), hi),
         min(max(raw[2], lo), hi),
         min(max(raw[3], lo), hi),
     )
-    saturated = u != raw
+    saturated = u[0] != raw[0] or u[1] != raw[1] or u[2] != raw[2] or u[3] != raw[3]
 
-    if saturated:
-        ip, it, ir, iz = state.int_phi, state.int_theta, state.int_psidot, state.int_zdot
-    else:
-        ip = state.int_phi + e_phi * dt_s
-        it = state.int_theta + e_th * dt_s
-        ir = state.int_psidot + e_r * dt_s
-        iz = state.int_zdot + e_z * dt_s
-    new = InnerState(
-        phi_m, phi_m_dot, theta_m, theta_m_dot, psidot_m, zdot_m, ip, it, ir, iz, h1, h2
-    )
-    return u, raw, (od0, od1, od2), (phi_dd, th_dd, psi_dd), z_dd, saturated, new
+    if not saturated:
+        int_phi = int_phi + e_phi * dt_s
+        int_theta = int_theta + e_th * dt_s
+        int_psidot = int_psidot + e_r * dt_s
+        int_zdot = int_zdot + e_z * dt_s
+    new = (phi_m, phi_m_dot, theta_m, theta_m_dot, psidot_m, zdot_m, int_phi, int_theta,
+           int_psidot, int_zdot, h1, h2)  # fmt: skip
+    return new, u, raw, (od0, od1, od2), (phi_dd, th_dd, psi_dd), z_dd, saturated
+
+
+InnerLaw = tuple[
+    tuple[float, float, float, float],  # sticks after clipping (lat, lon, col, ped), %
+    tuple[float, float, float, float],  # before clipping
+    tuple[float, float, float],  # omega_dot_des, rad/s^2
+    tuple[float, float, float],  # eta_ddot_des, rad/s^2
+    float,  # Zddot_des (after the heave compensator), m/s^2
+    bool,  # saturated
+    InnerState,
+]
+
+
+def inner_law(
+    state: InnerState,
+    cmd: tuple[float, float, float, float],
+    meas: tuple[float, ...],
+    speeds_kt: npt.NDArray[np.float64],
+    packed: npt.NDArray[np.float64],
+    speed_kt: float,
+    p: InnerLoopParams,
+    dt_s: float,
+    stick_min_pct: float = STICK_MIN_PCT,
+    stick_max_pct: float = STICK_MAX_PCT,
+) -> InnerLaw:
+    """The law of :func:`inner_step` on plain numbers (the FCS step's form).
+
+    ``cmd`` = (phi_c, theta_c, Zddot_c, psidot_c) (rad, m/s^2 NED down, rad/s); ``meas`` the
+    12 floats euler (phi, theta, psi), omega_B (p, q, r), v_air_B, v_N; ``speeds_kt``,
+    ``packed`` a schedule's table (``Schedule.packed_table``), interpolated at ``speed_kt``
+    as ``Schedule.at`` does. Runs the compiled kernel ``_law``: the 3-vector algebra written
+    out (W^-1 in closed form, omega = W^-1 etadot, 3-2-1: [[1, 0, -st], [0, cf, sf ct],
+    [0, -sf, cf ct]]), the 6 x 8 product and the 4 x 4 solve (:func:`solve4`) in plain
+    loops."""
+    s = state
+    new, u, raw, od, edd, z_dd, saturated = _law(
+        (s.phi_m, s.phi_m_dot, s.theta_m, s.theta_m_dot, s.psidot_m, s.zdot_m, s.int_phi,
+         s.int_theta, s.int_psidot, s.int_zdot, s.heave_s1, s.heave_s2),
+        cmd, meas, _gains(p, dt_s), speeds_kt, packed, speed_kt, dt_s, stick_min_pct,
+        stick_max_pct,
+    )  # fmt: skip
+    return u, raw, od, edd, z_dd, saturated, InnerState(*new)

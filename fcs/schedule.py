@@ -20,7 +20,6 @@ linearly on airspeed and clamps at the table ends.
 
 from __future__ import annotations
 
-import bisect
 import json
 import math
 from dataclasses import dataclass
@@ -42,7 +41,7 @@ NX, NU = len(STATES), len(INPUTS)
 _TOP_KEYS = {"version", "generated_by", "alt_m", "weight_lb", "states", "inputs", "points"}
 _POINT_KEYS = {"speed_kt", "x_trim", "u_trim_pct", "A", "B"}
 
-# The packed model (``Schedule.packed_at``, ``fcs.inner_loop.pack_model``): what the inner
+# The packed model (``Schedule.packed_table``, ``fcs.inner_loop.pack_model``): what the inner
 # loop uses of one ScheduledModel, flat: rows u, v, w, p, q, r of A (6 x 8, row-major), the
 # same rows of B (6 x 4), x_trim (8), u_trim_pct (4).
 PACKED_A, PACKED_B, PACKED_X, PACKED_U = 0, 48, 72, 80
@@ -113,8 +112,6 @@ class Schedule:
             axis=1,
         )  # fmt: skip
         self._packed.setflags(write=False)
-        self._packed_rows = list(self._packed)  # row views, indexed without numpy's overhead
-        self._speeds = self.speeds_kt.tolist()
         self.alt_m = float(alt_m)
         self.weight_lb = float(weight_lb)
         self.generated_by = str(generated_by)
@@ -229,24 +226,8 @@ class Schedule:
             g * self.u_trim_pct[i] + f * self.u_trim_pct[i + 1],
         )
 
-    def packed_at(self, speed_kt: float) -> list[float]:
-        """``at(speed_kt)`` packed (``PACKED_*``) for the inner loop, bit for bit the same
-        numbers (the same interpolation, elementwise), without the model's arrays."""
-        s = self._speeds
-        rows = self._packed_rows
-        v = float(speed_kt)
-        n = len(s)
-        out: list[float]
-        if n == 1:
-            out = rows[0].tolist()
-            return out
-        if v <= s[0]:
-            i, f = 0, 0.0
-        elif v >= s[-1]:
-            i, f = n - 2, 1.0
-        else:
-            i = bisect.bisect_right(s, v) - 1
-            f = (v - s[i]) / (s[i + 1] - s[i])
-        g = 1.0 - f
-        out = (g * rows[i] + f * rows[i + 1]).tolist()
-        return out
+    def packed_table(self) -> tuple[Arr, Arr]:
+        """(speeds_kt (n,), packed (n, PACKED_LEN)): the inner loop's part of every point,
+        flat (``PACKED_*``), C-contiguous and read-only; ``fcs.inner_loop.inner_law``
+        interpolates it on airspeed exactly as :meth:`at` does (elementwise, bit for bit)."""
+        return self.speeds_kt, self._packed
