@@ -127,7 +127,7 @@ class HoldSegment:
     def at_tuple(self, t_s: float) -> Triple:
         """``at`` as tuples (the FCS step's form; the same numbers)."""
         c = self.c_N_m
-        return (c[0], c[1], c[2]), _ZERO3, _ZERO3
+        return (float(c[0]), float(c[1]), float(c[2])), _ZERO3, _ZERO3
 
 
 @dataclass(frozen=True, slots=True)
