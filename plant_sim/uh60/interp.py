@@ -71,15 +71,11 @@ def interp2(xs: np.ndarray, ys: np.ndarray, table: np.ndarray, x: float, y: floa
 def interp1_uniform(x0: float, dx: float, ys: np.ndarray, x: float) -> float:
     """Linear interpolation on the uniform grid x0 + dx*k (k = 0..n-1), clamped."""
     n = ys.shape[0]
-    s = (x - x0) / dx
-    if s <= 0.0:
+    i, t, side = uniform1_cell(x0, dx, n, x)
+    if side < 0:
         return ys[0]
-    if s >= n - 1:
+    if side > 0:
         return ys[n - 1]
-    i = int(s)
-    if i > n - 2:
-        i = n - 2
-    t = s - i
     return ys[i] + t * (ys[i + 1] - ys[i])
 
 
@@ -88,8 +84,33 @@ def interp2_uniform(
     x0: float, dx: float, y0: float, dy: float, table: np.ndarray, x: float, y: float
 ) -> float:
     """Bilinear interpolation of table[i, j] = f(x0 + i dx, y0 + j dy), clamped."""
-    nx = table.shape[0]
-    ny = table.shape[1]
+    i, j, tx, ty = uniform2_cell(x0, dx, table.shape[0], y0, dy, table.shape[1], x, y)
+    return bilinear(table[i, j], table[i, j + 1], table[i + 1, j], table[i + 1, j + 1], tx, ty)
+
+
+# The searches and weights of the two uniform lookups on scalars only, for kernels that read
+# the table entries themselves: an array handed to a helper in a hot loop costs a reference
+# count increment and decrement per call (atomic operations), more than the lookup.
+@njit(cache=True, inline="always")
+def uniform1_cell(x0: float, dx: float, n: int, x: float) -> tuple[int, float, int]:
+    """(i, t, side) of :func:`interp1_uniform` on n points: side -1 below the grid (value
+    ys[0]), +1 above it (ys[n-1]), else 0 and the value is ys[i] + t (ys[i+1] - ys[i])."""
+    s = (x - x0) / dx
+    if s <= 0.0:
+        return 0, 0.0, -1
+    if s >= n - 1:
+        return 0, 0.0, 1
+    i = int(s)
+    if i > n - 2:
+        i = n - 2
+    return i, s - i, 0
+
+
+@njit(cache=True, inline="always")
+def uniform2_cell(
+    x0: float, dx: float, nx: int, y0: float, dy: float, ny: int, x: float, y: float
+) -> tuple[int, int, float, float]:
+    """(i, j, tx, ty) of :func:`interp2_uniform` on an (nx, ny) table, both clamped."""
     sx = (x - x0) / dx
     sy = (y - y0) / dy
     sx = min(max(sx, 0.0), nx - 1.0)
@@ -100,10 +121,10 @@ def interp2_uniform(
     j = int(sy)
     if j > ny - 2:
         j = ny - 2
-    tx = sx - i
-    ty = sy - j
-    f00 = table[i, j]
-    f01 = table[i, j + 1]
-    f10 = table[i + 1, j]
-    f11 = table[i + 1, j + 1]
+    return i, j, sx - i, sy - j
+
+
+@njit(cache=True, inline="always")
+def bilinear(f00: float, f01: float, f10: float, f11: float, tx: float, ty: float) -> float:
+    """The bilinear blend of :func:`interp2_uniform` (f_ij at the cell corners)."""
     return (1.0 - tx) * ((1.0 - ty) * f00 + ty * f01) + tx * ((1.0 - ty) * f10 + ty * f11)

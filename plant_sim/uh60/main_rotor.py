@@ -102,7 +102,13 @@ import math
 import numpy as np
 from numba import njit
 
-from plant_sim.uh60.interp import interp1_uniform, interp2_uniform
+from plant_sim.uh60.interp import (
+    bilinear,
+    interp1_uniform,
+    interp2_uniform,
+    uniform1_cell,
+    uniform2_cell,
+)
 from plant_sim.uh60.rotor_data import (
     G_ACL1,
     G_ACL2,
@@ -147,7 +153,7 @@ _D2R = math.pi / 180.0
 _R2D = 180.0 / math.pi
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, inline="always")
 def yawed_alpha_transform(
     alpha_deg: float, cg: float, a1: float, a2: float, a3: float, a4: float
 ) -> float:
@@ -266,6 +272,10 @@ def main_rotor_loads(b0, b1c, b1s, bd, db0, db1c, db1s, dbd, l0, l1s, l1c, psi1,
     afd = geom[G_AFD]
     dcd = geom[G_DCD]
     nseg = seg_r.shape[0]
+    ncl0, ncl1 = cl_s.shape
+    ncd0, ncd1 = cd_s.shape
+    nclf = cl_f.shape[0]
+    ncdf = cd_f.shape[0]
 
     OR = omega * R
     if OR < 1e-3:
@@ -405,8 +415,35 @@ def main_rotor_loads(b0, b1c, b1s, bd, db0, db1c, db1s, dbd, l0, l1s, l1c, psi1,
             tth = math.tan(th)
             alpha_y = _R2D * math.atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
             mach = math.sqrt(ut * ut + up * up) * OR / a_sound
-            cl, cd = _coeffs(alpha_y, cg, mach, a1, a2, a3, a4, amax, ms0, msd, as0, asd,
-                             af0, afd, dcd, cl_s, cd_s, cl_f, cd_f)  # fmt: skip
+            # section coefficients: _coeffs written out, so that no table is handed to a
+            # helper per element (interp.uniform1_cell's note)
+            at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
+            m = min(max(mach, 0.0), 1.0)
+            if abs(at) <= amax:
+                i0, i1, tx, ty = uniform2_cell(ms0, msd, ncl0, as0, asd, ncl1, m, at)
+                cl = bilinear(cl_s[i0, i1], cl_s[i0, i1 + 1], cl_s[i0 + 1, i1],
+                              cl_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+            else:
+                i0, tx, side = uniform1_cell(af0, afd, nclf, at)
+                if side < 0:
+                    cl = cl_f[0]
+                elif side > 0:
+                    cl = cl_f[nclf - 1]
+                else:
+                    cl = cl_f[i0] + tx * (cl_f[i0 + 1] - cl_f[i0])
+            if abs(alpha_y) <= amax:
+                i0, i1, tx, ty = uniform2_cell(ms0, msd, ncd0, as0, asd, ncd1, m, alpha_y)
+                cd = bilinear(cd_s[i0, i1], cd_s[i0, i1 + 1], cd_s[i0 + 1, i1],
+                              cd_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+            else:
+                i0, tx, side = uniform1_cell(af0, afd, ncdf, alpha_y)
+                if side < 0:
+                    cd = cd_f[0]
+                elif side > 0:
+                    cd = cd_f[ncdf - 1]
+                else:
+                    cd = cd_f[i0] + tx * (cd_f[i0 + 1] - cd_f[i0])
+            cd = cd + dcd
             k = half_rho_c * seg_dr[j] * utot
             sgn_ut = 1.0 if ut >= 0.0 else -1.0
             f_n = k * (cl * sgn_ut * utr + cd * up)  # along e_n (up)
