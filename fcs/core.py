@@ -47,9 +47,10 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+import numba as nb
 import numpy as np
 
-from fcs.inner_loop import InnerState, airspeed_kt, inner_law, inner_reset
+from fcs.inner_loop import KT_TO_M_S, InnerState, inner_law, inner_reset
 from fcs.outer_loop import G_M_S2, OuterCommand, outer_command_xyz
 from fcs.params import FcsParams, load_params
 from fcs.planner import (
@@ -75,12 +76,19 @@ def _t3(a: Any) -> Vec3:
 
 
 def _rdd_xbar(R: np.ndarray, w: Vec3, wd: Vec3, xbar: Vec3) -> Vec3:
-    """R'' xbar = R ([wd]x + [w]x [w]x) xbar (fcs.probe.rot_ddot), in scalars."""
-    return _rdd_xbar_rows(R.tolist(), w, wd, xbar)
+    """R'' xbar = R ([wd]x + [w]x [w]x) xbar (fcs.probe.rot_ddot), in scalars (the step's
+    kernel code, on a rotation matrix R (3, 3))."""
+    r0, r1, r2 = R.tolist()
+    out: Vec3 = _rdd_xbar_rows((tuple(r0), tuple(r1), tuple(r2)), w, wd, xbar)
+    return out
 
 
-def _rdd_xbar_rows(r: Any, w: Vec3, wd: Vec3, xbar: Vec3) -> Vec3:
-    """``_rdd_xbar`` with R given by its rows (``r[i][j]``, any nested sequence)."""
+_V3 = "UniTuple(float64, 3)"
+
+
+@nb.njit(f"{_V3}(UniTuple({_V3}, 3), {_V3}, {_V3}, {_V3})", cache=True)
+def _rdd_xbar_rows(r: tuple[Vec3, Vec3, Vec3], w: Vec3, wd: Vec3, xbar: Vec3) -> Vec3:
+    """``_rdd_xbar`` with R given by its rows ``r[i][j]``."""
     w0, w1, w2 = w
     d0, d1, d2 = wd
     b0, b1, b2 = xbar
@@ -93,6 +101,89 @@ def _rdd_xbar_rows(r: Any, w: Vec3, wd: Vec3, xbar: Vec3) -> Vec3:
         r[1][0] * v0 + r[1][1] * v1 + r[1][2] * v2,
         r[2][0] * v0 + r[2][1] * v1 + r[2][2] * v2,
     )
+
+
+_GEOMETRY_SIG = (
+    f"Tuple(({_V3}, {_V3}, {_V3}, {_V3}, {_V3}, {_V3}, float64, float64, float64))("
+    f"{_V3}, {_V3}, {_V3}, {_V3}, {_V3},"  # euler, omega_B, p_N, v_N, v_air_B
+    f"{_V3}, {_V3}, {_V3}, {_V3}, float64, boolean,"  # xbar; drogue p, v, a, age, present
+    f"{_V3}, float64)"  # previous omega_B, time since it (0: none)
+)
+
+
+@nb.njit(_GEOMETRY_SIG, cache=True)
+def _geometry(
+    euler: Vec3,
+    omega: Vec3,
+    p_N: Vec3,
+    v_N: Vec3,
+    v_air: Vec3,
+    xbar: Vec3,
+    d_p: Vec3,
+    d_v: Vec3,
+    d_a: Vec3,
+    age_s: float,
+    has_drogue: bool,
+    omega_prev: Vec3,
+    h_s: float,
+) -> tuple[Vec3, Vec3, Vec3, Vec3, Vec3, Vec3, float, float, float]:
+    """The step's measured geometry, compiled (numba, ``cache=True``, explicit signature:
+    loaded when the module is imported): probe tip x_P = x + R xbar and xdot_P = xdot +
+    R (omega x xbar) (eq. 7; ``fcs.probe``), the last drogue sample extrapolated at
+    constant acceleration by ``age_s`` (when > 0), R'' xbar with omegadot the backward
+    difference over ``h_s`` (0 when h_s <= 0), probe minus drogue, its along-track rate and
+    norm, the true airspeed (kt, ``inner_loop.airspeed_kt``). Without a drogue the drogue
+    terms are zeros. Returns (x_P, xdot_P, x_D, xdot_D, R'' xbar, x_P - x_D, closure rate,
+    ||x_P - x_D||, airspeed_kt)."""
+    phi, theta, psi = euler
+    w0, w1, w2 = omega
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    R = (
+        (ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp),
+        (ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp),
+        (-st, sf * ct, cf * ct),
+    )
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+    b0, b1, b2 = xbar
+    p_P = (
+        p_N[0] + (r00 * b0 + r01 * b1 + r02 * b2),
+        p_N[1] + (r10 * b0 + r11 * b1 + r12 * b2),
+        p_N[2] + (r20 * b0 + r21 * b1 + r22 * b2),
+    )
+    c0, c1, c2 = w1 * b2 - w2 * b1, w2 * b0 - w0 * b2, w0 * b1 - w1 * b0
+    v_P = (
+        v_N[0] + (r00 * c0 + r01 * c1 + r02 * c2),
+        v_N[1] + (r10 * c0 + r11 * c1 + r12 * c2),
+        v_N[2] + (r20 * c0 + r21 * c1 + r22 * c2),
+    )
+    if h_s > 0:
+        wd = ((w0 - omega_prev[0]) / h_s, (w1 - omega_prev[1]) / h_s, (w2 - omega_prev[2]) / h_s)
+    else:
+        wd = (0.0, 0.0, 0.0)
+    rdd = _rdd_xbar_rows(R, omega, wd, xbar)
+    if has_drogue:
+        p0, p1, p2 = d_p
+        v0, v1, v2 = d_v
+        if age_s > 0.0:
+            a0, a1, a2 = d_a
+            p0 = p0 + v0 * age_s + 0.5 * a0 * age_s * age_s
+            p1 = p1 + v1 * age_s + 0.5 * a1 * age_s * age_s
+            p2 = p2 + v2 * age_s + 0.5 * a2 * age_s * age_s
+            v0, v1, v2 = v0 + a0 * age_s, v1 + a1 * age_s, v2 + a2 * age_s
+        e0, e1, e2 = p_P[0] - p0, p_P[1] - p1, p_P[2] - p2
+        closure = v_P[0] - v0
+    else:
+        p0 = p1 = p2 = v0 = v1 = v2 = 0.0
+        e0 = e1 = e2 = 0.0
+        closure = 0.0
+    va0, va1, va2 = v_air
+    v_kt = math.sqrt(va0 * va0 + va1 * va1 + va2 * va2) / KT_TO_M_S
+    return (
+        p_P, v_P, (p0, p1, p2), (v0, v1, v2), rdd, (e0, e1, e2), closure,
+        math.sqrt(e0 * e0 + e1 * e1 + e2 * e2), v_kt,
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -279,55 +370,40 @@ class FcsCore:
         kc = self._consts()
         t_s = own.time_us * 1e-6
         phi, theta, psi = _t3(own.euler_rad)
-        w0, w1, w2 = _t3(own.omega_B_rad_s)
-        px, py, pz = _t3(own.p_N_m)
-        vx, vy, vz = _t3(own.v_N_m_s)
 
         if not st.engaged:
             st = replace(
                 st,
                 engaged=True,
-                inner=inner_reset((phi, theta, psi), (w0, w1, w2), (vx, vy, vz)),
+                inner=inner_reset((phi, theta, psi), own.omega_B_rad_s, own.v_N_m_s),
                 theta_bar_rad=theta,
                 phi_bar_rad=phi,
                 euler_ref_rad=(phi, theta, psi),
             )
 
-        # ---- drogue estimate
+        # ---- measured geometry (_geometry): probe tip, drogue estimate (the last sample
+        # extrapolated at constant acceleration), R'' xbar, probe minus drogue, airspeed
         drogue_last = st.drogue if drogue is None else drogue
-        dr = self._drogue_at(drogue_last, own.time_us)
-        drogue_ok = dr is not None and dr.age_s <= kc.drogue_timeout_s
-
-        # ---- probe geometry (eq. 7; fcs.probe.probe_position / probe_velocity), in
-        # scalars: R = rot_body_to_ned(euler), x_P = x + R xbar, xdot_P = xdot + R (w x xbar)
-        cf, sf = math.cos(phi), math.sin(phi)
-        ct, st_ = math.cos(theta), math.sin(theta)
-        cp, sp = math.cos(psi), math.sin(psi)
-        R = (
-            (ct * cp, sf * st_ * cp - cf * sp, cf * st_ * cp + sf * sp),
-            (ct * sp, sf * st_ * sp + cf * cp, cf * st_ * sp - sf * cp),
-            (-st_, sf * ct, cf * ct),
-        )
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
-        b0, b1, b2 = kc.xbar
-        p_P = (
-            px + (r00 * b0 + r01 * b1 + r02 * b2),
-            py + (r10 * b0 + r11 * b1 + r12 * b2),
-            pz + (r20 * b0 + r21 * b1 + r22 * b2),
-        )
-        c0, c1, c2 = w1 * b2 - w2 * b1, w2 * b0 - w0 * b2, w0 * b1 - w1 * b0
-        v_P = (
-            vx + (r00 * c0 + r01 * c1 + r02 * c2),
-            vy + (r10 * c0 + r11 * c1 + r12 * c2),
-            vz + (r20 * c0 + r21 * c1 + r22 * c2),
-        )
+        wprev, t_prev = st.last_omega_B_rad_s, st.last_time_us
+        h = 0.0 if wprev is None or t_prev is None else (own.time_us - t_prev) * 1e-6
+        w_own = own.omega_B_rad_s
+        if drogue_last is None:
+            age = 0.0
+            d_p = d_v = d_a = _ZERO3
+        else:
+            age = (own.time_us - drogue_last.time_us) * 1e-6
+            d_p, d_v, d_a = drogue_last.p_N_m, drogue_last.v_N_m_s, drogue_last.a_N_m_s2
+        p_P, v_P, dp, dv, rdd, p_PD_t, closure, dock_err, V_kt = _geometry(
+            own.euler_rad, w_own, own.p_N_m, own.v_N_m_s, own.v_air_B_m_s, kc.xbar, d_p, d_v,
+            d_a, age, drogue_last is not None, _ZERO3 if wprev is None else wprev, h,
+        )  # fmt: skip
+        dr = None if drogue_last is None else _Drogue(dp, dv, age)
+        drogue_ok = dr is not None and age <= kc.drogue_timeout_s
 
         # ---- modes
         st, last_c = self._modes(st, t_s, (phi, theta, psi), p_P, v_P, dr if drogue_ok else None)
 
         # ---- trim-attitude estimate for eq. 2
-        va0, va1, va2 = _t3(own.v_air_B_m_s)
-        V_kt = airspeed_kt((va0, va1, va2))
         theta_bar, phi_bar = self._trim_estimate(st, phi, theta, psi, own.a_N_m_s2, dt_s)
 
         # ---- planner + outer loop
@@ -364,6 +440,8 @@ class FcsCore:
                 # standard law (eq. 3): the CG's planned closure, probe at the planned attitude
                 x0, x1, x2 = self._xbar_N_at(st.euler_ref_rad, kc.xbar)
                 g0, g1, g2 = c_ref[0] - x0, c_ref[1] - x1, c_ref[2] - x2
+                px, py, pz = _t3(own.p_N_m)
+                vx, vy, vz = _t3(own.v_N_m_s)
                 e = (g0 - (px - dp0), g1 - (py - dp1), g2 - (pz - dp2))
                 e_dot = (
                     c_dot[0] - (vx - dv0), c_dot[1] - (vy - dv1), c_dot[2] - (vz - dv2)
@@ -374,39 +452,21 @@ class FcsCore:
                 theta_bar, phi_bar, kc.tilt_rad, kc.max_zddot, G_M_S2,
             )  # fmt: skip
         else:
-            zdd = min(max(-kc.kd_z * vz, -kc.max_zddot), kc.max_zddot)
+            zdd = min(max(-kc.kd_z * float(own.v_N_m_s[2]), -kc.max_zddot), kc.max_zddot)
             oc = OuterCommand(phi_bar, theta_bar, zdd, 0.0, (0.0, 0.0, zdd))
 
         # ---- inner loop
         speeds, table = self.schedule.packed_table()
         u, _raw, _od, _edd, _zdd, saturated, inner = inner_law(
             st.inner, (oc.phi_c_rad, oc.theta_c_rad, oc.zddot_c_m_s2, oc.psidot_c_rad_s),
-            (phi, theta, psi, w0, w1, w2, va0, va1, va2, vx, vy, vz), speeds, table, V_kt,
+            (*own.euler_rad, *w_own, *own.v_air_B_m_s, *own.v_N_m_s), speeds, table, V_kt,
             prm.inner, dt_s,
         )  # fmt: skip
 
         # ---- telemetry
-        wprev = st.last_omega_B_rad_s
-        if wprev is not None and st.last_time_us is not None:
-            h = (own.time_us - st.last_time_us) * 1e-6
-            if h > 0:
-                wd = ((w0 - wprev[0]) / h, (w1 - wprev[1]) / h, (w2 - wprev[2]) / h)
-            else:
-                wd = _ZERO3
-        else:
-            wd = _ZERO3
-        rdd = _rdd_xbar_rows(R, (w0, w1, w2), wd, kc.xbar)
-        if dr is not None:
-            d0, d1, d2 = p_P[0] - dr.p[0], p_P[1] - dr.p[1], p_P[2] - dr.p[2]
-            p_PD_t = (d0, d1, d2)
-            closure = v_P[0] - dr.v[0]
-        else:
-            d0 = d1 = d2 = 0.0
-            p_PD_t = _ZERO3
-            closure = 0.0
         t_dock = seg.t_dock_s if isinstance(seg, ApproachSegment) else None
         self.state = _advance(
-            st, inner, drogue_last, theta_bar, phi_bar, last_c, (w0, w1, w2), own.time_us
+            st, inner, drogue_last, theta_bar, phi_bar, last_c, _t3(w_own), own.time_us
         )
         cmd = ActuatorCommand(
             time_us=own.time_us, step=own.step, lat_pct=u[0], lon_pct=u[1],
@@ -416,7 +476,7 @@ class FcsCore:
             time_us=own.time_us,
             phase=st.phase,
             controller=prm.outer.controller,
-            docking_error_m=math.sqrt(d0 * d0 + d1 * d1 + d2 * d2),
+            docking_error_m=dock_err,
             contact_error_m=st.contact_error_m,
             p_PD_N_m=p_PD_t,
             closure_rate_m_s=closure,
@@ -434,7 +494,7 @@ class FcsCore:
             rdd_xbar_N_m_s2=rdd,
             airspeed_kt=V_kt,
             stick_saturated=saturated,
-            drogue_age_s=None if dr is None else dr.age_s,
+            drogue_age_s=None if dr is None else age,
             t_dock_planned_s=t_dock,
         )
         return cmd, tel
@@ -468,22 +528,6 @@ class FcsCore:
         return c[1]
 
     # ------------------------------------------------------------------ helpers
-    @staticmethod
-    def _drogue_at(d: DrogueState | None, time_us: int) -> _Drogue | None:
-        """The last drogue sample extrapolated at constant acceleration to ``time_us``."""
-        if d is None:
-            return None
-        age = (time_us - d.time_us) * 1e-6
-        p0, p1, p2 = _t3(d.p_N_m)
-        v0, v1, v2 = _t3(d.v_N_m_s)
-        if age > 0.0:
-            a0, a1, a2 = _t3(d.a_N_m_s2)
-            p0 = p0 + v0 * age + 0.5 * a0 * age * age
-            p1 = p1 + v1 * age + 0.5 * a1 * age * age
-            p2 = p2 + v2 * age + 0.5 * a2 * age * age
-            v0, v1, v2 = v0 + a0 * age, v1 + a1 * age, v2 + a2 * age
-        return _Drogue((p0, p1, p2), (v0, v1, v2), age)
-
     def _trim_estimate(
         self, st: FcsState, phi: float, theta: float, psi: float, a_N: Vec3, dt_s: float
     ) -> tuple[float, float]:

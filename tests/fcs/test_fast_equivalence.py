@@ -1,7 +1,8 @@
 """The FCS step's fast paths give what the plain formulations give.
 
-- The compiled inner-loop kernel (``fcs.inner_loop._law``, numba) equals its own Python
-  source (``_law.py_func``) bit for bit, with and without the heave compensator.
+- The compiled kernels (numba) equal their own Python source (``.py_func``) bit for bit:
+  the inner loop (``fcs.inner_loop._law``, with and without the heave compensator) and the
+  step's measured geometry (``fcs.core._geometry``, with and without a drogue sample).
 - The kernel's interpolation of the packed schedule (``Schedule.packed_table``) equals
   ``Schedule.at`` bit for bit: ``inner_law`` on the table at V and ``inner_step`` on
   ``at(V)`` give the same sticks and state.
@@ -18,7 +19,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from fcs.core import FcsState, _advance
+from fcs.core import FcsState, _advance, _geometry
 from fcs.inner_loop import (
     InnerCommand,
     InnerState,
@@ -68,6 +69,23 @@ def test_compiled_law_is_its_python_source(prm: InnerLoopParams) -> None:
             v_kt = speeds_grid[i]  # on the table's points
         args = (state, cmd, meas, _gains(prm, DT), speeds, table, v_kt, DT, 0.0, 100.0)
         assert _law(*args) == _law.py_func(*args)
+
+
+def test_compiled_geometry_is_its_python_source() -> None:
+    """Exact, as above (the compiled trigonometry is the same libm's)."""
+    rng = np.random.default_rng(10)
+
+    def v3(scale: float, mean: float = 0.0) -> tuple[float, float, float]:
+        a, b, c = rng.normal(mean, scale, 3).tolist()
+        return a, b, c
+
+    for i in range(300):
+        args = (
+            v3(0.3), v3(0.3), v3(500.0), v3(5.0, 55.0), v3(5.0, 55.0), (6.5, 0.0, 0.6),
+            v3(500.0), v3(5.0, 55.0), v3(1.0), float(rng.uniform(0.0, 0.02)), i % 3 != 0,
+            v3(0.3), 0.01 * (i % 2),
+        )  # fmt: skip
+        assert _geometry(*args) == _geometry.py_func(*args)
 
 
 def test_table_interpolation_is_schedule_at() -> None:
