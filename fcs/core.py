@@ -356,11 +356,14 @@ class FcsCore:
     ) -> tuple[ActuatorCommand, FcsTelemetry]:
         """One FCS cycle at ``own.time_us`` (see module doc).
 
-        Hot path (100 Hz in every loop that flies the FCS): Python floats and tuples
-        (numpy costs ~1 us per call on a 3-vector; the planner's ``at_tuple`` gives the
-        numbers of its ``at``), the inner loop one compiled kernel (``inner_law``: schedule
-        interpolation, inversion, 4 x 4 solve), the state rebuilt once per step
-        (``_advance``), the gains converted once per parameter set. Elementwise sums give
+        Hot path (100 Hz in every loop that flies the FCS): two compiled kernels (numba,
+        loaded at import: ``_geometry`` for the measured geometry, ``inner_law`` for the
+        inner loop: schedule interpolation, inversion, 4 x 4 solve), the rest Python floats
+        and tuples (numpy costs ~1 us per call on a 3-vector; the planner's ``at_tuple``
+        gives the numbers of its ``at``), the state rebuilt once per step (``_advance``),
+        the gains converted once per parameter set. Measured (``aar bench loop``): ~30 us a
+        step, of which ~9 us build the frozen dataclasses (state, telemetry, command,
+        inner state). Elementwise sums give
         numpy's numbers bit for bit; the 3 x 3 and 6 x 8 products and the 4 x 4 solve
         agree with numpy's BLAS and LAPACK to rounding only (measured on three dockings:
         sticks within 5e-13 % replayed on the same inputs, 4e-11 % in closed loop,
