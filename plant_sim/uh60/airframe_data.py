@@ -454,14 +454,14 @@ def _locate(xs: np.ndarray, x: float) -> tuple[int, float]:
     return lo, (x - xs[lo]) / (xs[lo + 1] - xs[lo])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def interp1(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
     """Linear interpolation on an increasing grid, clamped at the ends (as the source)."""
     i, t = _locate(xs, x)
     return ys[i] + t * (ys[i + 1] - ys[i])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def interp1_row(xs: np.ndarray, table: np.ndarray, row: int, x: float) -> float:
     """interp1 on ``table[row, :]`` (no copy)."""
     i, t = _locate(xs, x)
@@ -489,7 +489,7 @@ def _bilin(k, w, iy, ix, ty, tx):
     return a + ty * (b - a)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def interp2_k4_sc(ys: np.ndarray, xs: np.ndarray, k: np.ndarray, y: float, x: float):
     """:func:`interp2_k4` for a 4-layer ``k``, returning the 4 values as a tuple."""
     iy, ty = _locate(ys, y)

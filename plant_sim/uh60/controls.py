@@ -35,7 +35,7 @@ def blade_angles(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias, out):
     out[0], out[1], out[2], out[3] = blade_angles_s(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def blade_angles_s(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias):
     """(theta0, theta1c, theta1s, theta_tr) (rad) from stick ``u`` (%), as a tuple."""
     s0 = 0.0

@@ -37,12 +37,12 @@ _R2D = 180.0 / math.pi
 N_OUT_SURF = 6
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _clamp(x, lo, hi):
     return min(max(x, lo), hi)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def stabilator_deg(coll_pct, veq_kt, ay_g, q_rad_s, P):
     """GenHel stabilator schedule (deg, + trailing edge down), in its source units:
     i = bias + CollSched + VSched + kq q[deg/s] + kay min(Veq - 30, 30) clamp(ay, +-0.13),
@@ -72,7 +72,7 @@ def tail_flow(v_B, w_B, r, alf_f, psi_f, dvx, dvz, which, qloss_h_alpha, qloss_h
                                           which)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tail_washes(alf_f, psi_f, qloss_h_alpha, qloss_h, qloss_v_psi, qloss_v, dw_alpha, dw_eps,
                 sw_psi, sw_sig):  # fmt: skip
     """(sqrt of the horizontal q-loss, sqrt of the vertical q-loss, downwash eps, sidewash
@@ -84,7 +84,7 @@ def tail_washes(alf_f, psi_f, qloss_h_alpha, qloss_h, qloss_v_psi, qloss_v, dw_a
     return qf_h, qf_v, eps, sig
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tail_flow_sc(u, v, w, p, q, rr, rx, ry, rz, qf, eps, sig, dvx, dvz, which):
     """:func:`tail_flow` on scalars, its lookups given (``qf`` the square root of the
     surface's q-loss, :func:`tail_washes`); returns the local flow (u, v, w)."""
@@ -113,7 +113,7 @@ def surface_loads(v_l, incidence, dihedral, area, emp_alpha, emp_cl, emp_cd, row
         out[i] = res[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def surface_loads_sc(vlx, vly, vlz, incidence, dihedral, area, emp_alpha, emp_cl, emp_cd, row,
                      rho, rx, ry, rz):  # fmt: skip
     """:func:`surface_loads` on scalars (local flow, arm); returns (force, moment)."""

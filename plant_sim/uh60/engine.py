@@ -42,7 +42,7 @@ def engine_deriv(omega, w_f, q_e, q_mr, q_tr_shaft, throttle_pct, P, out):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def engine_deriv_sc(omega, w_f, q_e, q_mr, q_tr_shaft, throttle_pct, P):
     """:func:`engine_deriv`, returning ``out`` as a tuple."""
     q_load = q_mr + q_tr_shaft + P[_QACC]

@@ -36,7 +36,7 @@ def wake_interference(mu_x, mu_z, lam0, a1f, v_tip, if_chi, if_a1f, if_k, out):
                                                           if_a1f, if_k)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wake_interference_sc(mu_x, mu_z, lam0, a1f, v_tip, if_chi, if_a1f, if_k):
     """:func:`wake_interference`, returning (dvx_fus, dvz_fus, dvx_tail, dvz_tail) (m/s)."""
     chi = math.atan2(mu_x, abs(lam0 - mu_z)) + a1f
@@ -59,7 +59,7 @@ def fuselage_loads(
         out[i] = fo[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fuselage_loads_sc(vx, vy, vz, rho, P, fus_alpha, fus_beta, fus_abs_beta, fus_tab_alpha,
                       fus_tab_abs_beta, fus_tab_beta):  # fmt: skip
     """:func:`fuselage_loads` on the velocity's components; returns ``out`` as a tuple."""

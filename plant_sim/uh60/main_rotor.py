@@ -240,7 +240,7 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
     out[N_OUT - 1] = 0.0
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def main_rotor_loads(b0, b1c, b1s, bd, db0, db1c, db1s, dbd, l0, l1s, l1c, psi1, omega,
                      omega_dot, vx, vy, vz, wx, wy, wz, dwx, dwy, dwz, ax, ay, az,
                      theta0, theta1c, theta1s, rho, a_sound,

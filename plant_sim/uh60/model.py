@@ -122,12 +122,12 @@ _RHO_SL = p_index("RHO_SL")
 _KT = 1852.0 / 3600.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _ned_to_body(c00, c01, c02, c10, c11, c12, c20, c21, c22, w_N, k):
     """C_NB^T w_N[k] (C_NB's entries row by row)."""
     w0, w1, w2 = w_N[k, 0], w_N[k, 1], w_N[k, 2]
@@ -135,7 +135,7 @@ def _ned_to_body(c00, c01, c02, c10, c11, c12, c20, c21, c22, w_N, k):
             c02 * w0 + c12 * w1 + c22 * w2)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def uh60_deriv(x, u, wind_N, xdot_prev, rho, a_sound, xdot_out, diag_out, *packed):
     """Fill ``xdot_out`` (28,) and ``diag_out`` (N_DIAG,) (module docstring).
     ``packed`` = (airframe pack, rotor pack), ``UH60Model.packed``.

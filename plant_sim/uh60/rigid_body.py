@@ -37,7 +37,7 @@ def c_body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
     return c
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def dcm_sc(sf, cf, st, ct, sp, cp):
     """C_NB's entries c00, c01, ..., c22 (row by row) from the sines and cosines of
     phi, theta, psi."""
@@ -84,7 +84,7 @@ def rigid_body_deriv(x, F_B, M_B, mass, ixx, iyy, izz, ixz, xdot):
                         math.cos(theta), math.sin(psi), math.cos(psi), xdot)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rigid_body_deriv_sc(x, Fx, Fy, Fz, L, M, N, mass, ixx, iyy, izz, ixz, sf, cf, st, ct,
                         sp, cp, xdot):  # fmt: skip
     """``rigid_body_deriv`` on scalar loads, with the sines and cosines of the Euler angles

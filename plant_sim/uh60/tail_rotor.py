@@ -38,7 +38,7 @@ _BLK0, _BLKV, _CD = p_index("TR_BLK0"), p_index("TR_BLK_V"), p_index("TR_CD")
 N_OUT_TR = 10
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def blockage(v: float, blk0: float, v_blk: float) -> float:
     """Fin blockage factor: blk0 at rest, rising quadratically to 1 at v_blk and above."""
     if v >= v_blk:
@@ -53,7 +53,7 @@ def tail_rotor(v_T_B, theta_cmd, lam, omega_tr, v_blk, rho, P, out):
                              P)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tail_rotor_sc(vx, vy, vz, theta_cmd, lam, omega_tr, v_blk, rho, P):
     """:func:`tail_rotor` on the components of ``v_T_B``; returns ``out[0:10]``."""
     R = P[_R]
