@@ -148,7 +148,7 @@ def _rot(phi, theta, psi, c):
     c[2, 2] = cf * ct
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def full_deriv(
     t,
     x,
@@ -228,7 +228,7 @@ def full_deriv(
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _stage(t, x, xh, a, kx, kh, xs, hs, u, out_x, out_h, dg, hdg, args, packs):
     """One RK4 stage: the derivative at (x + a kx, xh + a kh), kx passed as xdot_prev."""
     for i in range(x.shape[0]):
