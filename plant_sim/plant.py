@@ -71,7 +71,8 @@ _CROSS_MARGIN_M = 1e-6
 
 @dataclass(frozen=True)
 class PlantConfig:
-    """The plant process's own parameters (``plant_sim/data/plant.toml``)."""
+    """The plant process's own parameters (defaults here; ``aar plant --plant-config TOML``
+    reads a ``[plant]`` table over them)."""
 
     scenario: str = field(default="paper", metadata=spec(doc="scenario name (aar drogue)"))
     weight_lb: float = field(
@@ -118,10 +119,15 @@ class PlantConfig:
 
 
 def load_plant_config(path: str | None = None, **overrides: object) -> PlantConfig:
-    """PlantConfig from a TOML file (``[plant]`` table) or defaults, then ``overrides``."""
+    """PlantConfig from a TOML file (one ``[plant]`` table; anything else in the file is
+    refused, naming it) or the defaults, then ``overrides``."""
     table: dict[str, object] = {}
     if path is not None:
-        table = dict(read_toml(path).get("plant", {}))
+        doc = read_toml(path)
+        for key in doc:
+            if key != "plant":
+                raise ParamError(key, f"unknown in {path}: a plant file holds one [plant] table")
+        table = dict(doc.get("plant", {}))
     table.update({k: v for k, v in overrides.items() if v is not None})
     return load_dataclass(PlantConfig, table, "plant")
 

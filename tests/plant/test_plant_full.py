@@ -124,3 +124,19 @@ def test_config_rate_checks() -> None:
         load_plant_config(weight_lb=-1.0)
     with pytest.raises(ParamError, match="plant.bogus"):
         load_plant_config(bogus=1)
+
+
+def test_config_file_is_strict(tmp_path) -> None:
+    good = tmp_path / "plant.toml"
+    good.write_text('[plant]\nscenario = "kc130j-110kt"\nweight_lb = 15000.0\n')
+    cfg = load_plant_config(str(good))
+    assert cfg.scenario == "kc130j-110kt" and cfg.weight_lb == 15000.0
+    stray = tmp_path / "stray.toml"  # a table the plant does not read is refused, not ignored
+    stray.write_text("[hose]\nn_links = 3\n")
+    with pytest.raises(ParamError) as ei:
+        load_plant_config(str(stray))
+    assert ei.value.field == "hose"
+    typo = tmp_path / "typo.toml"
+    typo.write_text("[plant]\nweigth_lb = 15000.0\n")
+    with pytest.raises(ParamError, match="plant.weigth_lb"):
+        load_plant_config(str(typo))
