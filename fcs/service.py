@@ -25,8 +25,8 @@ Modes:
   with that time, so the run is deterministic and equals the in-process loop.
 - ``realtime``: a deadline loop at ``rates.fcs_hz``, locked to the arrival of the plant's
   first frame after step 0 (deadline = expected arrival - ``lead``) and re-locked when the
-  frames stop arriving there (``RELOCK_AFTER``, ``RELOCK_EARLY_NS``): each tick waits at most
-  half a period for the new frame, then steps with the newest drogue sample (waiting at most
+  frames stop arriving there (``RELOCK_AFTER``, ``RELOCK_EARLY_NS``): each tick waits for the
+  new frame until two leads before the next deadline, then steps with the newest drogue sample (waiting at most
   ``rt_drogue_wait_ms`` for a due one; the plant publishes it ahead of its frame). A tick
   without a new frame is skipped (counted), never stepped twice on the same state.
 
@@ -433,9 +433,13 @@ class FcsService:
 
     @staticmethod
     def _quiet_gc() -> None:
-        """Freeze what start-up allocated and collect cycles ourselves, after a step's
-        frame is out (``GC_EVERY``): the automatic collector would otherwise stop a step
-        now and then (measured in-process: step time max 1.4 ms -> 0.3 ms)."""
+        """Before the first frame: collect once, freeze what start-up allocated, and from
+        then on collect the young generations ourselves, after a step's frame is out
+        (``GC_EVERY``): the automatic collector would otherwise stop a step now and then
+        (measured in-process: step time max 1.4 ms -> 0.3 ms). The full collection takes
+        30-40 ms with numba loaded, so it must not fall between step 0 and step 1: the
+        realtime grid locks to step 1's arrival, and a late read of that frame had left
+        the first steps answered ~8 ms late until the grid re-locked."""
         gc.collect()
         gc.freeze()
         gc.disable()
@@ -443,13 +447,12 @@ class FcsService:
     def _run_lockstep(self) -> None:
         # a due drogue sample is published with its state; allow the link-loss time for it
         drogue_wait = self.link_loss_ns / NS_PER_S
+        self._quiet_gc()
         own = self._wait_first_state()
         while own is not None and not self._stop and not self.run_over:
             self.ex.tick_now()
             sample = self._drogue_for(own, drogue_wait if self._steps else self.startup_timeout_s)
             self._step(own, sample)
-            if self._steps == 1:
-                self._quiet_gc()
             own = None
             while own is None and not self._stop and not self.run_over:
                 self._heartbeat_due()
@@ -460,11 +463,11 @@ class FcsService:
                         self._wait_hil(0.02)
 
     def _run_realtime(self) -> None:
+        self._quiet_gc()
         first = self._wait_first_state()
         if first is None:
             return
         self._step(first, self._drogue_for(first, self.startup_timeout_s))
-        self._quiet_gc()
         # The plant starts its deadline grid when it has our answer to step 0: lock the
         # FCS grid to the arrival of step 1 (deadline = expected arrival - lead).
         own = None
@@ -479,7 +482,12 @@ class FcsService:
             return
         self.ex.start(self._last_rx_ns + self.ex.period_ns - self.rt_lead_ns)
         self._step(own, self._drogue_for(own, self.rt_drogue_wait_s))
-        budget_ns = self.ex.period_ns // 2
+        # a tick waits for its frame until 2 leads before the next deadline: a frame that a
+        # plant or VM hiccup made late is answered when it comes, and the next tick finds
+        # the next frame on time. (With half a period, a frame later than that was answered
+        # at the next tick, and every frame after it waited a whole period, ~9 ms, until
+        # the grid re-locked RELOCK_AFTER ticks later; measured 2 runs in 6.)
+        budget_ns = self.ex.period_ns - 2 * self.rt_lead_ns
         poll: Callable[[float], None] = self._wait_hil
         while not self._stop and not self.run_over:
             wake = self.ex.wait_next(poll)
@@ -501,11 +509,13 @@ class FcsService:
 
     def _phase_lock(self, wake_ns: int) -> None:
         """Keep the frames arriving ``lead`` after our wake-up. A frame that waited more than
-        ``RELOCK_EARLY_NS`` before the wake-up (the grid is late on the plant's), or ticks
-        that found no frame (the grid is early), ``RELOCK_AFTER`` times in a row, move the
-        grid so the next deadline is ``lead`` before the next expected frame."""
+        ``RELOCK_EARLY_NS`` before the wake-up (the grid is late on the plant's), one that
+        came more than that after ``lead`` (the grid is early), or ticks that found no
+        frame, ``RELOCK_AFTER`` times in a row, move the grid so the next deadline is
+        ``lead`` before the next expected frame."""
         early = self._last_rx_ns < wake_ns - RELOCK_EARLY_NS
-        self._misaligned = self._misaligned + 1 if (early or self._missed_run) else 0
+        late = self._last_rx_ns > wake_ns + self.rt_lead_ns + RELOCK_EARLY_NS
+        self._misaligned = self._misaligned + 1 if (early or late or self._missed_run) else 0
         self._missed_run = False
         if self._misaligned >= RELOCK_AFTER:
             self.ex.realign(self._last_rx_ns + self.ex.period_ns - self.rt_lead_ns)
