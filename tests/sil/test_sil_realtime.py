@@ -29,12 +29,12 @@ def _check_rate(sil: dict) -> None:
 
 #: HIL latency band, loosened from issue 5's 2 ms: the latency is mostly the FCS step, and on
 #: this 2-vCPU VM the step after each 9 ms sleep is ~4x the back-to-back one (the vCPU's
-#: caches go cold while it sleeps): FCS execution 0.46-0.58 ms p50 / 0.79-1.37 ms p99 in the
-#: realtime SIL against 0.13-0.15 ms p50 in lockstep. With both shells busy-polling for the
-#: frame and no zenoh callback in the FCS loop, latency is p50 0.71-0.87 ms, p99 1.33-1.91 ms
-#: (aar bench sil, 5 runs, quiet machine): under 2 ms every time, but by 5 % at worst, and an
-#: outside load has put p99 at 3.5 ms before. 3 ms keeps issue 5's intent (well inside one
-#: 10 ms period) on a loaded CI machine.
+#: caches go cold while it sleeps): FCS execution 0.15-0.19 ms p50 / 0.3-0.6 ms p99 in the
+#: realtime SIL against ~0.03 ms in-process. Latency is p50 0.37-0.48 ms, p99 0.81-1.43 ms
+#: (aar bench sil --only realtime, 6 runs, quiet machine): under 2 ms every time, but a
+#: vCPU hiccup of a few ms in 1 % of the steps is enough to pass it, and an outside load has
+#: put p99 at 3.5 ms before. 3 ms keeps issue 5's intent (well inside one 10 ms period) on
+#: a loaded CI machine; the benchmark reports the figure against the 2 ms target.
 LATENCY_P99_MS = 3.0
 
 
