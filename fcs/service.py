@@ -26,9 +26,10 @@ Modes:
 - ``realtime``: a deadline loop at ``rates.fcs_hz``, locked to the arrival of the plant's
   first frame after step 0 (deadline = expected arrival - ``lead``) and re-locked when the
   frames stop arriving there (``RELOCK_AFTER``, ``RELOCK_EARLY_NS``): each tick waits for the
-  new frame until two leads before the next deadline, then steps with the newest drogue sample (waiting at most
-  ``rt_drogue_wait_ms`` for a due one; the plant publishes it ahead of its frame). A tick
-  without a new frame is skipped (counted), never stepped twice on the same state.
+  new frame until two leads before the next deadline, then steps with the newest drogue
+  sample (waiting at most ``rt_drogue_wait_ms`` for a due one; the plant publishes it ahead
+  of its frame). A tick without a new frame is skipped (counted), never stepped twice on the
+  same state.
 
 Waiting for the plant's frame (lockstep: any wait for HIL input; realtime: the wait after a
 wake-up) the FCS busy-polls its sockets for the first ``LOCKSTEP_SPIN_MS`` /
