@@ -28,10 +28,12 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--index", type=int_at_least("index", 0), default=0, help="run index (default 0)"
     )
-    p.add_argument("--controller", default="probe", help="standard or probe (default probe)")
+    p.add_argument(
+        "--controller", choices=("standard", "probe"), default="probe", help="default probe"
+    )
     p.add_argument(
         "--repeat",
-        type=int,
+        type=int_at_least("repeat", 1),
         default=3,
         help="timed dockings; each figure is the best of them (default 3)",
     )
@@ -102,17 +104,6 @@ def bench_loop(seed: int = 0, index: int = 0, controller: str = "probe", repeat:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tools.closed_loop import CONTROLLERS
-
-    if args.controller not in CONTROLLERS:
-        print(
-            f"aar bench loop: error: controller: unknown {args.controller!r} "
-            f"(known: {', '.join(CONTROLLERS)})"
-        )
-        return 2
-    if args.repeat < 1:
-        print("aar bench loop: error: repeat: must be >= 1")
-        return 2
     out = bench_loop(int(args.seed), int(args.index), args.controller, int(args.repeat))
     if args.json:
         print_json(out)

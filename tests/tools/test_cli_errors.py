@@ -26,6 +26,8 @@ CASES = [
     ("demo --controller x", "--controller"),
     ("bench plant --seconds -1", "seconds"),
     ("bench loop --index -1", "index"),
+    ("bench loop --repeat 0", "repeat"),
+    ("bench loop --controller x", "--controller"),
     ("bench sil --seed q", "seed"),
     ("bench link codec --n 0", "--n"),
 ]
