@@ -61,12 +61,26 @@ from fcs.planner import (
     Segment,
     backoff_duration_s,
 )
+from fcs.predictive import (
+    DOB_ZERO,
+    DobState,
+    KfState,
+    brake_distance_m,
+    brake_time_s,
+    dob_step,
+    kf_at,
+    kf_gain,
+    kf_update,
+    predicted_miss,
+)
 from fcs.probe import rot_body_to_ned
 from fcs.schedule import Schedule
 from link.messages import ActuatorCommand, DrogueState, OwnShipState, RefuelPhase
 
 Vec3 = tuple[float, float, float]
 _ZERO3: Vec3 = (0.0, 0.0, 0.0)
+# terminal guidance: the longest time to go over which a miss is predicted (s) [EST]
+ABORT_T_GO_S = 1.2
 
 
 def _t3(a: Any) -> Vec3:
@@ -198,7 +212,13 @@ class _Consts:
     tilt_rad: float
     max_zddot: float
     drogue_timeout_s: float
-    probe_law: bool  # outer.controller == "probe"
+    probe_law: bool  # outer.controller == "probe" or "predictive" (the probe-aware geometry)
+    predictive: bool  # outer.controller == "predictive"
+    terminal: bool  # terminal guidance on (the predictive law, or attempts > 1)
+    kf_K: tuple[tuple[float, float, float], ...]
+    pkp: Vec3
+    pkd: Vec3
+    pff: Vec3
 
 
 @dataclass(frozen=True, slots=True)
@@ -235,6 +255,8 @@ class FcsTelemetry:
     stick_saturated: bool
     drogue_age_s: float | None
     t_dock_planned_s: float | None
+    attempt: int = 0  # approaches started (the current one included)
+    predicted_miss_m: float | None = None  # predictive law: miss at the plane, as predicted
 
 
 @dataclass(frozen=True, slots=True)
@@ -259,6 +281,13 @@ class FcsState:
     last_time_us: int | None = None
     last_c_PD_N_m: Vec3 | None = None  # probe minus drogue at the previous step
     pending: tuple[str, ...] = ()
+    # attempts and terminal guidance (fcs.predictive module doc)
+    attempts: int = 0
+    final: bool = False  # committed: closing from the pre-contact point
+    t_hold_s: float | None = None  # pre-contact hold (or post-abort station keeping) since
+    abort_stage: int = 0  # 0 none, 1 braking, 2 returning to the pre-contact point
+    kf: KfState | None = None  # drogue estimate (predictive law)
+    dob: DobState = DOB_ZERO  # disturbance observer (predictive law)
 
 
 def _advance(
@@ -270,6 +299,8 @@ def _advance(
     last_c_PD_N_m: Vec3 | None,
     last_omega_B_rad_s: Vec3,
     last_time_us: int,
+    kf: KfState | None,
+    dob: DobState,
 ) -> FcsState:
     """``replace(st, ...)`` of the fields every step changes, as one constructor call with
     every field named (``dataclasses.replace`` costs ~4 us, this ~2.5 us; the equivalence
@@ -293,6 +324,12 @@ def _advance(
         last_time_us=last_time_us,
         last_c_PD_N_m=last_c_PD_N_m,
         pending=st.pending,
+        attempts=st.attempts,
+        final=st.final,
+        t_hold_s=st.t_hold_s,
+        abort_stage=st.abort_stage,
+        kf=kf,
+        dob=dob,
     )
 
 
@@ -316,7 +353,19 @@ class FcsCore:
         self.schedule = Schedule.load() if schedule is None else schedule
         self.state = FcsState() if state is None else state
         self._kc: _Consts | None = None
+        self._miss: float | None = None  # the last step's predicted miss (telemetry)
         self._xbar_ref: tuple[tuple[Vec3, Vec3], Vec3] | None = None
+
+    @property
+    def episode_over(self) -> bool:
+        """Every attempt has been aborted: the FCS holds the pre-contact point and will not
+        approach again by itself."""
+        st = self.state
+        return (
+            st.phase == RefuelPhase.STATION_KEEP
+            and st.attempts >= self.params.modes.max_attempts
+            and st.t_hold_s is not None
+        )
 
     # ------------------------------------------------------------------ commands
     def arm(self) -> bool:
@@ -402,12 +451,27 @@ class FcsCore:
         )  # fmt: skip
         dr = None if drogue_last is None else _Drogue(dp, dv, age)
         drogue_ok = dr is not None and age <= kc.drogue_timeout_s
+        kf = st.kf
+        a_D_est = _ZERO3
+        if kc.predictive and drogue_last is not None:
+            # drogue estimator (fcs.predictive): the new sample, then the estimate now
+            if drogue is not None:
+                kf = kf_update(kf, drogue.time_us, drogue.p_N_m, drogue.v_N_m_s,
+                               drogue.a_N_m_s2, kc.kf_K)  # fmt: skip
+            assert kf is not None
+            dp, dv, a_D_est = kf_at(kf, own.time_us)
+            dr = _Drogue(dp, dv, age)
 
         # ---- modes
-        st, last_c = self._modes(st, t_s, (phi, theta, psi), p_P, v_P, dr if drogue_ok else None)
+        st, last_c = self._modes(
+            st, t_s, (phi, theta, psi), p_P, v_P, dr if drogue_ok else None, a_D_est
+        )
 
         # ---- trim-attitude estimate for eq. 2
-        theta_bar, phi_bar = self._trim_estimate(st, phi, theta, psi, own.a_N_m_s2, dt_s)
+        theta_bar, phi_bar = self._trim_estimate(
+            st, phi, theta, psi, own.a_N_m_s2, dt_s,
+            prm.predictive.trim_tau_s if kc.predictive else prm.outer.trim_tau_s,
+        )  # fmt: skip
 
         # ---- planner + outer loop
         e_probe = e_probe_dot = e_law = c_ref = _ZERO3
@@ -437,6 +501,18 @@ class FcsCore:
             )
             # - Rddot* xbar = 0 (constant Psi*)
             a_ref = (c_ddot[0] + a_D[0], c_ddot[1] + a_D[1], c_ddot[2] + a_D[2])
+            kp, kd = kc.kp, kc.kd
+            if kc.predictive:
+                # the drogue's estimated acceleration fed forward, the gust's push on the
+                # airframe (disturbance observer) taken out
+                d0, d1 = st.dob[4], st.dob[5]
+                f0, f1, f2 = kc.pff
+                a_ref = (
+                    c_ddot[0] + f0 * a_D_est[0] - d0,
+                    c_ddot[1] + f1 * a_D_est[1] - d1,
+                    c_ddot[2] + f2 * a_D_est[2],
+                )
+                kp, kd = kc.pkp, kc.pkd
             if kc.probe_law:
                 e, e_dot = e_probe, e_probe_dot
             else:
@@ -451,12 +527,21 @@ class FcsCore:
                 )  # fmt: skip
             e_law = e
             oc = outer_command_xyz(
-                a_ref, e, e_dot, kc.kp, kc.kd, float(st.euler_ref_rad[2]), 0.0,
+                a_ref, e, e_dot, kp, kd, float(st.euler_ref_rad[2]), 0.0,
                 theta_bar, phi_bar, kc.tilt_rad, kc.max_zddot, G_M_S2,
             )  # fmt: skip
         else:
             zdd = min(max(-kc.kd_z * float(own.v_N_m_s[2]), -kc.max_zddot), kc.max_zddot)
             oc = OuterCommand(phi_bar, theta_bar, zdd, 0.0, (0.0, 0.0, zdd))
+
+        dob = st.dob
+        if kc.predictive:
+            ip = prm.inner
+            dob = dob_step(
+                dob, (oc.a_c_N_m_s2[0], oc.a_c_N_m_s2[1]),
+                (float(own.a_N_m_s2[0]), float(own.a_N_m_s2[1])), ip.att_cmd_wn_rad_s,
+                ip.att_cmd_zeta, prm.predictive.dob_tau_s, dt_s,
+            )  # fmt: skip
 
         # ---- inner loop
         speeds, table = self.schedule.packed_table()
@@ -469,7 +554,7 @@ class FcsCore:
         # ---- telemetry
         t_dock = seg.t_dock_s if isinstance(seg, ApproachSegment) else None
         self.state = _advance(
-            st, inner, drogue_last, theta_bar, phi_bar, last_c, _t3(w_own), own.time_us
+            st, inner, drogue_last, theta_bar, phi_bar, last_c, _t3(w_own), own.time_us, kf, dob
         )
         cmd = ActuatorCommand(
             time_us=own.time_us, step=own.step, lat_pct=u[0], lon_pct=u[1],
@@ -499,6 +584,8 @@ class FcsCore:
             stick_saturated=saturated,
             drogue_age_s=None if dr is None else age,
             t_dock_planned_s=t_dock,
+            attempt=st.attempts,
+            predicted_miss_m=self._miss,
         )
         return cmd, tel
 
@@ -516,7 +603,16 @@ class FcsCore:
                 tilt_rad=math.radians(prm.outer.max_tilt_deg),
                 max_zddot=prm.outer.max_zddot_m_s2,
                 drogue_timeout_s=prm.modes.drogue_timeout_s,
-                probe_law=prm.outer.controller == "probe",
+                probe_law=prm.outer.controller in ("probe", "predictive"),
+                predictive=prm.outer.controller == "predictive",
+                terminal=prm.outer.controller == "predictive" or prm.modes.max_attempts > 1,
+                kf_K=kf_gain(
+                    prm.predictive.kf_jerk, prm.predictive.kf_pos_noise_m,
+                    prm.predictive.kf_vel_noise_m_s, prm.predictive.kf_acc_noise_m_s2,
+                ),  # fmt: skip
+                pkp=_t3(prm.predictive.kp),
+                pff=_t3(prm.predictive.ff),
+                pkd=_t3(prm.predictive.kd),
             )
             self._kc = kc
         return kc
@@ -532,7 +628,14 @@ class FcsCore:
 
     # ------------------------------------------------------------------ helpers
     def _trim_estimate(
-        self, st: FcsState, phi: float, theta: float, psi: float, a_N: Vec3, dt_s: float
+        self,
+        st: FcsState,
+        phi: float,
+        theta: float,
+        psi: float,
+        a_N: Vec3,
+        dt_s: float,
+        tau_s: float,
     ) -> tuple[float, float]:
         """(theta_bar, phi_bar) after this step's update (module doc)."""
         if not self.params.outer.trim_adapt:
@@ -543,7 +646,7 @@ class FcsCore:
         a_lat = -a0 * s + a1 * c
         th_obs = theta + math.atan(a_fwd / G_M_S2)
         ph_obs = phi - math.atan(a_lat * math.cos(theta - th_obs) / G_M_S2)
-        k = 1.0 - math.exp(-dt_s / self.params.outer.trim_tau_s)
+        k = 1.0 - math.exp(-dt_s / tau_s)
         return (
             st.theta_bar_rad + k * (th_obs - st.theta_bar_rad),
             st.phi_bar_rad + k * (ph_obs - st.phi_bar_rad),
@@ -557,10 +660,13 @@ class FcsCore:
         p_P: Vec3,
         v_P: Vec3,
         dr: _Drogue | None,
+        a_D: Vec3 = _ZERO3,
     ) -> tuple[FcsState, Vec3 | None]:
         """The mode logic; returns the new state and the probe-drogue offset measured now
-        (the next step's ``last_c_PD_N_m``, stored by the caller)."""
+        (the next step's ``last_c_PD_N_m``, stored by the caller). ``a_D``: the drogue's
+        estimated acceleration (predictive law; zeros otherwise)."""
         prm = self.params
+        self._miss = None
         pending = list(st.pending)
         if prm.modes.auto_arm and not st.auto_armed and st.phase == RefuelPhase.STANDBY and dr:
             pending.insert(0, "arm")
@@ -604,6 +710,10 @@ class FcsCore:
             and t_s - st.t_arm_s >= prm.modes.approach_delay_s - 1e-9
         ):
             st = replace(self._start_approach(st, t_s), auto_approached=True)
+        kc = self._consts()
+        if kc.terminal and dr is not None and measured_c is not None:
+            st = self._terminal(st, t_s, measured_c, (v_P[0] - dr.v[0], v_P[1] - dr.v[1],
+                                v_P[2] - dr.v[2]), a_D)  # fmt: skip
 
         # stale or missing drogue telemetry while tracking: break away
         if dr is None and st.phase in (
@@ -634,8 +744,69 @@ class FcsCore:
                 st = self._start_backoff(st, t_s, measured_c, c_dot)
             seg = st.segment
             if isinstance(seg, BackoffSegment) and seg.done(t_s):
-                st = replace(st, phase=RefuelPhase.STATION_KEEP, segment=HoldSegment(st.c_hold_N_m))
+                if st.abort_stage == 1:  # stopped: back to the pre-contact point
+                    c, cd, cdd = seg.at_tuple(t_s)
+                    c_pre = self._precontact()
+                    T = backoff_duration_s(float(c[0]), c_pre[0], prm.predictive.final_rate_m_s)
+                    st = replace(
+                        st, segment=BackoffSegment(t_s, c, cd, cdd, c_pre, T), abort_stage=2
+                    )
+                elif st.abort_stage == 2:
+                    st = replace(
+                        st,
+                        phase=RefuelPhase.STATION_KEEP,
+                        segment=HoldSegment(self._precontact()),
+                        abort_stage=0,
+                        t_hold_s=t_s,
+                    )
+                else:
+                    st = replace(
+                        st, phase=RefuelPhase.STATION_KEEP, segment=HoldSegment(st.c_hold_N_m)
+                    )
         return st, last_c
+
+    # ------------------------------------------------------------------ terminal guidance
+    def _precontact(self) -> Vec3:
+        return (-self.params.predictive.precontact_m, 0.0, 0.0)
+
+    def _terminal(
+        self, st: FcsState, t_s: float, c: Vec3, c_dot: Vec3, a_D: Vec3
+    ) -> FcsState:
+        """Pre-contact hold, commit, abort and re-attempt (fcs.predictive module doc)."""
+        prm = self.params
+        pp = prm.predictive
+        if st.phase == RefuelPhase.STATION_KEEP and st.attempts > 0 and st.t_hold_s is not None:
+            # after an abort: a new attempt once settled, while attempts remain
+            if st.attempts < prm.modes.max_attempts and t_s - st.t_hold_s >= 1.0:
+                return self._start_approach(st, t_s)
+            return st
+        if st.phase != RefuelPhase.APPROACH:
+            return st
+        seg = st.segment
+        # closing: abort while the probe can still stop short of the plane; the miss is
+        # predicted over the planned time to go (a prediction over more than ABORT_T_GO_S
+        # would abort on errors the loops still remove)
+        t_go = seg.t_dock_s - t_s if isinstance(seg, ApproachSegment) else 0.0
+        ly, lz, _t = predicted_miss(c, (max(-c[0], 0.0) / max(t_go, 1e-3), c_dot[1], c_dot[2]), a_D)
+        self._miss = math.hypot(ly, lz)
+        v = max(c_dot[0], 0.0)
+        if (
+            t_go <= ABORT_T_GO_S
+            and -c[0] > brake_distance_m(v, pp.brake_m_s2) + pp.abort_margin_m
+            and self._miss > pp.abort_m
+        ):
+            assert seg is not None
+            cc, cd, cdd = seg.at_tuple(t_s)
+            Tb = brake_time_s(cd[0], pp.brake_m_s2)
+            c_stop = (cc[0] + 0.5 * cd[0] * Tb, cc[1], cc[2])
+            return replace(
+                st,
+                phase=RefuelPhase.BREAKAWAY,
+                segment=BackoffSegment(t_s, _t3(cc), _t3(cd), _t3(cdd), c_stop, Tb),
+                abort_stage=1,
+                final=False,
+            )
+        return st
 
     def _start_approach(self, st: FcsState, t_s: float) -> FcsState:
         pl = self.params.planner
@@ -644,7 +815,14 @@ class FcsCore:
         seg = ApproachSegment(
             t_s, c0, pl.closure_rate_m_s, pl.closure_ramp_s, pl.align_s, pl.seat_depth_m
         )
-        return replace(st, phase=RefuelPhase.APPROACH, segment=seg)
+        return replace(
+            st,
+            phase=RefuelPhase.APPROACH,
+            segment=seg,
+            attempts=st.attempts + 1,
+            final=True,
+            t_hold_s=None,
+        )
 
     def _start_backoff(
         self,

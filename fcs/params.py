@@ -23,7 +23,7 @@ from typing import Any, NamedTuple
 
 from link.params import ParamError, check_range, load_dataclass, read_toml, spec
 
-CONTROLLERS: tuple[str, ...] = ("standard", "probe")
+CONTROLLERS: tuple[str, ...] = ("standard", "probe", "predictive")
 
 
 def _p(
@@ -47,7 +47,9 @@ class OuterLoopParams:
 
     controller: str = field(
         default="probe",
-        metadata=_p("OL_CTRL", "", None, None, "outer-loop law: standard (eq. 3) or probe (eq. 8)"),
+        metadata=_p(
+            "OL_CTRL", "", None, None, "outer-loop law: standard (eq. 3), probe (eq. 8), predictive"
+        ),
     )
     kp: tuple[float, float, float] = field(
         default=(0.41, 0.37, 35.0),
@@ -216,6 +218,69 @@ class ModeParams:
         default=0.5,
         metadata=_p("MD_DRG_TMO", "s", 0.02, 10.0, "drogue telemetry age that forces breakaway"),
     )
+    max_attempts: int = field(
+        default=1,
+        metadata=_p("MD_MAX_ATT", "", 1, 20, "approach attempts (1: the paper's single pass)"),
+    )
+
+
+@dataclass(frozen=True)
+class PredictiveParams:
+    """The ``predictive`` law (fcs.predictive module doc). [EST: tuned on the full plant in
+    the light and moderate scenarios, see docs/turbulence.md]"""
+
+    kp: tuple[float, float, float] = field(
+        default=(0.41, 0.6, 35.0),
+        metadata=_p(("PR_KP_X", "PR_KP_Y", "PR_KP_Z"), "1/s^2", 0.0, 400.0, "K_P (N, E, D)"),
+    )
+    kd: tuple[float, float, float] = field(
+        default=(0.75, 1.0, 8.8),
+        metadata=_p(("PR_KD_X", "PR_KD_Y", "PR_KD_Z"), "1/s", 0.0, 100.0, "K_D (N, E, D)"),
+    )
+    ff: tuple[float, float, float] = field(
+        default=(0.0, 1.0, 0.0),
+        metadata=_p(
+            ("PR_FF_X", "PR_FF_Y", "PR_FF_Z"), "", 0.0, 1.0, "drogue acceleration feed-forward"
+        ),
+    )
+    dob_tau_s: float = field(
+        default=0.0,
+        metadata=_p("PR_DOB_TAU", "s", 0.0, 10.0, "disturbance-observer filter (0: off)"),
+    )
+    trim_tau_s: float = field(
+        default=1.0,
+        metadata=_p("PR_TRIM_TAU", "s", 0.1, 120.0, "trim-attitude estimate (with the DOB)"),
+    )
+    kf_jerk: float = field(
+        default=0.3,
+        metadata=_p("PR_KF_Q", "m^2/s^5", 1e-4, 1e4, "drogue filter white-jerk intensity"),
+    )
+    kf_pos_noise_m: float = field(
+        default=0.03, metadata=_p("PR_KF_RP", "m", 0.0, 5.0, "drogue position noise (rms)")
+    )
+    kf_vel_noise_m_s: float = field(
+        default=0.05, metadata=_p("PR_KF_RV", "m/s", 0.0, 5.0, "drogue velocity noise (rms)")
+    )
+    kf_acc_noise_m_s2: float = field(
+        default=0.2, metadata=_p("PR_KF_RA", "m/s^2", 0.0, 20.0, "drogue accel noise (rms)")
+    )
+    precontact_m: float = field(
+        default=2.0, metadata=_p("PR_PRE_M", "m", 0.5, 10.0, "retreat point behind the drogue after an abort")
+    )
+    final_rate_m_s: float = field(
+        default=1.0,
+        metadata=_p("PR_FINAL_RATE", "m/s", 0.5, 2.6, "closure rate from pre-contact"),
+    )
+    abort_m: float = field(
+        default=0.25, metadata=_p("PR_ABORT_M", "m", 0.02, 2.0, "predicted miss that aborts")
+    )
+    brake_m_s2: float = field(
+        default=2.0, metadata=_p("PR_BRAKE", "m/s^2", 0.2, 5.0, "peak deceleration of an abort")
+    )
+    abort_margin_m: float = field(
+        default=0.3,
+        metadata=_p("PR_ABORT_MRG", "m", 0.0, 3.0, "margin beyond the braking distance"),
+    )
 
 
 @dataclass(frozen=True)
@@ -227,6 +292,7 @@ class FcsParams:
     inner: InnerLoopParams = field(default_factory=InnerLoopParams)
     planner: PlannerParams = field(default_factory=PlannerParams)
     modes: ModeParams = field(default_factory=ModeParams)
+    predictive: PredictiveParams = field(default_factory=PredictiveParams)
 
     # ------------------------------------------------------------ parameter protocol
     def param_list(self) -> list[ParamEntry]:
@@ -252,9 +318,14 @@ class FcsParams:
                 raise ParamError(param_id, f"expected 0 or 1, got {v!r}")
             new = bool(v)
         elif ref.kind == "controller":
-            if v not in (0.0, 1.0):
-                raise ParamError(param_id, f"expected 0 (standard) or 1 (probe), got {v!r}")
+            if v not in tuple(float(i) for i in range(len(CONTROLLERS))):
+                names = ", ".join(f"{i} ({c})" for i, c in enumerate(CONTROLLERS))
+                raise ParamError(param_id, f"expected {names}, got {v!r}")
             new = CONTROLLERS[int(v)]
+        elif ref.kind == "int":
+            if v != int(v):
+                raise ParamError(param_id, f"expected an integer, got {v!r}")
+            new = int(v)
         elif ref.idx is not None:
             lst = list(cur)
             lst[ref.idx] = v
@@ -302,6 +373,7 @@ def _param_refs() -> list[_Ref]:
             "inner": InnerLoopParams,
             "planner": PlannerParams,
             "modes": ModeParams,
+            "predictive": PredictiveParams,
         }
         assert set(groups) == {f.name for f in dataclasses.fields(FcsParams)}
         for gname, gcls in groups.items():
@@ -309,12 +381,15 @@ def _param_refs() -> list[_Ref]:
                 md = f.metadata
                 pid = md["param_id"]
                 if f.name == "controller":
-                    refs.append(_Ref(pid, gname, f.name, None, "controller", 0.0, 1.0))
+                    hi = float(len(CONTROLLERS) - 1)
+                    refs.append(_Ref(pid, gname, f.name, None, "controller", 0.0, hi))
                 elif isinstance(pid, tuple):
                     for i, p in enumerate(pid):
                         refs.append(_Ref(p, gname, f.name, i, "float", md["min"], md["max"]))
                 elif f.type in ("bool", bool):
                     refs.append(_Ref(pid, gname, f.name, None, "bool", 0.0, 1.0))
+                elif f.type in ("int", int):
+                    refs.append(_Ref(pid, gname, f.name, None, "int", md["min"], md["max"]))
                 else:
                     refs.append(_Ref(pid, gname, f.name, None, "float", md["min"], md["max"]))
         ids = [r.param_id for r in refs]

@@ -58,7 +58,7 @@ from plant_sim.scenario import Scenario, load_scenario
 from plant_sim.uh60 import states as S
 from plant_sim.uh60.model import D_THRUST, N_DIAG, UH60Model, uh60_deriv
 from plant_sim.wind.bow_wave import N_HELI
-from plant_sim.wind.field import pack_wind, wind_at
+from plant_sim.wind.field import W_TDEV, pack_wind, wind_at
 
 _TWO_PI = 2.0 * math.pi
 KT = 1852.0 / 3600.0
@@ -164,6 +164,7 @@ def full_deriv(
     cfg,
     tp,
     wind_steady,
+    traj,
     r_pts_B,
     xd_out,
     xhd_out,
@@ -193,7 +194,9 @@ def full_deriv(
         f_contact,
     ) = ws
     n = p_nodes.shape[0] - 1
-    TK.tow_point_into(t, tp, wind_steady, tow_p, tow_v, tow_a)
+    TK.tow_point_into(t, tp, wind_steady, traj, tow_p, tow_v, tow_a)
+    if tp[TK.TP_DYN] > 0.5:  # the wake follows the dynamic tanker
+        TK.tanker_ref_deviation_into(t, tp, traj, wind_packed[0][W_TDEV : W_TDEV + 3])
     rho, _p, _T, a_sound, _nu = isa(-x[S.IZ])
     _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], c)
     for k in range(3):
@@ -241,10 +244,10 @@ def _stage(t, x, xh, a, kx, kh, xs, hs, u, out_x, out_h, dg, hdg, args, packs):
         xs[i] = x[i] + a * kx[i]
     for i in range(xh.shape[0]):
         hs[i] = xh[i] + a * kh[i]
-    cfg, tp, wind_steady, r_pts_B = args
+    cfg, tp, wind_steady, traj, r_pts_B = args
     ws, heli_packed, hose_packed, wind_packed = packs
-    full_deriv(t, xs, hs, u, kx, cfg, tp, wind_steady, r_pts_B, out_x, out_h, dg, hdg, ws,
-               heli_packed, hose_packed, wind_packed)  # fmt: skip
+    full_deriv(t, xs, hs, u, kx, cfg, tp, wind_steady, traj, r_pts_B, out_x, out_h, dg, hdg,
+               ws, heli_packed, hose_packed, wind_packed)  # fmt: skip
 
 
 @njit(cache=True)
@@ -260,6 +263,7 @@ def full_rk4_steps(
     cfg,
     tp,
     wind_steady,
+    traj,
     r_pts_B,
     probe_B,
     rec,
@@ -290,7 +294,7 @@ def full_rk4_steps(
     n = p_nodes.shape[0] - 1
     h2 = 0.5 * dt
     t = t0
-    args = (cfg, tp, wind_steady, r_pts_B)
+    args = (cfg, tp, wind_steady, traj, r_pts_B)
     packs = (ws, heli_packed, hose_packed, wind_packed)
     for s in range(n_steps):
         _stage(t + h2, x, xh, h2, k1x, k1h, xs, hs, u, k2x, k2h, dg, hdg, args, packs)
@@ -304,8 +308,8 @@ def full_rk4_steps(
         x[S.IAZ] = az if az >= 0.0 else az + _TWO_PI
         t = t0 + (s + 1) * dt
         # first stage of the next step = derivative at the new state (k4 as the previous)
-        full_deriv(t, x, xh, u, k4x, cfg, tp, wind_steady, r_pts_B, k1x, k1h, dg, hdg, ws,
-                   heli_packed, hose_packed, wind_packed)  # fmt: skip
+        full_deriv(t, x, xh, u, k4x, cfg, tp, wind_steady, traj, r_pts_B, k1x, k1h, dg, hdg,
+                   ws, heli_packed, hose_packed, wind_packed)  # fmt: skip
         # record: probe tip (c holds C_NB at the new state after full_deriv)
         rec[s, 0] = t
         om0, om1, om2 = x[S.IP], x[S.IQ], x[S.IR]
@@ -433,13 +437,22 @@ class PlantCore:
         )
         self.tp = TK.tanker_params(sc)
         self.wind_steady = TK.steady_wind_N(sc)
+        if sc.tanker.dynamic:  # the tanker in the run's gusts (plant_sim.tanker module doc)
+            h_tab = 0.5 * cfg.dt_s  # every RK4 stage time is a grid point
+            self.traj = TK.tanker_trajectory(sc, self.wind_packed, cfg.max_time_s + 1.0, h_tab)
+            self.tp[TK.TP_DYN] = 1.0
+            self.tp[TK.TP_HT] = h_tab
+        else:
+            self.traj = TK.no_trajectory()
         psi_t, _vg = TK.heading_and_ground_speed(self.tp, self.wind_steady)
         axis = np.array([math.cos(psi_t), math.sin(psi_t), 0.0])
         lengths = sc.hose.lengths()
         self.hose_packed = H.pack(lengths, sc.hose_hp(axis))
         rho_h, nu_h = sc.air()
         self.cfg_arr = np.array([rho_h, nu_h])
-        eq = solve_scenario(sc, n_modes=0).eq
+        # a crosswind onset at t = 0: the hose starts at rest in the air without it
+        sc_hose = sc.with_overrides(crosswind_kt=0.0) if sc.wind.crosswind_onset else sc
+        eq = solve_scenario(sc_hose, n_modes=0).eq
         self.xh = eq.xh.copy()
         self.n_links = len(lengths)
         self.ws = make_workspace(self.n_links)
@@ -468,7 +481,7 @@ class PlantCore:
         self.r_pts_B = np.array(
             [[af[p_index(k + "_X") + i] for i in range(3)] for k in ("HUB", "FUS", "TR")]
         )
-        tow_p, tow_v, _ = TK.tow_point(0.0, self.tp, self.wind_steady)
+        tow_p, tow_v, _ = TK.tow_point(0.0, self.tp, self.wind_steady, self.traj)
         v_ground = np.asarray(tow_v, dtype=float)
         p_d = np.asarray(tow_p) + eq.p_T_m[-1]
         x = x_tr.copy()
@@ -535,6 +548,7 @@ class PlantCore:
                 self.cfg_arr,
                 self.tp,
                 self.wind_steady,
+                self.traj,
                 self.r_pts_B,
                 self.k1x,
                 self.k1h,
@@ -554,6 +568,15 @@ class PlantCore:
         self.info = rec0
         self._prev = rec0
         self._s_prev = float(np.dot(rec0.p_probe_N - rec0.p_drogue_N, self.track_N))
+        # drogue telemetry as the tanker sends it (scenario [telemetry]): its own stream of
+        # draws, so the other draws of a run do not depend on the noise settings
+        tl = sc.telemetry
+        self._tel_noise = (tl.pos_noise_m, tl.vel_noise_m_s, tl.acc_noise_m_s2)
+        self._tel_rng = np.random.default_rng(
+            np.random.SeedSequence(draw.turbulence_seed, spawn_key=(1,))
+        )
+        self._tel_lag = int(round(tl.latency_s * 1e6 / cfg.fcs_period_us))
+        self._truth_hist: list[DrogueState] = [self._drogue_truth()]
         return self.own_ship(), self.drogue_state()
 
     def _record_now(self, p_d, v_d, a_d) -> PlantStepInfo:
@@ -590,11 +613,28 @@ class PlantCore:
             rotor_speed_rad_s=float(x[S.IOMEGA]),
         )
 
-    def drogue_state(self) -> DrogueState:
+    def _drogue_truth(self) -> DrogueState:
         info = self.info
         assert info is not None
         return DrogueState(
             self.t_us, _t3(info.p_drogue_N), _t3(info.v_drogue_N), _t3(info.a_drogue_N)
+        )
+
+    def drogue_state(self) -> DrogueState:
+        """The drogue sample sent now: the truth ``latency_s`` ago (whole FCS periods),
+        stamped with its measurement time, with the scenario's telemetry errors added."""
+        hist = self._truth_hist
+        lag = self._tel_lag
+        d = hist[max(0, len(hist) - 1 - lag)]
+        sp, sv, sa = self._tel_noise
+        if sp == 0.0 and sv == 0.0 and sa == 0.0:
+            return d
+        e = self._tel_rng.standard_normal(9)
+        return DrogueState(
+            d.time_us,
+            (d.p_N_m[0] + sp * e[0], d.p_N_m[1] + sp * e[1], d.p_N_m[2] + sp * e[2]),
+            (d.v_N_m_s[0] + sv * e[3], d.v_N_m_s[1] + sv * e[4], d.v_N_m_s[2] + sv * e[5]),
+            (d.a_N_m_s2[0] + sa * e[6], d.a_N_m_s2[1] + sa * e[7], d.a_N_m_s2[2] + sa * e[8]),
         )
 
     # -- the step ------------------------------------------------------------------------
@@ -622,6 +662,7 @@ class PlantCore:
             self.cfg_arr,
             self.tp,
             self.wind_steady,
+            self.traj,
             self.r_pts_B,
             self.probe_B,
             self.rec,
@@ -701,6 +742,10 @@ class PlantCore:
             self.done = True
         elif self.t_s >= cfg.max_time_s:
             self.done = True
+        hist = self._truth_hist
+        hist.append(self._drogue_truth())
+        if len(hist) > self._tel_lag + 1:
+            del hist[0]
         drogue = self.drogue_state() if self.k % cfg.drogue_every == 0 else None
         return self.own_ship(), drogue, event
 

@@ -40,6 +40,36 @@ class TankerParams:
     nu_override: float = field(
         default=0.0, metadata=spec("m^2/s", 0.0, 1e-3, "kinematic viscosity; 0 = ISA")
     )
+    # the dynamic tanker (plant_sim.tanker module doc: model, bandwidths and their sources)
+    dynamic: bool = field(
+        default=False, metadata=spec(doc="tanker flies in the gust field under its autopilot")
+    )
+    wing_area_m2: float = field(default=162.1, metadata=spec("m^2", 1.0, 1000.0, "wing area"))
+    lift_to_drag: float = field(default=12.0, metadata=spec("", 2.0, 40.0, "cruise L/D"))
+    cy_beta_per_rad: float = field(
+        default=-0.9, metadata=spec("1/rad", -5.0, 0.0, "side-force slope")
+    )
+    weathercock_tau_s: float = field(
+        default=1.0, metadata=spec("s", 0.05, 20.0, "lag of the nose behind the air velocity")
+    )
+    roll_tau_s: float = field(default=1.0, metadata=spec("s", 0.05, 20.0, "roll loop lag"))
+    pitch_tau_s: float = field(default=1.0, metadata=spec("s", 0.05, 20.0, "pitch loop lag"))
+    engine_tau_s: float = field(default=1.5, metadata=spec("s", 0.05, 20.0, "thrust lag"))
+    heading_bw_rad_s: float = field(
+        default=0.3, metadata=spec("rad/s", 0.0, 5.0, "heading-hold bandwidth")
+    )
+    track_bw_rad_s: float = field(
+        default=0.05, metadata=spec("rad/s", 0.0, 1.0, "track-hold bandwidth")
+    )
+    alt_bw_rad_s: float = field(
+        default=0.2, metadata=spec("rad/s", 0.0, 5.0, "altitude-hold bandwidth")
+    )
+    speed_bw_rad_s: float = field(
+        default=0.1, metadata=spec("rad/s", 0.0, 5.0, "airspeed-hold bandwidth")
+    )
+    max_bank_deg: float = field(
+        default=10.0, metadata=spec("deg", 0.0, 60.0, "autopilot bank limit")
+    )
 
     @property
     def tas_m_s(self) -> float:
@@ -125,6 +155,12 @@ class ReelParams:
 class TurbulenceParams:
     enabled: bool = field(default=False, metadata=spec(doc="Dryden MIL-F-8785C frozen field"))
     severity: str = field(default="light", metadata=spec(doc="light, moderate or severe"))
+    sigma_m_s: float = field(
+        default=-1.0,
+        metadata=spec(
+            "m/s", -1.0, 30.0, "rms gust intensity, all axes; negative = from the severity table"
+        ),
+    )
     dx_m: float = field(default=0.5, metadata=spec("m", 0.01, 50.0, "grid spacing"))
     length_m: float = field(
         default=40000.0, metadata=spec("m", 100.0, 1e7, "track length the field covers")
@@ -169,9 +205,31 @@ class WindParams:
     crosswind_kt: float = field(
         default=0.0, metadata=spec("kt", -50.0, 50.0, "steady wind across the track, + = right")
     )
+    crosswind_onset: bool = field(
+        default=False,
+        metadata=spec(doc="the crosswind starts at t = 0: hose at rest in still air at the start"),
+    )
     turbulence: TurbulenceParams = field(default_factory=TurbulenceParams)
     wake: WakeParams = field(default_factory=WakeParams)
     bow_wave: BowWaveParams = field(default_factory=BowWaveParams)
+
+
+@dataclass(frozen=True)
+class TelemetryParams:
+    """The drogue state as the tanker sends it (relative GPS plus vision): white Gaussian
+    errors on each axis and a transport latency (the sample is stamped with its measurement
+    time, ``latency_s`` before it is sent)."""
+
+    pos_noise_m: float = field(default=0.0, metadata=spec("m", 0.0, 5.0, "position error rms"))
+    vel_noise_m_s: float = field(
+        default=0.0, metadata=spec("m/s", 0.0, 5.0, "velocity error rms")
+    )
+    acc_noise_m_s2: float = field(
+        default=0.0, metadata=spec("m/s^2", 0.0, 20.0, "acceleration error rms")
+    )
+    latency_s: float = field(
+        default=0.0, metadata=spec("s", 0.0, 0.4, "age of a sample when it is sent")
+    )
 
 
 @dataclass(frozen=True)
@@ -190,6 +248,7 @@ class Scenario:
     drogue: DrogueParams = field(default_factory=DrogueParams)
     reel: ReelParams = field(default_factory=ReelParams)
     wind: WindParams = field(default_factory=WindParams)
+    telemetry: TelemetryParams = field(default_factory=TelemetryParams)
     contact: ContactParams = field(default_factory=ContactParams)
 
     # ---- derived ----

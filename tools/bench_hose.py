@@ -15,7 +15,7 @@ from numba import njit
 
 from plant_sim import hose as hm
 from plant_sim import tanker as tk
-from plant_sim.wind.field import wind_at
+from plant_sim.wind.field import W_TDEV, wind_at
 from tools.common import float_in, print_json
 
 HELP = "hose-drogue alone"
@@ -29,6 +29,7 @@ def run_hose(
     n_steps,
     tp,
     wind_steady,
+    traj,
     rho,
     nu,
     heli,
@@ -40,9 +41,11 @@ def run_hose(
     work3,
     work1,
     log_dr,
+    log_tow,
 ):  # noqa: ANN001, ANN201
-    """Integrate the hose alone from state ``x`` (modified in place) with RK4; the drogue
-    position (NED) after each step goes into log_dr (n_steps, 3)."""
+    """Integrate the hose alone from state ``x`` (modified in place) with RK4; after each
+    step the drogue position relative to the tow point (NED) goes into log_dr (n_steps, 3)
+    and the tow point's deviation from its nominal path into log_tow (n_steps, 3)."""
     n = lengths.shape[0]
     nx = x.shape[0]
     k1 = np.zeros(nx)
@@ -84,7 +87,8 @@ def run_hose(
                 for i in range(nx):
                     xs[i] = x[i] + dt * k3[i]
                 kout = k4
-            tk.tow_point_into(ts, tp, wind_steady, pt, vt, at)
+            tk.tow_point_into(ts, tp, wind_steady, traj, pt, vt, at)
+            tk.tanker_ref_deviation_into(ts, tp, traj, wp[W_TDEV : W_TDEV + 3])
             hm.hose_nodes(xs, pt, vt, P, V, lengths, hp, work3, work1)
             for i in range(n):
                 for k in range(3):
@@ -103,31 +107,52 @@ def run_hose(
         for i in range(nx):
             x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         t += dt
-        tk.tow_point_into(t, tp, wind_steady, pt, vt, at)
+        tk.tow_point_into(t, tp, wind_steady, traj, pt, vt, at)
         hm.hose_nodes(x, pt, vt, P, V, lengths, hp, work3, work1)
         for k in range(3):
             log_dr[step, k] = P[n, k] - pt[k]
+        if tp[tk.TP_DYN] > 0.5:
+            i, f = tk.traj_row(t, tp, traj)
+            for k in range(3):
+                log_tow[step, k] = (1.0 - f) * traj[i, tk.TJ_P + k] + f * traj[i + 1, tk.TJ_P + k]
     return t
 
 
-def setup(scenario_name: str = "kc130j-110kt", seed: int = 1, duration_s: float = 60.0):  # noqa: ANN201
-    """Everything ``run_hose`` needs for a scenario, started at its static equilibrium."""
+def setup(
+    scenario_name: object = "kc130j-110kt",
+    seed: int = 1,
+    duration_s: float = 60.0,
+    dt: float = 1.0 / 200.0,
+    rng: np.random.Generator | None = None,
+):  # noqa: ANN201
+    """Everything ``run_hose`` needs for a scenario, started at its static equilibrium (in
+    still air for a crosswind onset), with the scenario's tanker (dynamic or not)."""
     from plant_sim.equilibrium import solve_scenario
     from plant_sim.scenario import load_scenario
     from plant_sim.wind import no_helicopter, pack_wind
 
-    sc = load_scenario(scenario_name)
-    res = solve_scenario(sc, n_modes=2)
+    sc = load_scenario(scenario_name) if isinstance(scenario_name, str) else scenario_name
+    res = solve_scenario(
+        sc.with_overrides(crosswind_kt=0.0) if sc.wind.crosswind_onset else sc, n_modes=2
+    )
     rho, nu = sc.air()
     tp = tk.tanker_params(sc)
     wind = tk.steady_wind_N(sc)
     axis = np.array([np.cos(res.heading_rad), np.sin(res.heading_rad), 0.0])
     lengths, hp, w3, w1 = hm.pack(sc.hose.lengths(), sc.hose_hp(axis))
-    wp, grid, scratch = pack_wind(sc, np.random.default_rng(seed), duration_s)
+    rng = np.random.default_rng(seed) if rng is None else rng
+    wp, grid, scratch = pack_wind(sc, rng, duration_s)
+    traj = tk.no_trajectory()
+    if sc.tanker.dynamic:
+        traj = tk.tanker_trajectory(sc, (wp, grid, scratch), duration_s + 1.0, 0.5 * dt)
+        tp[tk.TP_DYN] = 1.0
+        tp[tk.TP_HT] = 0.5 * dt
     return dict(
         x=res.eq.xh.copy(),
         tp=tp,
         wind_steady=wind,
+        traj=traj,
+        scenario=sc,
         rho=rho,
         nu=nu,
         heli=no_helicopter(),
@@ -141,11 +166,16 @@ def setup(scenario_name: str = "kc130j-110kt", seed: int = 1, duration_s: float 
     )
 
 
-def fly(s: dict, x: np.ndarray, dt: float, n: int, log: np.ndarray) -> None:
+def fly(
+    s: dict, x: np.ndarray, dt: float, n: int, log: np.ndarray, log_tow: np.ndarray | None = None
+) -> None:
     """Advance the hose state ``x`` (in place) ``n`` RK4 steps from t = 0 with the packed
-    arrays of :func:`setup` ``s``; the drogue position goes into ``log`` (n, 3)."""
-    run_hose(x, 0.0, dt, n, s["tp"], s["wind_steady"], s["rho"], s["nu"], s["heli"], s["wp"],
-             s["grid"], s["sc"], s["lengths"], s["hp"], s["work3"], s["work1"], log)  # fmt: skip
+    arrays of :func:`setup` ``s``; the drogue position relative to the tow point goes into
+    ``log`` (n, 3), the tow point's deviation from its nominal path into ``log_tow``."""
+    lt = np.zeros_like(log) if log_tow is None else log_tow
+    run_hose(x, 0.0, dt, n, s["tp"], s["wind_steady"], s["traj"], s["rho"], s["nu"], s["heli"],
+             s["wp"], s["grid"], s["sc"], s["lengths"], s["hp"], s["work3"], s["work1"], log,
+             lt)  # fmt: skip
 
 
 def register(p: argparse.ArgumentParser) -> None:

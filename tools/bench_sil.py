@@ -21,7 +21,7 @@ HELP = "lockstep and realtime SIL timing"
 
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int_at_least("seed", 0), default=0)
-    p.add_argument("--controller", choices=("standard", "probe"), default="probe")
+    p.add_argument("--controller", choices=("standard", "probe", "predictive"), default="probe")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--only", choices=("lockstep", "realtime"), default=None)
     p.add_argument(

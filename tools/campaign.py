@@ -80,7 +80,7 @@ PACKAGES = {  # manifest name -> distribution name
 RESULT_FIELDS = tuple(f.name for f in dataclasses.fields(RunResult) if f.name != "history")
 _VECTOR_FIELDS = ("delta0_m", "error_N_m")  # 3-tuples, one CSV column per component
 _BOOL_FIELDS = ("docked", "success", "inside_basket")
-_INT_FIELDS = ("index", "root_seed")
+_INT_FIELDS = ("index", "root_seed", "attempts")
 _STR_FIELDS = ("controller",)
 
 
@@ -236,14 +236,55 @@ def summarize(
             "std_error_m": (
                 _finite_or_none(float(err.std(ddof=1))) if n > 1 else (0.0 if n else None)
             ),
-            "success_rate": (sum(bool(r["success"]) for r in rs) / n) if n else None,
+            "success_rate": (
+                sum(bool(r["success"]) and int(r.get("attempts", 1) or 1) == 1 for r in rs) / n
+            )
+            if n
+            else None,
             "delta_D": _finite_or_none(dD),
             "delta_R": _finite_or_none(dR),
             "bound_m": _finite_or_none(bound),
             "max_e_norm_m": _finite_or_none(float(emax.max())) if n else None,
             "bound_violations": int(np.sum(~(emax <= bound))) if n else 0,
+            **_episode_stats(rs),
         }
     return out
+
+
+def _wilson(k: int, n: int, z: float = 1.959964) -> list[float] | None:
+    """Wilson score interval (95 % by default) of k successes in n trials."""
+    if n == 0:
+        return None
+    p = k / n
+    d = 1.0 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n)) / d
+    return [max(0.0, c - h), min(1.0, c + h)]
+
+
+def _episode_stats(rs: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Attempts and episodes (``aar campaign --max-attempts``): ``success_rate`` stays the
+    first-pass rate (docked within the success radius on the first attempt); an episode
+    succeeds when it docks within the radius in any attempt. Records of campaigns flown
+    before attempts were counted read as one attempt each."""
+    n = len(rs)
+    att = [int(r.get("attempts", 1) or 1) for r in rs]
+    first = sum(bool(r["success"]) and a == 1 for r, a in zip(rs, att, strict=True))
+    epi = sum(bool(r["success"]) for r in rs)
+    docked = [r for r in rs if bool(r["docked"])]
+    t_dock = [float(r["docking_time_s"]) for r in docked]
+    closure = [float(r["closure_rate_m_s"]) for r in docked]
+    outside = sum(not bool(r["inside_basket"]) for r in docked)
+    return {
+        "success_wilson95": _wilson(first, n),
+        "episode_success_rate": (epi / n) if n else None,
+        "episode_wilson95": _wilson(epi, n),
+        "attempts_mean": float(np.mean(att)) if n else None,
+        "time_to_dock_s_p50": float(np.percentile(t_dock, 50)) if t_dock else None,
+        "closure_m_s_p95": float(np.percentile(closure, 95)) if closure else None,
+        "outside_basket": int(outside),
+        "docked": len(docked),
+    }
 
 
 # --------------------------------------------------------------------------- result files

@@ -96,6 +96,13 @@ def register(p: argparse.ArgumentParser) -> None:
         help="simulated-time limit of one docking run (passed to the closed loop)",
     )
     p.add_argument(
+        "--max-attempts",
+        type=int_at_least("max_attempts", 1),
+        default=None,
+        help="approach attempts per run (default 1, the paper's single pass); success_rate "
+        "stays the first-pass rate, episode_success_rate counts any attempt",
+    )
+    p.add_argument(
         "--scenario",
         default=None,
         help="plant scenario: a shipped name (paper, kc130j-110kt, rflysim-15m) or the path "
@@ -116,6 +123,8 @@ def run(args: argparse.Namespace) -> int:
     options: dict[str, object] = {}
     if args.max_time_s is not None:
         options["max_time_s"] = args.max_time_s
+    if args.max_attempts is not None:
+        options["max_attempts"] = args.max_attempts
     if args.scenario is not None:
         from plant_sim.scenario import load_scenario
 
@@ -145,7 +154,9 @@ def run(args: argparse.Namespace) -> int:
                 f"± {_f(s['std_error_m'])} m, success {_pct(s['success_rate'])} %, "
                 f"δ_D {_f(s['delta_D'])} δ_R {_f(s['delta_R'])} m/s², "
                 f"bound {_f(s['bound_m'])} m, max ‖e‖ {_f(s['max_e_norm_m'])} m, "
-                f"{s['bound_violations']} violations"
+                f"{s['bound_violations']} violations; episode {_pct(s['episode_success_rate'])} "
+                f"%, {_f(s['attempts_mean'], '.2f')} attempts, {s['outside_basket']} outside "
+                "the basket"
             )
         print(f"wall {summary['wall_s']:.1f} s; results in {args.out}")
     return 0

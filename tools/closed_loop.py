@@ -16,7 +16,7 @@ import numpy as np
 from link.messages import RefuelPhase
 from plant_sim.runs import RunDraw
 
-CONTROLLERS = ("standard", "probe")
+CONTROLLERS = ("standard", "probe", "predictive")
 OMEGA_DOT_WINDOW_S = 0.06  # ~ one blade passage, 2 pi / (4 x 27 rad/s) = 0.058 s
 
 
@@ -44,6 +44,7 @@ class RunResult:
     delta_R_m_s2: float  # max_t ||(Rdd* - Rdd) xbar||
     e_norm_max_m: float  # max_t ||e(t)||
     wall_s: float
+    attempts: int = 1  # approaches flown (the FCS's count; 1 = the paper's single pass)
     history: dict[str, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
 
 
@@ -70,6 +71,7 @@ def fly_docking(
     max_time_s: float | None = None,
     scenario: str | None = None,
     record: bool = True,
+    max_attempts: int | None = None,
     **fcs_params: object,
 ) -> RunResult:
     """Fly run ``draw`` with ``controller`` ('standard' or 'probe') in-process: PlantCore
@@ -97,6 +99,8 @@ def fly_docking(
     if scenario is not None:
         cfg_kw["scenario"] = scenario
     plant = PlantCore(PlantConfig(**cfg_kw))  # type: ignore[arg-type]
+    if max_attempts is not None:
+        fcs_params = {**fcs_params, "MD_MAX_ATT": int(max_attempts)}
     fcs = make_fcs(controller, **fcs_params)
     own, drogue = plant.reset(draw)
     dt = plant.config.fcs_period_us * 1e-6
@@ -149,7 +153,7 @@ def fly_docking(
             hist["euler_rad"].append(own.euler_rad)
             hist["u_pct"].append((cmd.lat_pct, cmd.lon_pct, cmd.col_pct, cmd.ped_pct))
             hist["phase"].append(int(tel.phase))
-        if plant.done:
+        if plant.done or fcs.episode_over:
             break
         own, pending_drogue, event = plant.step(cmd)
         if event is not None or plant.done:
@@ -203,6 +207,7 @@ def fly_docking(
         delta_R_m_s2=d_R,
         e_norm_max_m=e_max,
         wall_s=time.perf_counter() - t_wall,
+        attempts=max(1, fcs.state.attempts),
         history=history,
     )
 

@@ -22,7 +22,7 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
     p.add_argument(
         "--controller",
-        choices=("standard", "probe"),
+        choices=("standard", "probe", "predictive"),
         default=None,
         help="outer-loop law (default: the parameter file's)",
     )

@@ -41,7 +41,7 @@ FIGURES = (
     "fig8_error_norm_bound.png",
 )
 _DPI = 120
-_LABEL = {"standard": "standard", "probe": "probe-aware"}
+_LABEL = {"standard": "standard", "probe": "probe-aware", "predictive": "predictive"}
 
 
 class PlotError(RuntimeError):

@@ -60,7 +60,7 @@ class SilError(RuntimeError):
 
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
-    p.add_argument("--controller", choices=("standard", "probe"), default="probe")
+    p.add_argument("--controller", choices=("standard", "probe", "predictive"), default="probe")
     p.add_argument(
         "--seed", type=int_at_least("seed", 0), default=0, help="root seed (run 0 of the campaign)"
     )

@@ -42,6 +42,9 @@ idx    meaning
 28     bow-wave scale
 29     air density (kg/m^3)
 30     bound-vortex core (m)
+31-33  tanker reference point's deviation from its nominal path, NED (m): written by the
+       plant before each call for a dynamic tanker (plant_sim.tanker), so the wake moves
+       with it; zeros otherwise
 =====  ================================================================
 """
 
@@ -60,7 +63,8 @@ W_STEADY, W_TURB_ON, W_XI0, W_DX, W_HC = 0, 3, 4, 5, 6
 W_WAKE_ON, W_TP0, W_TV, W_GAM, W_B0, W_RC, W_DESC, W_TAS = 8, 9, 12, 15, 16, 17, 18, 19
 W_BOW_ON, W_REQ, W_NOSE, W_HUB, W_RR, W_RCORE, W_BSCALE, W_RHO = 20, 21, 22, 23, 26, 27, 28, 29
 W_RCB = 30
-N_WP = 31
+W_TDEV = 31
+N_WP = 34
 N_SCRATCH = 12
 
 
@@ -73,9 +77,9 @@ def wind_at(points_N, t, out, heli_state, wp, grid, scratch) -> None:
     acc = scratch[3:6]
     tmp = scratch[6:9]
     # tanker reference point now
-    trx = wp[W_TP0] + wp[W_TV] * t
-    try_ = wp[W_TP0 + 1] + wp[W_TV + 1] * t
-    trz = wp[W_TP0 + 2] + wp[W_TV + 2] * t
+    trx = wp[W_TP0] + wp[W_TV] * t + wp[W_TDEV]
+    try_ = wp[W_TP0 + 1] + wp[W_TV + 1] * t + wp[W_TDEV + 1]
+    trz = wp[W_TP0 + 2] + wp[W_TV + 2] * t + wp[W_TDEV + 2]
     vd = wp[W_DESC]
     vt = wp[W_TAS]
     dn = math.sqrt(vt * vt + vd * vd) if vt > 0.0 else 1.0
@@ -162,6 +166,8 @@ def pack_wind(
         if rng is None:
             raise ValueError("turbulence is on: pass a seeded numpy.random.Generator")
         sigma, L = sigma_and_scale(scenario.tanker.alt_m, w.turbulence.severity)
+        if w.turbulence.sigma_m_s >= 0.0:  # a continuous intensity overrides the table
+            sigma = np.full(3, w.turbulence.sigma_m_s)
         length = w.turbulence.length_m
         if duration_s is not None:
             length = max(length, v * duration_s + 2000.0)

@@ -1,0 +1,172 @@
+"""The ``predictive`` law's pieces beyond the paper: a drogue estimator, a disturbance
+observer, the miss predictor and the terminal guidance profile. Pure functions on tuples of
+floats (the FCS step's form, ``fcs.core``), no clocks.
+
+**Drogue estimator.** Per NED axis a Kalman filter on x = (p, v, a) with a white-jerk process
+model (the drogue's motion in turbulence is dominated by the hose's lowest modes, about 1 rad/s,
+plus the slow drift of the tanker: over one 20 ms telemetry interval a constant-acceleration
+prediction is exact to third order) and measurements of all three (the tanker's stream:
+relative GPS plus vision, drogue.md section 8)::
+
+    F(h) = [[1, h, h^2/2], [0, 1, h], [0, 0, 1]],
+    Q(h) = q [[h^5/20, h^4/8, h^3/6], [h^4/8, h^3/3, h^2/2], [h^3/6, h^2/2, h]],
+    R = diag(sigma_p^2, sigma_v^2, sigma_a^2),
+
+with the steady-state gain of the nominal 50 Hz stream (DESIGN.md "Time"; discrete algebraic
+Riccati equation, scipy) applied at every sample. A sample is stamped with its measurement time,
+so its latency is taken out by the prediction from that stamp to the FCS step's time.
+
+**Disturbance observer.** The horizontal acceleration the helicopter actually achieves
+(own-ship a_N, measured) minus what the inner loop would achieve for the commanded
+acceleration (the commanded acceleration through the inner loop's attitude command model: a
+second-order filter at its wn and zeta) is the gust's push on the airframe, low-pass filtered
+at ``dob_tau_s`` and subtracted from the next command (the classical DOB structure of Ohnishi;
+e.g. Chen et al., "Disturbance-observer-based control and related methods", IEEE Trans. Ind.
+Electron. 63(2), 2016).
+
+**Miss prediction.** Where the probe tip will be relative to the drogue when it reaches the
+drogue plane: with t_go = -c_x / max(closure rate, v_min), the lateral and vertical miss is
+c_yz + cdot_yz t_go - a_D,yz t_go^2 / 2 (the probe-drogue offset, its rate, and the drogue's
+estimated acceleration that the receiver has not yet followed).
+
+**Terminal guidance** (``fcs.core`` modes): transfer to a pre-contact point ``precontact_m``
+behind the drogue, hold there until the offset and its prediction are small (commit), close at
+``final_rate_m_s`` and, while the probe is still farther than the braking distance from the
+plane, abort when the predicted miss exceeds ``abort_m``: a brake segment first stops the
+closure at ``brake_m_s2`` (min-jerk from the closure rate to rest), then a transfer back to the
+pre-contact point, and a new attempt while attempts remain (``modes.max_attempts``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg as sla
+
+Vec3 = tuple[float, float, float]
+KfState = tuple[int, tuple[float, ...]]  # (time_us of the estimate, (p, v, a) x 3 axes)
+
+NOMINAL_SAMPLE_S = 0.02  # 50 Hz drogue telemetry (DESIGN.md "Time")
+_R_FLOOR = (1e-4, 1e-3, 1e-2)  # m, m/s, m/s^2: a noise-free stream still gives a regular R
+
+
+def kf_gain(
+    q_jerk: float, sigma_p: float, sigma_v: float, sigma_a: float, h: float = NOMINAL_SAMPLE_S
+) -> tuple[tuple[float, float, float], ...]:
+    """Steady-state Kalman gain K (3 x 3, rows p, v, a; columns the p, v, a innovations) of
+    the per-axis filter (module doc) at sample interval ``h``."""
+    F = np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
+    Q = q_jerk * np.array(
+        [
+            [h**5 / 20.0, h**4 / 8.0, h**3 / 6.0],
+            [h**4 / 8.0, h**3 / 3.0, h**2 / 2.0],
+            [h**3 / 6.0, h**2 / 2.0, h],
+        ]
+    )
+    sig = [max(s, f) for s, f in zip((sigma_p, sigma_v, sigma_a), _R_FLOOR, strict=True)]
+    R = np.diag(np.square(sig))
+    P = sla.solve_discrete_are(F.T, np.eye(3), Q, R)  # prior covariance
+    K = P @ np.linalg.inv(P + R)
+    return tuple(tuple(float(v) for v in row) for row in K)
+
+
+def kf_predict(x: tuple[float, ...], h: float) -> tuple[float, ...]:
+    """The estimate ``x`` (p, v, a per axis) carried ``h`` seconds ahead."""
+    out: list[float] = []
+    hh = 0.5 * h * h
+    for k in range(3):
+        p, v, a = x[3 * k], x[3 * k + 1], x[3 * k + 2]
+        out += [p + v * h + a * hh, v + a * h, a]
+    return tuple(out)
+
+
+def kf_update(
+    kf: KfState | None,
+    t_us: int,
+    p: Vec3,
+    v: Vec3,
+    a: Vec3,
+    K: tuple[tuple[float, float, float], ...],
+) -> KfState:
+    """The filter after a sample (p, v, a) stamped ``t_us`` (the first sample initialises
+    it; a sample not newer than the estimate is ignored)."""
+    if kf is None:
+        return t_us, (p[0], v[0], a[0], p[1], v[1], a[1], p[2], v[2], a[2])
+    t0, x0 = kf
+    if t_us <= t0:
+        return kf
+    xp = kf_predict(x0, (t_us - t0) * 1e-6)
+    out: list[float] = []
+    (k00, k01, k02), (k10, k11, k12), (k20, k21, k22) = K
+    for k in range(3):
+        ip = p[k] - xp[3 * k]
+        iv = v[k] - xp[3 * k + 1]
+        ia = a[k] - xp[3 * k + 2]
+        out += [
+            xp[3 * k] + k00 * ip + k01 * iv + k02 * ia,
+            xp[3 * k + 1] + k10 * ip + k11 * iv + k12 * ia,
+            xp[3 * k + 2] + k20 * ip + k21 * iv + k22 * ia,
+        ]
+    return t_us, tuple(out)
+
+
+def kf_at(kf: KfState, t_us: int) -> tuple[Vec3, Vec3, Vec3]:
+    """(p, v, a) of the drogue estimate at ``t_us`` (constant acceleration from the
+    estimate's time)."""
+    t0, x0 = kf
+    x = kf_predict(x0, (t_us - t0) * 1e-6)
+    return (x[0], x[3], x[6]), (x[1], x[4], x[7]), (x[2], x[5], x[8])
+
+
+# --------------------------------------------------------------------------- DOB
+DobState = tuple[float, float, float, float, float, float]  # model x, xdot (N, E); d (N, E)
+DOB_ZERO: DobState = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def dob_step(
+    s: DobState,
+    a_cmd_N: tuple[float, float],
+    a_meas_N: tuple[float, float],
+    wn: float,
+    zeta: float,
+    tau_s: float,
+    dt: float,
+) -> DobState:
+    """One step of the disturbance observer (module doc): the inner-loop model driven by
+    the last command, the filtered difference of the measured acceleration from it."""
+    m0, md0, m1, md1, d0, d1 = s
+    w2 = wn * wn
+    c = 2.0 * zeta * wn
+    mdd0 = w2 * (a_cmd_N[0] - m0) - c * md0
+    mdd1 = w2 * (a_cmd_N[1] - m1) - c * md1
+    md0 += dt * mdd0
+    md1 += dt * mdd1
+    m0 += dt * md0
+    m1 += dt * md1
+    k = 1.0 - math.exp(-dt / tau_s) if tau_s > 0.0 else 0.0
+    d0 += k * ((a_meas_N[0] - m0) - d0)
+    d1 += k * ((a_meas_N[1] - m1) - d1)
+    return m0, md0, m1, md1, d0, d1
+
+
+# --------------------------------------------------------------------------- guidance
+def predicted_miss(
+    c: Vec3, c_dot: Vec3, a_D: Vec3, v_min_m_s: float = 0.3
+) -> tuple[float, float, float]:
+    """(lateral miss, vertical miss, t_go) at the drogue plane (module doc); ``c`` the probe
+    minus drogue offset (x along track, negative behind), ``c_dot`` its rate (+x closing)."""
+    t_go = max(0.0, -c[0]) / max(c_dot[0], v_min_m_s)
+    hh = 0.5 * t_go * t_go
+    return (c[1] + c_dot[1] * t_go - a_D[1] * hh, c[2] + c_dot[2] * t_go - a_D[2] * hh, t_go)
+
+
+def brake_distance_m(v_m_s: float, brake_m_s2: float) -> float:
+    """Distance a min-jerk stop from ``v_m_s`` covers when its peak deceleration is
+    ``brake_m_s2`` (quintic velocity profile: peak = 1.875 v / T, distance v T / 2)."""
+    v = max(v_m_s, 0.0)
+    return 0.5 * v * brake_time_s(v, brake_m_s2)
+
+
+def brake_time_s(v_m_s: float, brake_m_s2: float) -> float:
+    return max(0.2, 1.875 * max(v_m_s, 0.0) / brake_m_s2)
