@@ -27,6 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "bound": ("tools.bound_cmd", "the paper's docking-error bound (eq. 16)"),
     "bench": ("tools.bench_cmd", "benchmarks: plant, sil"),
     "campaign": ("tools.campaign_cmd", "Monte-Carlo docking campaign (Table I)"),
+    "sweep": ("tools.sweep_cmd", "success rate against a scenario setting, one campaign a value"),
     "plots": ("tools.plots_cmd", "redraw a campaign's figures from its result files"),
     "sil": ("tools.sil_cmd", "launch plant and FCS processes and fly one docking"),
     "plant": ("tools.plant_cmd", "run the plant process (MAVLink + zenoh)"),
