@@ -505,8 +505,8 @@ def write_results_csv(out: Path, rows: list[dict[str, Any]]) -> Path:
 def draw_sweep_figure(out: Path, doc: dict[str, Any]) -> Path:
     """figures/sweep_success.png from sweep.json's content: first-pass success rate against
     the value per controller (solid, Wilson 95 % error bars), the episode rate dashed when
-    the campaigns report it. Points of the controllers are spread by 1 % of the axis so that
-    their bars do not hide each other."""
+    the campaigns report it. The series at one value are spread by 1 % of the axis (of one
+    category's width for a non-numeric setting) so that their bars do not hide each other."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -516,18 +516,25 @@ def draw_sweep_figure(out: Path, doc: dict[str, Any]) -> Path:
         isinstance(e["value"], int | float) and not isinstance(e["value"], bool) for e in entries
     )
     xs = [float(e["value"]) if numeric else float(i) for i, e in enumerate(entries)]
-    span = (max(xs) - min(xs)) if len(xs) > 1 else 1.0
+    span = (max(xs) - min(xs)) if numeric and len(xs) > 1 else 1.0
     controllers = list(doc["controllers"])
-    fig = Figure(figsize=(7.0, 4.6))
+    has_episode = any(
+        s.get("episode_success_rate") is not None for e in entries for s in e["summary"].values()
+    )
+    kinds = ("success_rate", "episode_success_rate") if has_episode else ("success_rate",)
+    n_series = len(controllers) * len(kinds)
+    fig = Figure(figsize=(8.6, 4.6))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     for j, c in enumerate(controllers):
         color = f"C{j}"
-        shift = 0.01 * span * (j - (len(controllers) - 1) / 2.0)
-        for rate_key, style, what in (
-            ("success_rate", "-", "first pass"),
-            ("episode_success_rate", "--", f"within {doc.get('max_attempts', 1)} attempts"),
+        for m, (rate_key, style, what) in enumerate(
+            (
+                ("success_rate", "-", "first pass"),
+                ("episode_success_rate", "--", f"within {doc.get('max_attempts', 1)} attempts"),
+            )[: len(kinds)]
         ):
+            shift = 0.01 * span * (j * len(kinds) + m - (n_series - 1) / 2.0)
             px, py, lo_err, hi_err = [], [], [], []
             for x, e in zip(xs, entries, strict=True):
                 s = e["summary"].get(c, {})
@@ -559,7 +566,9 @@ def draw_sweep_figure(out: Path, doc: dict[str, Any]) -> Path:
     if not numeric:
         ax.set_xticks(xs, [e["label"] for e in entries])
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    if not numeric:
+        ax.set_xlim(-0.5, len(xs) - 0.5)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.set_title(
         f"Docking success against {xlabel}\nscenario {doc['base_scenario']}, "
         f"{doc['runs']} runs per point (seed {doc['seed']}), Wilson 95 % intervals",

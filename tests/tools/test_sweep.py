@@ -276,3 +276,50 @@ def test_bad_input_is_one_line_and_writes_nothing(
     assert "Traceback" not in "\n".join(err)
     assert "error:" in err[-1] and field in err[-1], err[-1]
     assert not out.exists()
+
+
+# --------------------------------------------------------------------------- table and figure
+
+
+def _doc_with_episode_keys() -> dict:
+    """sweep.json's content as it reads once campaigns report attempts (issue 8's summary
+    keys), written out by hand for the table and figure writers; values as strings."""
+
+    def summary(k: int, k_ep: int) -> dict:
+        return {"runs": 20, "success_rate": k / 20, "episode_success_rate": k_ep / 20,
+                "mean_error_m": 0.1, "std_error_m": 0.01, "attempts_mean": 1.4,
+                "time_to_dock_s_p50": 12.5, "closure_m_s_p95": 1.9,
+                "outside_basket": 1}  # fmt: skip
+
+    return {
+        "key": "wind.turbulence.severity", "unit": "", "base_scenario": "kc130j-110kt",
+        "controllers": ["standard", "probe"], "runs": 20, "seed": 0, "max_attempts": 3,
+        "per_value": [
+            {"value": "light", "label": "light",
+             "summary": {"standard": summary(7, 12), "probe": summary(15, 19)}},
+            {"value": "moderate", "label": "moderate",
+             "summary": {"standard": summary(0, 3), "probe": summary(9, 16)}},
+        ],
+    }  # fmt: skip
+
+
+def test_rows_and_figure_with_episode_rates(tmp_path: Path) -> None:
+    from tools.sweep import CSV_COLUMNS, draw_sweep_figure, result_rows, write_results_csv
+
+    doc = _doc_with_episode_keys()
+    rows = result_rows(doc["per_value"])
+    assert [(r["value"], r["controller"]) for r in rows] == [
+        ("light", "standard"), ("light", "probe"),
+        ("moderate", "standard"), ("moderate", "probe"),
+    ]  # fmt: skip
+    r = rows[0]
+    assert (r["success_rate_lo"], r["success_rate_hi"]) == wilson_interval(7, 20)
+    assert (r["episode_success_rate_lo"], r["episode_success_rate_hi"]) == wilson_interval(12, 20)
+    assert r["attempts_mean"] == 1.4 and r["outside_basket"] == 1
+    path = write_results_csv(tmp_path, rows)
+    with open(path, newline="") as fh:
+        back = list(csv.DictReader(fh))
+    assert list(back[0]) == list(CSV_COLUMNS) and float(back[3]["episode_success_rate"]) == 0.8
+    png = draw_sweep_figure(tmp_path, doc)
+    assert png == tmp_path / "figures" / "sweep_success.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
