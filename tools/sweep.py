@@ -399,7 +399,7 @@ def prepare(cfg: SweepConfig) -> Plan:
             text = toml_dumps(table, header)
             # The loader itself judges the value (type, bounds, cross-checks), on a copy
             # outside DIR, named as the base so that its message reads base.<key>.
-            probe = Path(tmp) / f"{base_name}.toml"
+            probe = Path(tmp) / f"{_SAFE.sub('_', base_name) or 'scenario'}.toml"
             probe.write_text(text)
             try:
                 load_scenario(str(probe))
