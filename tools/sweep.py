@@ -355,7 +355,7 @@ def prepare(cfg: SweepConfig) -> Plan:
     """Check everything and build every variant scenario, writing nothing: ParamError names
     the first bad field (a controller, the key, a value the loader refuses, the directory)."""
     from plant_sim.scenario import load_scenario
-    from tools.campaign import validate
+    from tools.campaign import resolve_runner, validate
     from tools.closed_loop import CONTROLLERS
 
     if cfg.runs < 1:
@@ -371,6 +371,8 @@ def prepare(cfg: SweepConfig) -> Plan:
             raise ParamError(
                 "controllers", f"unknown controller {c!r} (known: {', '.join(CONTROLLERS)})"
             )
+    if cfg.runner is not None:
+        resolve_runner(cfg.runner)  # a runner that does not load: one line, before any file
     if not cfg.values:
         raise ParamError("param", f"no value given for {cfg.key}")
     setting = resolve_setting(cfg.key)

@@ -88,7 +88,10 @@ def register(p: argparse.ArgumentParser) -> None:
         help="comma-separated controller names (default standard,probe)",
     )
     p.add_argument(
-        "--runs", type=int_at_least("runs", 1), default=20, help="runs per value and controller"
+        "--runs",
+        type=int_at_least("runs", 1),
+        default=20,
+        help="runs per value and controller (default 20)",
     )
     p.add_argument(
         "--seed",

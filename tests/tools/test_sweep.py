@@ -258,6 +258,7 @@ BAD = [
     (["--param", "hose.ei_n_m2=1", "--controllers", "standard,foo"], "controllers"),
     (["--param", "hose.ei_n_m2=1", "--runs", "0"], "runs"),
     (["--param", "hose.ei_n_m2=1", "--scenario", "nope"], "scenario"),
+    (["--param", "hose.ei_n_m2=1", "--runner", "tools.nope:fly"], "runner"),
 ]
 
 
