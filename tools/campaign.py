@@ -62,6 +62,7 @@ from link.params import ParamError
 from plant_sim.runs import RunDraw, draw_run
 from tools.closed_loop import CONTROLLERS, RunResult
 from tools.common import atomic_write_bytes, atomic_write_text, to_jsonable
+from tools.stats import wilson_interval
 
 DEFAULT_RUNNER = "tools.closed_loop:fly_docking"
 SUCCESS_ERROR_M = 0.2  # DESIGN.md: success when the docking error is <= 0.2 m
@@ -251,17 +252,6 @@ def summarize(
     return out
 
 
-def _wilson(k: int, n: int, z: float = 1.959964) -> list[float] | None:
-    """Wilson score interval (95 % by default) of k successes in n trials."""
-    if n == 0:
-        return None
-    p = k / n
-    d = 1.0 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n)) / d
-    return [max(0.0, c - h), min(1.0, c + h)]
-
-
 def _episode_stats(rs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Attempts and episodes (``aar campaign --max-attempts``): ``success_rate`` stays the
     first-pass rate (docked within the success radius on the first attempt); an episode
@@ -271,14 +261,14 @@ def _episode_stats(rs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     att = [int(r.get("attempts", 1) or 1) for r in rs]
     first = sum(bool(r["success"]) and a == 1 for r, a in zip(rs, att, strict=True))
     epi = sum(bool(r["success"]) for r in rs)
-    docked = [r for r in rs if bool(r["docked"])]
-    t_dock = [float(r["docking_time_s"]) for r in docked]
-    closure = [float(r["closure_rate_m_s"]) for r in docked]
-    outside = sum(not bool(r["inside_basket"]) for r in docked)
+    docked = [r for r in rs if bool(r.get("docked", True))]
+    t_dock = [float(r["docking_time_s"]) for r in docked if "docking_time_s" in r]
+    closure = [float(r["closure_rate_m_s"]) for r in docked if "closure_rate_m_s" in r]
+    outside = sum(not bool(r.get("inside_basket", True)) for r in docked)
     return {
-        "success_wilson95": _wilson(first, n),
+        "success_wilson95": list(wilson_interval(first, n)) if n else None,
         "episode_success_rate": (epi / n) if n else None,
-        "episode_wilson95": _wilson(epi, n),
+        "episode_wilson95": list(wilson_interval(epi, n)) if n else None,
         "attempts_mean": float(np.mean(att)) if n else None,
         "time_to_dock_s_p50": float(np.percentile(t_dock, 50)) if t_dock else None,
         "closure_m_s_p95": float(np.percentile(closure, 95)) if closure else None,

@@ -39,10 +39,12 @@ def test_tanker_follows_the_air_mass_in_its_band_and_holds_its_path_below() -> N
         s += h * d
         y.append(s[tk._Y])
     y = np.array(y)
-    # after 10 s it has drifted several metres downwind (follows the air: 1 m/s for ~10 s
-    # less the lag of the heading loop), and the track loop (0.05 rad/s) returns it
+    # after 10 s it has drifted several metres downwind (it follows the air: 1 m/s for ~10 s
+    # less the lag of the heading loop); the proportional track loop (0.05 rad/s) stops the
+    # drift where its heading correction equals the crab the gust needs, y = v_g / w_track
     assert 3.0 < y[int(10.0 / h)] < 10.0
-    assert abs(y[-1]) < 0.3 * np.max(y)
+    assert y[-1] == pytest.approx(1.0 / sc.tanker.track_bw_rad_s, rel=0.02)
+    assert abs(s[tk._V]) < 0.01
     assert np.max(np.abs(s[tk._PH])) < np.radians(10.0)
 
 
@@ -55,7 +57,10 @@ def test_light_tanker_moves_and_the_lever_follows_the_attitude() -> None:
     p = tr[:, tk.TJ_P : tk.TJ_P + 3]
     v = tr[:, tk.TJ_V : tk.TJ_V + 3]
     dp = (p[2:] - p[:-2]) / (2 * h)
-    assert np.max(np.abs(dp - v[1:-1])) < 1e-3 * (1.0 + np.max(np.abs(v)))
+    # the central difference's truncation, h^2/6 times the tow point's jerk (the lever's
+    # 12.5 m times the angular jerk), measured 0.009 m/s at most over 200 s; a wrong sign or
+    # lever would be of the order of the velocity itself (metres per second)
+    assert np.max(np.abs(dp - v[1:-1])) < 0.02
 
 
 def test_tow_point_lookup_is_exact_at_grid_points_and_interpolates_between() -> None:
@@ -72,8 +77,9 @@ def test_tow_point_lookup_is_exact_at_grid_points_and_interpolates_between() -> 
     assert np.allclose(p1 - p0, tr[k, tk.TJ_P : tk.TJ_P + 3], atol=1e-12, rtol=0)
     assert np.allclose(a1, tr[k, tk.TJ_A : tk.TJ_A + 3], atol=1e-12, rtol=0)
     pm, _, _ = tk.tow_point(4.00125, tp, w, tr)
+    pm0, _, _ = tk.tow_point(4.00125, tp, w)
     mid = 0.5 * (tr[k, tk.TJ_P : tk.TJ_P + 3] + tr[k + 1, tk.TJ_P : tk.TJ_P + 3])
-    assert np.allclose(pm - p0, mid, atol=1e-9)
+    assert np.allclose(pm - pm0, mid, atol=1e-9)
 
 
 def test_calm_equals_paper_bit_for_bit() -> None:

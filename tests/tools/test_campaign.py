@@ -288,6 +288,14 @@ def test_cli_json_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
         "bound_m",
         "max_e_norm_m",
         "bound_violations",
+        "success_wilson95",
+        "episode_success_rate",
+        "episode_wilson95",
+        "attempts_mean",
+        "time_to_dock_s_p50",
+        "closure_m_s_p95",
+        "outside_basket",
+        "docked",
     }
     man = json.loads((out / "manifest.json").read_text())
     assert man["parameters"]["options"] == {"max_time_s": 30.0}
