@@ -51,8 +51,8 @@ import numba as nb
 import numpy as np
 
 from fcs.inner_loop import KT_TO_M_S, InnerState, inner_law, inner_reset
-from fcs.outer_loop import G_M_S2, OuterCommand, outer_command_xyz
-from fcs.params import FcsParams, load_params
+from fcs.outer_loop import G_M_S2, OuterCommand, attitude_from_acceleration, outer_command_xyz
+from fcs.params import FcsParams, InnerLoopParams, load_params
 from fcs.planner import (
     ApproachSegment,
     BackoffSegment,
@@ -79,14 +79,47 @@ from link.messages import ActuatorCommand, DrogueState, OwnShipState, RefuelPhas
 
 Vec3 = tuple[float, float, float]
 _ZERO3: Vec3 = (0.0, 0.0, 0.0)
-# terminal guidance: the longest time to go over which a miss is predicted (s) [EST]
-ABORT_T_GO_S = 1.2
+# terminal guidance [EST]: the longest time to go over which a miss is predicted (s), and
+# the depth of the abort-decision window before the last point that can still stop (m)
+ABORT_T_GO_S = 0.6
+ABORT_WINDOW_M = 0.5
 
 
 def _t3(a: Any) -> Vec3:
     """Any sequence of three numbers (tuple, array (3,)) as a tuple of floats."""
     x, y, z = a
     return (float(x), float(y), float(z))
+
+
+def predictive_command(
+    a_ref: Vec3,
+    e: Vec3,
+    e_dot: Vec3,
+    kp: Vec3,
+    kd: Vec3,
+    psi_c: float,
+    theta_bar: float,
+    phi_bar: float,
+    max_tilt: float,
+    max_zddot: float,
+) -> OuterCommand:
+    """The outer loop of the predictive law: the PD of eq. 8 as ``outer_command_xyz``, but the
+    tilt limit shared with the along-track axis first (heading axes), so a lateral demand at
+    the limit cannot take the authority a stop needs."""
+    a0 = a_ref[0] + kd[0] * e_dot[0] + kp[0] * e[0]
+    a1 = a_ref[1] + kd[1] * e_dot[1] + kp[1] * e[1]
+    a2 = a_ref[2] + kd[2] * e_dot[2] + kp[2] * e[2]
+    a_max = G_M_S2 * math.tan(max_tilt)
+    c, s = math.cos(psi_c), math.sin(psi_c)
+    fwd = a0 * c + a1 * s
+    lat = -a0 * s + a1 * c
+    fwd = min(max(fwd, -a_max), a_max)
+    lat_max = math.sqrt(max(a_max * a_max - fwd * fwd, 0.0))
+    lat = min(max(lat, -lat_max), lat_max)
+    a0, a1 = fwd * c - lat * s, fwd * s + lat * c
+    a2 = min(max(a2, -max_zddot), max_zddot)
+    theta_c, phi_c = attitude_from_acceleration(a0, a1, psi_c, theta_bar, phi_bar, G_M_S2)
+    return OuterCommand(phi_c, theta_c, a2, 0.0, (a0, a1, a2))
 
 
 def _rdd_xbar(R: np.ndarray, w: Vec3, wd: Vec3, xbar: Vec3) -> Vec3:
@@ -219,6 +252,9 @@ class _Consts:
     pkp: Vec3
     pkd: Vec3
     pff: Vec3
+    turn_coord: float
+    k_psi: float
+    inner: InnerLoopParams  # the inner loop's parameters (the predictive law's faster ones)
 
 
 @dataclass(frozen=True, slots=True)
@@ -526,17 +562,36 @@ class FcsCore:
                     c_dot[0] - (vx - dv0), c_dot[1] - (vy - dv1), c_dot[2] - (vz - dv2)
                 )  # fmt: skip
             e_law = e
-            oc = outer_command_xyz(
-                a_ref, e, e_dot, kp, kd, float(st.euler_ref_rad[2]), 0.0,
-                theta_bar, phi_bar, kc.tilt_rad, kc.max_zddot, G_M_S2,
-            )  # fmt: skip
+            if kc.predictive:
+                if st.abort_stage:  # stopping the closure: the along-track loop stiffer
+                    kp = (prm.predictive.brake_kp_x, kp[1], kp[2])
+                    kd = (prm.predictive.brake_kd_x, kd[1], kd[2])
+                oc = predictive_command(
+                    a_ref, e, e_dot, kp, kd, float(st.euler_ref_rad[2]), theta_bar, phi_bar,
+                    kc.tilt_rad, kc.max_zddot,
+                )  # fmt: skip
+            else:
+                oc = outer_command_xyz(
+                    a_ref, e, e_dot, kp, kd, float(st.euler_ref_rad[2]), 0.0,
+                    theta_bar, phi_bar, kc.tilt_rad, kc.max_zddot, G_M_S2,
+                )  # fmt: skip
+            if kc.predictive and (kc.turn_coord > 0.0 or kc.k_psi > 0.0):
+                # coordinated turn (psidot = a_lat / V) and a weak hold of the planned heading
+                psi_r = float(st.euler_ref_rad[2])
+                cr, sr = math.cos(psi_r), math.sin(psi_r)
+                a_lat = -oc.a_c_N_m_s2[0] * sr + oc.a_c_N_m_s2[1] * cr
+                v_g = max(math.hypot(float(own.v_N_m_s[0]), float(own.v_N_m_s[1])), 10.0)
+                dpsi = (psi_r - psi + math.pi) % (2.0 * math.pi) - math.pi
+                oc = replace(
+                    oc, psidot_c_rad_s=kc.turn_coord * a_lat / v_g + kc.k_psi * dpsi
+                )
         else:
             zdd = min(max(-kc.kd_z * float(own.v_N_m_s[2]), -kc.max_zddot), kc.max_zddot)
             oc = OuterCommand(phi_bar, theta_bar, zdd, 0.0, (0.0, 0.0, zdd))
 
         dob = st.dob
         if kc.predictive:
-            ip = prm.inner
+            ip = kc.inner
             dob = dob_step(
                 dob, (oc.a_c_N_m_s2[0], oc.a_c_N_m_s2[1]),
                 (float(own.a_N_m_s2[0]), float(own.a_N_m_s2[1])), ip.att_cmd_wn_rad_s,
@@ -548,7 +603,7 @@ class FcsCore:
         u, _raw, _od, _edd, _zdd, saturated, inner = inner_law(
             st.inner, (oc.phi_c_rad, oc.theta_c_rad, oc.zddot_c_m_s2, oc.psidot_c_rad_s),
             (*own.euler_rad, *w_own, *own.v_air_B_m_s, *own.v_N_m_s), speeds, table, V_kt,
-            prm.inner, dt_s,
+            kc.inner, dt_s,
         )  # fmt: skip
 
         # ---- telemetry
@@ -612,6 +667,17 @@ class FcsCore:
                 ),  # fmt: skip
                 pkp=_t3(prm.predictive.kp),
                 pff=_t3(prm.predictive.ff),
+                turn_coord=prm.predictive.turn_coord,
+                inner=(
+                    replace(
+                        prm.inner,
+                        att_cmd_wn_rad_s=prm.predictive.att_cmd_wn_rad_s,
+                        roll_wn_rad_s=prm.predictive.roll_wn_rad_s,
+                    )
+                    if prm.outer.controller == "predictive"
+                    else prm.inner
+                ),
+                k_psi=prm.predictive.heading_gain_1_s,
                 pkd=_t3(prm.predictive.kd),
             )
             self._kc = kc
@@ -783,26 +849,33 @@ class FcsCore:
         if st.phase != RefuelPhase.APPROACH:
             return st
         seg = st.segment
-        # closing: abort while the probe can still stop short of the plane; the miss is
-        # predicted over the planned time to go (a prediction over more than ABORT_T_GO_S
-        # would abort on errors the loops still remove)
-        t_go = seg.t_dock_s - t_s if isinstance(seg, ApproachSegment) else 0.0
-        ly, lz, _t = predicted_miss(c, (max(-c[0], 0.0) / max(t_go, 1e-3), c_dot[1], c_dot[2]), a_D)
-        self._miss = math.hypot(ly, lz)
+        # closing: the abort decision is taken in a window just before the last point from
+        # which the probe can still stop short of the plane (braking distance plus margin);
+        # the miss is predicted over the time to go, at most ABORT_T_GO_S ahead (further
+        # ahead the loops still remove what a prediction would see)
+        d = -c[0]
         v = max(c_dot[0], 0.0)
+        d_min = brake_distance_m(v, pp.brake_m_s2) + pp.abort_margin_m
+        t_go = min(d / max(v, 0.3), ABORT_T_GO_S)
+        ly, lz, _t = predicted_miss((-t_go, c[1], c[2]), (1.0, c_dot[1], c_dot[2]), a_D)
+        self._miss = math.hypot(ly, lz)
         if (
-            t_go <= ABORT_T_GO_S
-            and -c[0] > brake_distance_m(v, pp.brake_m_s2) + pp.abort_margin_m
+            d_min <= d <= d_min + ABORT_WINDOW_M
+            and v <= pp.abort_max_closure_m_s
             and self._miss > pp.abort_m
         ):
+            # brake along track from where the probe is and how fast it closes (the plan may
+            # lag it); across the track the plan goes on (the measured offset is the miss)
             assert seg is not None
-            cc, cd, cdd = seg.at_tuple(t_s)
-            Tb = brake_time_s(cd[0], pp.brake_m_s2)
-            c_stop = (cc[0] + 0.5 * cd[0] * Tb, cc[1], cc[2])
+            cp, cpd, _cpdd = seg.at_tuple(t_s)
+            Tb = brake_time_s(v, pp.brake_m_s2)
+            c_stop = (c[0] + 0.5 * v * Tb, cp[1], cp[2])
             return replace(
                 st,
                 phase=RefuelPhase.BREAKAWAY,
-                segment=BackoffSegment(t_s, _t3(cc), _t3(cd), _t3(cdd), c_stop, Tb),
+                segment=BackoffSegment(
+                    t_s, (c[0], cp[1], cp[2]), (v, cpd[1], cpd[2]), _ZERO3, c_stop, Tb
+                ),
                 abort_stage=1,
                 final=False,
             )
@@ -812,8 +885,9 @@ class FcsCore:
         pl = self.params.planner
         assert st.segment is not None and st.drogue_plan is not None
         c0 = _t3(st.segment.at_tuple(t_s)[0])
+        rate = self.params.predictive.final_rate_m_s if self._consts().predictive else None
         seg = ApproachSegment(
-            t_s, c0, pl.closure_rate_m_s, pl.closure_ramp_s, pl.align_s, pl.seat_depth_m
+            t_s, c0, rate or pl.closure_rate_m_s, pl.closure_ramp_s, pl.align_s, pl.seat_depth_m
         )
         return replace(
             st,

@@ -230,11 +230,11 @@ class PredictiveParams:
     the light and moderate scenarios, see docs/turbulence.md]"""
 
     kp: tuple[float, float, float] = field(
-        default=(0.41, 0.6, 35.0),
+        default=(0.41, 1.0, 35.0),
         metadata=_p(("PR_KP_X", "PR_KP_Y", "PR_KP_Z"), "1/s^2", 0.0, 400.0, "K_P (N, E, D)"),
     )
     kd: tuple[float, float, float] = field(
-        default=(0.75, 1.0, 8.8),
+        default=(0.75, 1.6, 8.8),
         metadata=_p(("PR_KD_X", "PR_KD_Y", "PR_KD_Z"), "1/s", 0.0, 100.0, "K_D (N, E, D)"),
     )
     ff: tuple[float, float, float] = field(
@@ -242,6 +242,21 @@ class PredictiveParams:
         metadata=_p(
             ("PR_FF_X", "PR_FF_Y", "PR_FF_Z"), "", 0.0, 1.0, "drogue acceleration feed-forward"
         ),
+    )
+    att_cmd_wn_rad_s: float = field(
+        default=6.0,
+        metadata=_p("PR_ATT_CMD_WN", "rad/s", 0.5, 20.0, "inner roll/pitch command model wn"),
+    )
+    roll_wn_rad_s: float = field(
+        default=6.0, metadata=_p("PR_ROLL_WN", "rad/s", 0.5, 20.0, "inner roll feedback wn")
+    )
+    turn_coord: float = field(
+        default=1.0,
+        metadata=_p("PR_TURN_COORD", "", 0.0, 1.0, "yaw rate a_lat / V (coordinated turn) share"),
+    )
+    heading_gain_1_s: float = field(
+        default=0.3,
+        metadata=_p("PR_K_PSI", "1/s", 0.0, 5.0, "yaw-rate command per rad of heading error"),
     )
     dob_tau_s: float = field(
         default=0.0,
@@ -268,14 +283,24 @@ class PredictiveParams:
         default=2.0, metadata=_p("PR_PRE_M", "m", 0.5, 10.0, "retreat point behind the drogue after an abort")
     )
     final_rate_m_s: float = field(
-        default=1.0,
+        default=1.5,
         metadata=_p("PR_FINAL_RATE", "m/s", 0.5, 2.6, "closure rate from pre-contact"),
     )
     abort_m: float = field(
-        default=0.25, metadata=_p("PR_ABORT_M", "m", 0.02, 2.0, "predicted miss that aborts")
+        default=2.0, metadata=_p("PR_ABORT_M", "m", 0.02, 2.0, "predicted miss that aborts")
     )
     brake_m_s2: float = field(
         default=2.0, metadata=_p("PR_BRAKE", "m/s^2", 0.2, 5.0, "peak deceleration of an abort")
+    )
+    abort_max_closure_m_s: float = field(
+        default=2.0,
+        metadata=_p("PR_ABORT_VMAX", "m/s", 0.5, 5.0, "fastest closure an abort may stop"),
+    )
+    brake_kp_x: float = field(
+        default=1.0, metadata=_p("PR_BRK_KP_X", "1/s^2", 0.0, 400.0, "K_P along track, abort")
+    )
+    brake_kd_x: float = field(
+        default=1.6, metadata=_p("PR_BRK_KD_X", "1/s", 0.0, 100.0, "K_D along track, abort")
     )
     abort_margin_m: float = field(
         default=0.3,
