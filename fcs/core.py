@@ -71,6 +71,8 @@ from fcs.predictive import (
     kf_at,
     kf_gain,
     kf_update,
+    pitch_ff_accel,
+    pitch_ff_step,
     predicted_miss,
 )
 from fcs.probe import rot_body_to_ned
@@ -254,6 +256,7 @@ class _Consts:
     pff: Vec3
     turn_coord: float
     k_psi: float
+    pitch_ff: float
     inner: InnerLoopParams  # the inner loop's parameters (the predictive law's faster ones)
 
 
@@ -543,10 +546,12 @@ class FcsCore:
                 # airframe (disturbance observer) taken out
                 d0, d1 = st.dob[4], st.dob[5]
                 f0, f1, f2 = kc.pff
+                ip = kc.inner
+                a_pitch = pitch_ff_accel(st.dob, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta)
                 a_ref = (
                     c_ddot[0] + f0 * a_D_est[0] - d0,
                     c_ddot[1] + f1 * a_D_est[1] - d1,
-                    c_ddot[2] + f2 * a_D_est[2],
+                    c_ddot[2] + f2 * a_D_est[2] + kc.pitch_ff * kc.xbar[0] * a_pitch,
                 )
                 kp, kd = kc.pkp, kc.pkd
             if kc.probe_law:
@@ -592,6 +597,7 @@ class FcsCore:
         dob = st.dob
         if kc.predictive:
             ip = kc.inner
+            dob = pitch_ff_step(dob, oc.theta_c_rad, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta, dt_s)
             dob = dob_step(
                 dob, (oc.a_c_N_m_s2[0], oc.a_c_N_m_s2[1]),
                 (float(own.a_N_m_s2[0]), float(own.a_N_m_s2[1])), ip.att_cmd_wn_rad_s,
@@ -668,6 +674,7 @@ class FcsCore:
                 pkp=_t3(prm.predictive.kp),
                 pff=_t3(prm.predictive.ff),
                 turn_coord=prm.predictive.turn_coord,
+                pitch_ff=prm.predictive.pitch_ff,
                 inner=(
                     replace(
                         prm.inner,

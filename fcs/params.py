@@ -250,6 +250,10 @@ class PredictiveParams:
     roll_wn_rad_s: float = field(
         default=6.0, metadata=_p("PR_ROLL_WN", "rad/s", 0.5, 20.0, "inner roll feedback wn")
     )
+    pitch_ff: float = field(
+        default=1.0,
+        metadata=_p("PR_PITCH_FF", "", 0.0, 1.0, "vertical feed-forward of the tip's pitch motion"),
+    )
     turn_coord: float = field(
         default=1.0,
         metadata=_p("PR_TURN_COORD", "", 0.0, 1.0, "yaw rate a_lat / V (coordinated turn) share"),

@@ -120,8 +120,10 @@ def kf_at(kf: KfState, t_us: int) -> tuple[Vec3, Vec3, Vec3]:
 
 
 # --------------------------------------------------------------------------- DOB
-DobState = tuple[float, float, float, float, float, float]  # model x, xdot (N, E); d (N, E)
-DOB_ZERO: DobState = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+# model x, xdot (N, E); d (N, E); then the pitch feed-forward's model theta, thetadot and the
+# last pitch command (:func:`pitch_ff_step`)
+DobState = tuple[float, float, float, float, float, float, float, float, float]
+DOB_ZERO: DobState = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.nan)
 
 
 def dob_step(
@@ -135,7 +137,7 @@ def dob_step(
 ) -> DobState:
     """One step of the disturbance observer (module doc): the inner-loop model driven by
     the last command, the filtered difference of the measured acceleration from it."""
-    m0, md0, m1, md1, d0, d1 = s
+    m0, md0, m1, md1, d0, d1 = s[:6]
     w2 = wn * wn
     c = 2.0 * zeta * wn
     mdd0 = w2 * (a_cmd_N[0] - m0) - c * md0
@@ -147,7 +149,29 @@ def dob_step(
     k = 1.0 - math.exp(-dt / tau_s) if tau_s > 0.0 else 0.0
     d0 += k * ((a_meas_N[0] - m0) - d0)
     d1 += k * ((a_meas_N[1] - m1) - d1)
-    return m0, md0, m1, md1, d0, d1
+    return m0, md0, m1, md1, d0, d1, s[6], s[7], s[8]
+
+
+def pitch_ff_accel(s: DobState, wn: float, zeta: float) -> float:
+    """Pitch acceleration (rad/s^2) of the inner loop's command model driven by the last pitch
+    command: the probe tip, ``xbar_x`` ahead of the CG, accelerates by -xbar_x times it
+    vertically, which the vertical channel feeds forward (the tip stays on its line while the
+    along-track loop pitches the aircraft)."""
+    th, thd, th_c = s[6], s[7], s[8]
+    if th_c != th_c:  # NaN: no command yet
+        return 0.0
+    return wn * wn * (th_c - th) - 2.0 * zeta * wn * thd
+
+
+def pitch_ff_step(s: DobState, theta_c: float, wn: float, zeta: float, dt: float) -> DobState:
+    """Advance the pitch command model one step and store the new command ``theta_c``."""
+    th, thd, th_c = s[6], s[7], s[8]
+    if th_c != th_c:
+        return (*s[:6], theta_c, 0.0, theta_c)
+    thdd = wn * wn * (th_c - th) - 2.0 * zeta * wn * thd
+    thd += dt * thdd
+    th += dt * thd
+    return (*s[:6], th, thd, theta_c)
 
 
 # --------------------------------------------------------------------------- guidance
