@@ -389,7 +389,12 @@ class FcsService:
         if own.time_us % self.drogue_period_us:
             return latest
         deadline = time.monotonic() + wait_s
-        while latest is None or latest.state.time_us < own.time_us:
+        # the due sample: stamped now, or (a tanker that stamps its samples with their
+        # measurement time, a latency before it sends them) the first one newer than the last
+        # used
+        while latest is None or (
+            latest.state.time_us < own.time_us and latest.seq <= self._last_drogue_seq
+        ):
             left = deadline - time.monotonic()
             if left <= 0.0:
                 self.drogue_timeouts += 1

@@ -155,10 +155,10 @@ class ReelParams:
 class TurbulenceParams:
     enabled: bool = field(default=False, metadata=spec(doc="Dryden MIL-F-8785C frozen field"))
     severity: str = field(default="light", metadata=spec(doc="light, moderate or severe"))
-    sigma_m_s: float = field(
-        default=-1.0,
+    sigma_m_s: float | None = field(
+        default=None,
         metadata=spec(
-            "m/s", -1.0, 30.0, "rms gust intensity, all axes; negative = from the severity table"
+            "m/s", 0.0, 30.0, "rms gust intensity of all three axes; unset: the severity table"
         ),
     )
     dx_m: float = field(default=0.5, metadata=spec("m", 0.01, 50.0, "grid spacing"))

@@ -36,6 +36,9 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stats", default=None, metavar="PATH", help="write statistics (JSON)")
     p.add_argument("--plant-config", default=None, metavar="TOML", help="plant parameters")
     p.add_argument(
+        "--scenario", default=None, help="scenario name or .toml path (over the plant config's)"
+    )
+    p.add_argument(
         "--startup-timeout-s",
         type=float,
         default=300.0,
@@ -45,10 +48,16 @@ def register(p: argparse.ArgumentParser) -> None:
     add_settings_args(p)
 
 
-def build_core(max_sim_s: float, config_path: str | None = None):  # noqa: ANN201
+def build_core(
+    max_sim_s: float, config_path: str | None = None, scenario: str | None = None
+):  # noqa: ANN201
     from plant_sim.plant import PlantCore, load_plant_config
 
-    return PlantCore(load_plant_config(config_path, max_time_s=max_sim_s))
+    if scenario is not None:
+        from plant_sim.scenario import load_scenario
+
+        load_scenario(scenario)  # an unknown one: one line naming it, exit 2
+    return PlantCore(load_plant_config(config_path, max_time_s=max_sim_s, scenario=scenario))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -65,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         server = PlantServer(
             settings,
-            build_core(args.max_sim_s, args.plant_config),
+            build_core(args.max_sim_s, args.plant_config, args.scenario),
             args.mode,
             max_sim_s=args.max_sim_s,
             startup_timeout_s=args.startup_timeout_s,

@@ -64,6 +64,11 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--seed", type=int_at_least("seed", 0), default=0, help="root seed (run 0 of the campaign)"
     )
+    p.add_argument(
+        "--scenario",
+        default=None,
+        help="plant scenario: a shipped name or a .toml path (default: the plant's, paper)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument(
         "--tlog",
@@ -321,6 +326,13 @@ def run(args: argparse.Namespace) -> int:
 
         raise ParamError("--rt-priority", f"{args.rt_priority} is not in 0..99 (0 = off)")
     check_cpu(args.cpu)  # before anything starts
+    plant_extra: list[str] = []
+    if args.scenario is not None:
+        from plant_sim.scenario import load_scenario
+
+        load_scenario(args.scenario)  # an unknown name: one line, exit 2, before anything starts
+        plant_extra = ["--scenario", str(Path(args.scenario).resolve())
+                       if args.scenario.endswith(".toml") else args.scenario]  # fmt: skip
     forward = None
     if args.gcs_forward:
         host, _, port = args.gcs_forward.rpartition(":")
@@ -345,6 +357,7 @@ def run(args: argparse.Namespace) -> int:
             gcs_forward=forward,
             rt_priority=args.rt_priority,
             cpu=args.cpu,
+            plant_extra=plant_extra,
         )
     except SilError as exc:
         print(f"aar sil: error: {exc}", file=sys.stderr)

@@ -166,7 +166,7 @@ def pack_wind(
         if rng is None:
             raise ValueError("turbulence is on: pass a seeded numpy.random.Generator")
         sigma, L = sigma_and_scale(scenario.tanker.alt_m, w.turbulence.severity)
-        if w.turbulence.sigma_m_s >= 0.0:  # a continuous intensity overrides the table
+        if w.turbulence.sigma_m_s is not None:  # a continuous intensity overrides the table
             sigma = np.full(3, w.turbulence.sigma_m_s)
         length = w.turbulence.length_m
         if duration_s is not None:
