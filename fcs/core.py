@@ -85,6 +85,9 @@ _ZERO3: Vec3 = (0.0, 0.0, 0.0)
 # the depth of the abort-decision window before the last point that can still stop (m)
 ABORT_T_GO_S = 0.6
 ABORT_WINDOW_M = 0.5
+# the shortest pre-contact hold before a commit, and the closure ramp of the final run-in (s)
+COMMIT_MIN_HOLD_S = 0.5
+COMMIT_RAMP_S = 0.5
 
 
 def _t3(a: Any) -> Vec3:
@@ -856,6 +859,28 @@ class FcsCore:
         if st.phase != RefuelPhase.APPROACH:
             return st
         seg = st.segment
+        if not st.final:
+            # to the pre-contact point, hold there, commit when the offset is small and still
+            assert seg is not None
+            if isinstance(seg, BackoffSegment):
+                if not seg.done(t_s):
+                    return st
+                seg = HoldSegment(self._precontact())
+                st = replace(st, segment=seg, t_hold_s=t_s)
+            assert st.t_hold_s is not None
+            held = t_s - st.t_hold_s
+            still = (
+                math.hypot(c[1], c[2]) <= pp.commit_m
+                and math.hypot(c_dot[1], c_dot[2]) <= pp.commit_rate_m_s
+            )
+            if (still and held >= COMMIT_MIN_HOLD_S) or held >= pp.commit_timeout_s:
+                c0 = _t3(seg.at_tuple(t_s)[0])
+                seg = ApproachSegment(
+                    t_s, c0, pp.final_rate_m_s, COMMIT_RAMP_S, COMMIT_RAMP_S,
+                    prm.planner.seat_depth_m,
+                )  # fmt: skip
+                st = replace(st, segment=seg, final=True)
+            return st
         # closing: the abort decision is taken in a window just before the last point from
         # which the probe can still stop short of the plane (braking distance plus margin);
         # the miss is predicted over the time to go, at most ABORT_T_GO_S ahead (further
@@ -892,16 +917,25 @@ class FcsCore:
         pl = self.params.planner
         assert st.segment is not None and st.drogue_plan is not None
         c0 = _t3(st.segment.at_tuple(t_s)[0])
-        rate = self.params.predictive.final_rate_m_s if self._consts().predictive else None
-        seg = ApproachSegment(
-            t_s, c0, rate or pl.closure_rate_m_s, pl.closure_ramp_s, pl.align_s, pl.seat_depth_m
-        )
+        pp = self.params.predictive
+        hold = self._consts().predictive and pp.commit_m > 0.0
+        seg: Segment
+        if hold:
+            # transfer to the pre-contact point at about the planner's pace (min-jerk)
+            c_pre = self._precontact()
+            T = max(pl.align_s, 2.0 * abs(c_pre[0] - c0[0]) / pl.closure_rate_m_s)
+            seg = BackoffSegment(t_s, c0, _ZERO3, _ZERO3, c_pre, T)
+        else:
+            rate = pp.final_rate_m_s if self._consts().predictive else pl.closure_rate_m_s
+            seg = ApproachSegment(
+                t_s, c0, rate, pl.closure_ramp_s, pl.align_s, pl.seat_depth_m
+            )
         return replace(
             st,
             phase=RefuelPhase.APPROACH,
             segment=seg,
             attempts=st.attempts + 1,
-            final=True,
+            final=not hold,
             t_hold_s=None,
         )
 

@@ -290,6 +290,18 @@ class PredictiveParams:
         default=1.5,
         metadata=_p("PR_FINAL_RATE", "m/s", 0.5, 2.6, "closure rate from pre-contact"),
     )
+    commit_m: float = field(
+        default=0.0,
+        metadata=_p("PR_COMMIT_M", "m", 0.0, 1.0, "pre-contact offset to commit (0: no hold)"),
+    )
+    commit_rate_m_s: float = field(
+        default=0.15,
+        metadata=_p("PR_COMMIT_V", "m/s", 0.0, 5.0, "pre-contact offset rate to commit"),
+    )
+    commit_timeout_s: float = field(
+        default=15.0,
+        metadata=_p("PR_COMMIT_TMO", "s", 0.5, 600.0, "longest pre-contact hold"),
+    )
     abort_m: float = field(
         default=2.0, metadata=_p("PR_ABORT_M", "m", 0.02, 2.0, "predicted miss that aborts")
     )
