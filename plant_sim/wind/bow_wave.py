@@ -29,67 +29,84 @@ import math
 
 from numba import njit
 
-from plant_sim.wind.wake import horseshoe_velocity
+from plant_sim.wind.wake import horseshoe_sc
 
 HS_P, HS_V, HS_PSI, HS_THRUST, HS_VI, HS_VALID = 0, 3, 6, 7, 8, 9
 N_HELI = 10
 
 
 @njit(cache=True)
-def bow_wave_velocity(
-    p, heli, wind_N, rho, r_eq, nose_x, hub_B, rotor_r, rotor_core, scale, tmp, out
-) -> None:
-    """Add the bow-wave velocity (NED, m/s) at point p (3,) to out (3,). tmp: (3,) scratch."""
-    if heli[HS_VALID] < 0.5:
-        return
+def bow_wave_frame(heli, wind_N, rho, r_eq, rotor_r):  # noqa: ANN001, ANN201
+    """What the bow wave at any point shares (one helicopter state), as a tuple for
+    :func:`bow_wave_sc`: (on, cos psi, sin psi, CG NED (3), source strength Q, rotor on,
+    rotor circulation, vortex spacing b_r, trailing direction x and z). ``on`` False: no
+    bow wave (flag off, or airspeed below 1 m/s)."""
     vax = heli[HS_V] - wind_N[0]
     vay = heli[HS_V + 1] - wind_N[1]
     vaz = heli[HS_V + 2] - wind_N[2]
     vair = math.sqrt(vax * vax + vay * vay + vaz * vaz)
-    if vair < 1.0:
-        return
+    on = not (heli[HS_VALID] < 0.5 or vair < 1.0)  # NaN passes, as in bow_wave_velocity
     ch, sh = math.cos(heli[HS_PSI]), math.sin(heli[HS_PSI])
-    # point in heading axes, relative to the CG
-    dx = p[0] - heli[HS_P]
-    dy = p[1] - heli[HS_P + 1]
-    dz = p[2] - heli[HS_P + 2]
-    bx = ch * dx + sh * dy
-    by = -sh * dx + ch * dy
-    bz = dz
-    tmp[0] = 0.0
-    tmp[1] = 0.0
-    tmp[2] = 0.0
-    # 1. forebody source
-    if r_eq > 0.0:
-        q = math.pi * r_eq * r_eq * vair
-        sx = bx - (nose_x - 0.5 * r_eq)
-        r2 = sx * sx + by * by + bz * bz + 0.25 * r_eq * r_eq
-        k = q / (4.0 * math.pi * r2 * math.sqrt(r2))
-        tmp[0] += k * sx
-        tmp[1] += k * by
-        tmp[2] += k * bz
-    # 2. rotor: horseshoe through the hub
+    q = math.pi * r_eq * r_eq * vair
     thrust = heli[HS_THRUST]
-    if thrust > 0.0:
-        b_r = 0.5 * math.pi * rotor_r  # elliptic-loading vortex spacing (pi/4)(2R)
+    rotor_on = on and thrust > 0.0
+    b_r = 0.5 * math.pi * rotor_r  # elliptic-loading vortex spacing (pi/4)(2R)
+    gam, d_x, d_z = 0.0, 0.0, 0.0
+    if rotor_on:
         vi = heli[HS_VI]
         if vi <= 0.0:
             vi = thrust / (2.0 * rho * math.pi * rotor_r * rotor_r * vair)
         gam = thrust / (rho * vair * b_r)
         dn = math.sqrt(vair * vair + vi * vi)
-        horseshoe_velocity(
-            bx - hub_B[0],
-            by - hub_B[1],
-            bz - hub_B[2],
-            gam,
-            b_r,
-            rotor_core,
-            rotor_core,
-            -vair / dn,
-            0.0,
-            vi / dn,
-            tmp,
-        )
-    out[0] += scale * (ch * tmp[0] - sh * tmp[1])
-    out[1] += scale * (sh * tmp[0] + ch * tmp[1])
-    out[2] += scale * tmp[2]
+        d_x, d_z = -vair / dn, vi / dn
+    return (on, ch, sh, heli[HS_P], heli[HS_P + 1], heli[HS_P + 2], q, rotor_on, gam, b_r,
+            d_x, d_z)  # fmt: skip
+
+
+@njit(cache=True)
+def bow_wave_sc(px, py, pz, fr, r_eq, nose_x, hub_B, rotor_core, scale):  # noqa: ANN001, ANN201
+    """The bow-wave velocity (NED, m/s) at point (px, py, pz) as a 3-tuple, from the
+    helicopter's :func:`bow_wave_frame` ``fr``: the operations of
+    :func:`bow_wave_velocity` in the same order (the same numbers bit for bit), with what
+    the points share computed once."""
+    on, ch, sh, hx, hy, hz, q, rotor_on, gam, b_r, d_x, d_z = fr
+    if not on:
+        return 0.0, 0.0, 0.0
+    # point in heading axes, relative to the CG
+    dx = px - hx
+    dy = py - hy
+    dz = pz - hz
+    bx = ch * dx + sh * dy
+    by = -sh * dx + ch * dy
+    bz = dz
+    t0 = 0.0
+    t1 = 0.0
+    t2 = 0.0
+    # 1. forebody source
+    if r_eq > 0.0:
+        sx = bx - (nose_x - 0.5 * r_eq)
+        r2 = sx * sx + by * by + bz * bz + 0.25 * r_eq * r_eq
+        k = q / (4.0 * math.pi * r2 * math.sqrt(r2))
+        t0 += k * sx
+        t1 += k * by
+        t2 += k * bz
+    # 2. rotor: horseshoe through the hub
+    if rotor_on:
+        t0, t1, t2 = horseshoe_sc(bx - hub_B[0], by - hub_B[1], bz - hub_B[2], gam, b_r,
+                                  rotor_core, rotor_core, d_x, 0.0, d_z, t0, t1, t2)  # fmt: skip
+    return scale * (ch * t0 - sh * t1), scale * (sh * t0 + ch * t1), scale * t2
+
+
+@njit(cache=True)
+def bow_wave_velocity(
+    p, heli, wind_N, rho, r_eq, nose_x, hub_B, rotor_r, rotor_core, scale, tmp, out
+) -> None:
+    """Add the bow-wave velocity (NED, m/s) at point p (3,) to out (3,). tmp: (3,) scratch
+    (unused; kept for the callers)."""
+    fr = bow_wave_frame(heli, wind_N, rho, r_eq, rotor_r)
+    if not fr[0]:
+        return
+    v0, v1, v2 = bow_wave_sc(p[0], p[1], p[2], fr, r_eq, nose_x, hub_B, rotor_core, scale)
+    out[0] += v0
+    out[1] += v1
+    out[2] += v2

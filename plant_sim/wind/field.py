@@ -52,26 +52,32 @@ import math
 import numpy as np
 from numba import njit
 
-from plant_sim.wind.bow_wave import bow_wave_velocity
+from plant_sim.wind.bow_wave import bow_wave_frame, bow_wave_sc
 from plant_sim.wind.dryden import gust_at
-from plant_sim.wind.wake import horseshoe_velocity
+from plant_sim.wind.wake import horseshoe_sc
 
 W_STEADY, W_TURB_ON, W_XI0, W_DX, W_HC = 0, 3, 4, 5, 6
 W_WAKE_ON, W_TP0, W_TV, W_GAM, W_B0, W_RC, W_DESC, W_TAS = 8, 9, 12, 15, 16, 17, 18, 19
 W_BOW_ON, W_REQ, W_NOSE, W_HUB, W_RR, W_RCORE, W_BSCALE, W_RHO = 20, 21, 22, 23, 26, 27, 28, 29
 W_RCB = 30
 N_WP = 31
-N_SCRATCH = 12
+N_SCRATCH = 12  # 0-2: the gust; the rest unused (kept: callers size it)
 
 
 @njit(cache=True)
 def wind_at(points_N, t, out, heli_state, wp, grid, scratch) -> None:
-    """Air velocity (NED, m/s) at each row of ``points_N`` into ``out`` (see module doc)."""
+    """Air velocity (NED, m/s) at each row of ``points_N`` into ``out`` (see module doc).
+
+    What the points share (the tanker's position, the helicopter's heading, airspeed and
+    rotor circulation for the bow wave) is computed once per call and the components are
+    scalar functions, so the loop over points runs in registers; the same operations in the
+    same order as one point at a time, so the same numbers bit for bit."""
     m = points_N.shape[0]
     ch, sh = wp[W_HC], wp[W_HC + 1]
+    turb_on = wp[W_TURB_ON] > 0.5
+    wake_on = wp[W_WAKE_ON] > 0.5
+    bow_on = wp[W_BOW_ON] > 0.5 and heli_state[9] > 0.5
     g = scratch[0:3]
-    acc = scratch[3:6]
-    tmp = scratch[6:9]
     # tanker reference point now
     trx = wp[W_TP0] + wp[W_TV] * t
     try_ = wp[W_TP0 + 1] + wp[W_TV + 1] * t
@@ -79,56 +85,40 @@ def wind_at(points_N, t, out, heli_state, wp, grid, scratch) -> None:
     vd = wp[W_DESC]
     vt = wp[W_TAS]
     dn = math.sqrt(vt * vt + vd * vd) if vt > 0.0 else 1.0
+    wdx, wdz = -vt / dn, vd / dn
+    gam, b0, rc, rcb = wp[W_GAM], wp[W_B0], wp[W_RC], wp[W_RCB]
+    wn, we = wp[W_STEADY], wp[W_STEADY + 1]
+    wind_steady = wp[W_STEADY : W_STEADY + 3]
+    hub = wp[W_HUB : W_HUB + 3]
+    r_eq, nose, rcore, bscale = wp[W_REQ], wp[W_NOSE], wp[W_RCORE], wp[W_BSCALE]
+    fr = bow_wave_frame(heli_state, wind_steady, wp[W_RHO], r_eq, wp[W_RR])
+    bow_on = bow_on and fr[0]
     for j in range(m):
         px, py, pz = points_N[j, 0], points_N[j, 1], points_N[j, 2]
-        ox = wp[W_STEADY]
-        oy = wp[W_STEADY + 1]
+        ox = wn
+        oy = we
         oz = wp[W_STEADY + 2]
-        if wp[W_TURB_ON] > 0.5:
-            xi = (px - wp[W_STEADY] * t) * ch + (py - wp[W_STEADY + 1] * t) * sh
+        if turb_on:
+            xi = (px - wn * t) * ch + (py - we * t) * sh
             gust_at(xi, grid, wp[W_XI0], wp[W_DX], g)
             ox += ch * g[0] - sh * g[1]
             oy += sh * g[0] + ch * g[1]
             oz += g[2]
-        if wp[W_WAKE_ON] > 0.5:
+        if wake_on:
             dx = px - trx
             dy = py - try_
             dz = pz - trz
             bx = ch * dx + sh * dy
             by = -sh * dx + ch * dy
-            acc[0] = 0.0
-            acc[1] = 0.0
-            acc[2] = 0.0
-            horseshoe_velocity(
-                bx, by, dz, wp[W_GAM], wp[W_B0], wp[W_RC], wp[W_RCB], -vt / dn, 0.0, vd / dn, acc
-            )
-            ox += ch * acc[0] - sh * acc[1]
-            oy += sh * acc[0] + ch * acc[1]
-            oz += acc[2]
-        if wp[W_BOW_ON] > 0.5 and heli_state[9] > 0.5:
-            acc[0] = 0.0
-            acc[1] = 0.0
-            acc[2] = 0.0
-            tmp[0] = px
-            tmp[1] = py
-            tmp[2] = pz
-            bow_wave_velocity(
-                tmp,
-                heli_state,
-                wp[W_STEADY : W_STEADY + 3],
-                wp[W_RHO],
-                wp[W_REQ],
-                wp[W_NOSE],
-                wp[W_HUB : W_HUB + 3],
-                wp[W_RR],
-                wp[W_RCORE],
-                wp[W_BSCALE],
-                scratch[9:12],
-                acc,
-            )
-            ox += acc[0]
-            oy += acc[1]
-            oz += acc[2]
+            a0, a1, a2 = horseshoe_sc(bx, by, dz, gam, b0, rc, rcb, wdx, 0.0, wdz, 0.0, 0.0, 0.0)
+            ox += ch * a0 - sh * a1
+            oy += sh * a0 + ch * a1
+            oz += a2
+        if bow_on:
+            a0, a1, a2 = bow_wave_sc(px, py, pz, fr, r_eq, nose, hub, rcore, bscale)
+            ox += a0
+            oy += a1
+            oz += a2
         out[j, 0] = ox
         out[j, 1] = oy
         out[j, 2] = oz

@@ -39,8 +39,9 @@ def wake_strength(mass_kg: float, rho: float, v: float, span_m: float) -> tuple[
 
 
 @njit(cache=True)
-def segment_velocity(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out) -> None:
-    """Add the velocity induced at P by the vortex segment A->B (circulation gam) to out."""
+def segment_sc(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, o0, o1, o2):  # noqa: ANN001, ANN201
+    """(o0, o1, o2) plus the velocity induced at P by the vortex segment A->B (circulation
+    gam), as scalars (no array: the caller's loop keeps them in registers)."""
     r1x, r1y, r1z = px - ax, py - ay, pz - az
     r2x, r2y, r2z = px - bx, py - by, pz - bz
     r0x, r0y, r0z = bx - ax, by - ay, bz - az
@@ -52,29 +53,52 @@ def segment_velocity(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out) -> None:
     n1 = math.sqrt(r1x * r1x + r1y * r1y + r1z * r1z)
     n2 = math.sqrt(r2x * r2x + r2y * r2y + r2z * r2z)
     if n1 < 1e-12 or n2 < 1e-12:
-        return
+        return o0, o1, o2
     dot = r0x * (r1x / n1 - r2x / n2) + r0y * (r1y / n1 - r2y / n2) + r0z * (r1z / n1 - r2z / n2)
     k = gam / (4.0 * math.pi) * dot / (c2 + rc * rc * r0s)
-    out[0] += k * cx
-    out[1] += k * cy
-    out[2] += k * cz
+    return o0 + k * cx, o1 + k * cy, o2 + k * cz
 
 
 @njit(cache=True)
-def semi_infinite_velocity(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, out) -> None:
-    """Add the velocity induced at P by a semi-infinite vortex from A along unit d."""
+def semi_infinite_sc(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, o0, o1, o2):  # noqa: ANN001, ANN201
+    """(o0, o1, o2) plus the velocity induced at P by a semi-infinite vortex from A along
+    unit d, as scalars."""
     r1x, r1y, r1z = px - ax, py - ay, pz - az
     n1 = math.sqrt(r1x * r1x + r1y * r1y + r1z * r1z)
     if n1 < 1e-12:
-        return
+        return o0, o1, o2
     cx = dy * r1z - dz * r1y
     cy = dz * r1x - dx * r1z
     cz = dx * r1y - dy * r1x
     c2 = cx * cx + cy * cy + cz * cz
     k = gam / (4.0 * math.pi) * (1.0 + (dx * r1x + dy * r1y + dz * r1z) / n1) / (c2 + rc * rc)
-    out[0] += k * cx
-    out[1] += k * cy
-    out[2] += k * cz
+    return o0 + k * cx, o1 + k * cy, o2 + k * cz
+
+
+@njit(cache=True)
+def horseshoe_sc(px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, o0, o1, o2):  # noqa: ANN001, ANN201
+    """(o0, o1, o2) plus the horseshoe's velocity at P (see :func:`horseshoe_velocity`), as
+    scalars; the same operations in the same order, so the same numbers bit for bit."""
+    h = 0.5 * span
+    o0, o1, o2 = segment_sc(px, py, pz, 0.0, -h, 0.0, 0.0, h, 0.0, gam, rc_bound, o0, o1, o2)
+    o0, o1, o2 = semi_infinite_sc(px, py, pz, 0.0, h, 0.0, dx, dy, dz, gam, rc, o0, o1, o2)
+    return semi_infinite_sc(px, py, pz, 0.0, -h, 0.0, dx, dy, dz, -gam, rc, o0, o1, o2)
+
+
+@njit(cache=True)
+def segment_velocity(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out) -> None:
+    """Add the velocity induced at P by the vortex segment A->B (circulation gam) to out."""
+    out[0], out[1], out[2] = segment_sc(
+        px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out[0], out[1], out[2]
+    )
+
+
+@njit(cache=True)
+def semi_infinite_velocity(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, out) -> None:
+    """Add the velocity induced at P by a semi-infinite vortex from A along unit d."""
+    out[0], out[1], out[2] = semi_infinite_sc(
+        px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, out[0], out[1], out[2]
+    )
 
 
 @njit(cache=True)
@@ -83,7 +107,6 @@ def horseshoe_velocity(px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, out) -> 
     (0, -span/2, 0) to (0, +span/2, 0) (lift up for gam > 0 in a flow from ahead), trailing
     legs from the tips along the unit d (aft, possibly tilted). rc: core of the trailing legs;
     rc_bound: core of the bound vortex (the chordwise spread of the loading)."""
-    h = 0.5 * span
-    segment_velocity(px, py, pz, 0.0, -h, 0.0, 0.0, h, 0.0, gam, rc_bound, out)
-    semi_infinite_velocity(px, py, pz, 0.0, h, 0.0, dx, dy, dz, gam, rc, out)
-    semi_infinite_velocity(px, py, pz, 0.0, -h, 0.0, dx, dy, dz, -gam, rc, out)
+    out[0], out[1], out[2] = horseshoe_sc(
+        px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, out[0], out[1], out[2]
+    )
