@@ -1,10 +1,13 @@
 """Monte-Carlo docking campaign: fly every controller on the same per-run draws, in parallel
-worker processes, and keep the results as files that survive an interruption.
+on the Dask engine (``tools.engine``: a local cluster or a running one), and keep the
+results as files that survive an interruption.
 
 Run ``i`` of root seed ``S`` is ``plant_sim.runs.draw_run(S, i)`` for every controller. The
 docking itself is flown by a *runner*, a function ``runner(draw, controller, **options) ->
 RunResult`` named ``"module:function"`` (default :data:`DEFAULT_RUNNER`, the in-process
-closed loop); it is resolved by name inside each worker, so any importable function will do.
+closed loop); it is resolved by name inside each worker, so any function importable there
+will do. Workers return each run's record and history bytes (:func:`fly_one`); this
+process alone writes the files, so workers need no shared file system.
 
 Files written into the output directory ``DIR``::
 
@@ -12,8 +15,10 @@ Files written into the output directory ``DIR``::
                                         package versions, start time
     runs/<controller>_<index:04d>.json  one finished run: every scalar field of RunResult and
                                         the size and SHA-256 of its history file; written
-                                        atomically by the worker, *after* its history, so a
-                                        JSON that exists names a complete run
+                                        atomically as it comes back, *after* its history, so
+                                        a JSON with a ``result`` names a complete run; a run
+                                        that raised has ``failed`` instead (error and
+                                        traceback) and is flown again by ``--resume``
     histories/<controller>_<index:04d>.npz
                                         the run's time histories (RunResult.history),
                                         compressed, byte-reproducible (fixed zip timestamps)
@@ -41,16 +46,12 @@ import importlib.metadata
 import io
 import json
 import math
-import multiprocessing
 import os
 import platform
 import subprocess
-import sys
 import time
 import zipfile
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -62,6 +63,7 @@ from link.params import ParamError
 from plant_sim.runs import RunDraw, draw_run
 from tools.closed_loop import CONTROLLERS, RunResult
 from tools.common import atomic_write_bytes, atomic_write_text, to_jsonable
+from tools.engine import Engine, TaskFailure, check_address
 
 DEFAULT_RUNNER = "tools.closed_loop:fly_docking"
 SUCCESS_ERROR_M = 0.2  # DESIGN.md: success when the docking error is <= 0.2 m
@@ -92,7 +94,8 @@ class CampaignError(RuntimeError):
 @dataclass(frozen=True)
 class CampaignConfig:
     """What to fly. ``options`` are passed to the runner as keyword arguments (JSON values);
-    ``workers`` None means one per core."""
+    ``workers`` None means one per core (a local cluster, ``tools.engine``); ``scheduler``
+    (``tcp://HOST:PORT``) flies on a running Dask cluster instead."""
 
     runs: int
     seed: int
@@ -103,6 +106,7 @@ class CampaignConfig:
     runner: str = DEFAULT_RUNNER
     resume: bool = False
     plots: bool = True
+    scheduler: str | None = None
 
 
 # --------------------------------------------------------------------------- file layout
@@ -317,19 +321,24 @@ def load_run(out: Path, controller: str, index: int, root_seed: int) -> dict[str
     return rec  # type: ignore[no-any-return]
 
 
-def fly_and_store(
-    runner: str, out: str, draw: RunDraw, controller: str, options: dict[str, Any]
-) -> dict[str, Any]:
-    """Worker: fly one run, write its history then its JSON (both atomic), return its record."""
+def fly_one(
+    runner: str, draw: RunDraw, controller: str, options: dict[str, Any]
+) -> tuple[dict[str, Any], bytes]:
+    """Worker: fly one run; return its record and its history as .npz bytes (the worker
+    writes nothing: the client stores what comes back, :func:`store_run`)."""
     result = resolve_runner(runner)(draw, controller, **options)
     if result.index != draw.index or result.controller != controller:
         raise CampaignError(
             f"runner returned run {result.controller} #{result.index} "
             f"for {controller} #{draw.index}"
         )
-    rec = result_record(result)
-    data = npz_bytes(result.history)
-    hpath = history_path(Path(out), controller, draw.index)
+    return result_record(result), npz_bytes(result.history)
+
+
+def store_run(out: Path, controller: str, index: int, rec: dict[str, Any], data: bytes) -> None:
+    """Client: write a finished run's history, then its JSON (both atomic), so a JSON that
+    exists names a complete run."""
+    hpath = history_path(Path(out), controller, index)
     atomic_write_bytes(hpath, data)
     doc = {
         "schema": SCHEMA,
@@ -340,10 +349,25 @@ def fly_and_store(
             "sha256": hashlib.sha256(data).hexdigest(),
         },
     }
-    atomic_write_text(
-        run_json_path(Path(out), controller, draw.index), json.dumps(doc, indent=1) + "\n"
-    )
-    return rec
+    atomic_write_text(run_json_path(Path(out), controller, index), json.dumps(doc, indent=1) + "\n")
+
+
+def store_failure(
+    out: Path, controller: str, index: int, root_seed: int, failure: TaskFailure
+) -> None:
+    """Client: the record of a run that raised, with the worker's traceback. It has no
+    ``result``, so :func:`load_run` does not count it and ``--resume`` flies the run again."""
+    doc = {
+        "schema": SCHEMA,
+        "failed": {
+            "controller": controller,
+            "index": index,
+            "root_seed": root_seed,
+            "error": str(failure),
+            "traceback": failure.traceback,
+        },
+    }
+    atomic_write_text(run_json_path(Path(out), controller, index), json.dumps(doc, indent=1) + "\n")
 
 
 # --------------------------------------------------------------------------- manifest
@@ -379,7 +403,9 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
-def build_manifest(cfg: CampaignConfig, draws: Sequence[RunDraw], workers: int) -> dict[str, Any]:
+def build_manifest(
+    cfg: CampaignConfig, draws: Sequence[RunDraw], workers: int, engine: str = "local"
+) -> dict[str, Any]:
     return {
         "schema": SCHEMA,
         "parameters": {
@@ -387,6 +413,7 @@ def build_manifest(cfg: CampaignConfig, draws: Sequence[RunDraw], workers: int) 
             "seed": cfg.seed,
             "controllers": list(cfg.controllers),
             "workers": workers,
+            "engine": engine,
             "runner": cfg.runner,
             "options": to_jsonable(cfg.options),
             "kp_diag": list(_kp_diag(cfg.options)),
@@ -444,6 +471,10 @@ def validate(cfg: CampaignConfig) -> None:
         raise ParamError("controllers", f"repeated name in {list(cfg.controllers)}")
     if cfg.workers is not None and cfg.workers < 1:
         raise ParamError("workers", f"must be >= 1, got {cfg.workers}")
+    if cfg.workers is not None and cfg.scheduler is not None:
+        raise ParamError("workers", "give --workers or --scheduler, not both")
+    if cfg.scheduler is not None:
+        check_address(cfg.scheduler)
     out = Path(cfg.out)
     if out.exists() and not out.is_dir():
         raise ParamError("out", f"{out} exists and is not a directory")
@@ -459,6 +490,10 @@ def validate(cfg: CampaignConfig) -> None:
             raise ParamError("seed", f"{cfg.seed} differs from the campaign's {old.get('seed')}")
         if old.get("options") != to_jsonable(cfg.options):
             raise ParamError("options", "differ from the campaign's; resume with the same ones")
+        if old.get("runner", DEFAULT_RUNNER) != cfg.runner:
+            raise ParamError(
+                "runner", f"{cfg.runner} differs from the campaign's {old.get('runner')}"
+            )
         if "scenario_resolved" in old and old["scenario_resolved"] != to_jsonable(
             resolved_scenario(cfg.options)
         ):
@@ -476,46 +511,61 @@ def collect(out: Path, cfg: CampaignConfig) -> list[dict[str, Any]]:
     return recs
 
 
-def _cores() -> int:
-    """Cores this process may run on (the affinity mask where the OS has one)."""
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return os.cpu_count() or 1
-
-
-def run_campaign(cfg: CampaignConfig, *, progress: bool = True) -> dict[str, Any]:
+def run_campaign(
+    cfg: CampaignConfig, *, progress: bool = True, engine: Engine | None = None
+) -> dict[str, Any]:
     """Fly the campaign ``cfg`` (skipping complete runs when ``cfg.resume``), write its files
-    and return the summary. On KeyboardInterrupt, a failed run or a dead worker the finished
-    runs stay on disk (runs.csv regenerated from them) and the exception propagates
-    (:class:`CampaignError` for failures)."""
-    from tqdm import tqdm
+    and return the summary. The runs fly on ``engine`` when given (left open: a sweep
+    shares one), else on an :class:`~tools.engine.Engine` of ``cfg.workers`` /
+    ``cfg.scheduler`` started here and closed at the end; an engine that cannot start is a
+    ParamError before anything is written. Results come back to this process, which alone
+    writes them, each as it arrives. A run that raises fails alone (its record holds the
+    traceback) and the others go on; the campaign then raises :class:`CampaignError`. On
+    KeyboardInterrupt the outstanding runs are cancelled, the finished ones stay on disk
+    (runs.csv regenerated from them) and the exception propagates."""
+    from tqdm import tqdm  # noqa: F401  (the engine's progress bar; fail early if missing)
 
     validate(cfg)
     t0 = time.perf_counter()
     out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
     draws = [draw_run(cfg.seed, i) for i in range(cfg.runs)]
-    if cfg.resume:  # temporary files of writes a killed process never finished
-        for tmp in [*out.glob("runs/.*.tmp"), *out.glob("histories/.*.tmp")]:
-            tmp.unlink(missing_ok=True)
     done = {(r["controller"], r["index"]) for r in collect(out, cfg)} if cfg.resume else set()
     # Interleave controllers so both results of run i arrive together.
     todo = [(c, i) for i in range(cfg.runs) for c in cfg.controllers if (c, i) not in done]
-    workers = cfg.workers or _cores()
-    workers = max(1, min(workers, len(todo)))
-    manifest = build_manifest(cfg, draws, workers)
-    if cfg.resume and (out / "manifest.json").exists():  # validate() has read it once
-        old = json.loads((out / "manifest.json").read_text())
-        resumed = [*old.get("resumed_utc", []), manifest["start_time_utc"]]
-        manifest["start_time_utc"] = old.get("start_time_utc", manifest["start_time_utc"])
-        manifest["resumed_utc"] = resumed
-    atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=1) + "\n")
-    if todo:
-        # A summary of an earlier, smaller campaign in DIR would outlive an interruption.
-        (out / "summary.json").unlink(missing_ok=True)
-        _fly(cfg, out, draws, todo, workers, progress, tqdm)
+    own = engine is None and bool(todo)
+    if own:
+        workers = None if cfg.scheduler else max(1, min(cfg.workers or _cores(), len(todo)))
+        engine = Engine(workers=workers, scheduler=cfg.scheduler)
+        engine.start()  # EngineError (a ParamError) before anything is written
+    try:
+        desc = engine.describe() if engine is not None else {"engine": "local", "workers": 0}
+        out.mkdir(parents=True, exist_ok=True)
+        if cfg.resume:  # temporary files of writes a killed process never finished
+            for tmp in [*out.glob("runs/.*.tmp"), *out.glob("histories/.*.tmp")]:
+                tmp.unlink(missing_ok=True)
+        manifest = build_manifest(cfg, draws, desc["workers"], desc["engine"])
+        if cfg.resume and (out / "manifest.json").exists():  # validate() has read it once
+            old = json.loads((out / "manifest.json").read_text())
+            resumed = [*old.get("resumed_utc", []), manifest["start_time_utc"]]
+            manifest["start_time_utc"] = old.get("start_time_utc", manifest["start_time_utc"])
+            manifest["resumed_utc"] = resumed
+        atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=1) + "\n")
+        failures: list[str] = []
+        if todo:
+            assert engine is not None
+            # A summary of an earlier, smaller campaign in DIR would outlive an interruption.
+            (out / "summary.json").unlink(missing_ok=True)
+            failures = _fly(cfg, out, draws, todo, engine, progress)
+    finally:
+        if own and engine is not None:
+            engine.close()
     records = collect(out, cfg)
     write_runs_csv(out, records)
+    if failures:
+        first = failures[0]
+        if len(failures) > 1:
+            first = f"{len(failures)} runs failed (tracebacks in their runs/*.json); {first}"
+        raise CampaignError(first)
     missing = len(cfg.controllers) * cfg.runs - len(records)
     if missing:
         raise CampaignError(f"{missing} runs have no complete result files")
@@ -538,46 +588,36 @@ def _fly(
     out: Path,
     draws: Sequence[RunDraw],
     todo: Sequence[tuple[str, int]],
-    workers: int,
+    engine: Engine,
     progress: bool,
-    tqdm: Any,
-) -> None:
-    ctx = multiprocessing.get_context("spawn")  # numba and threads do not survive fork
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
-    bar = tqdm(total=len(todo), desc="campaign", unit="run", file=sys.stderr, disable=not progress)
-    pending: dict[Future[dict[str, Any]], tuple[str, int]] = {}
+) -> list[str]:
+    """Fly ``todo`` on ``engine``, storing each run as it comes back; return the failures'
+    one-line descriptions in the order they came."""
+    tasks = [((c, i), (cfg.runner, draws[i], c, dict(cfg.options))) for c, i in todo]
+    failures: list[str] = []
     last_csv = time.monotonic()
     clean = False
     try:
-        for c, i in todo:
-            fut = ex.submit(fly_and_store, cfg.runner, str(out), draws[i], c, dict(cfg.options))
-            pending[fut] = (c, i)
-        while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                c, i = pending.pop(fut)
-                try:
-                    fut.result()
-                except BrokenProcessPool:
-                    raise CampaignError(
-                        f"a worker process died (run {c} #{i}); finished runs are kept, "
-                        "--resume flies the rest"
-                    ) from None
-                except (KeyboardInterrupt, CampaignError):
-                    raise
-                except Exception as exc:
-                    raise CampaignError(
-                        f"run {c} #{i} failed: {type(exc).__name__}: {exc}"
-                    ) from exc
-                bar.update(1)
+        for key, res in engine.map(fly_one, tasks, progress=progress, desc="campaign"):
+            c, i = key  # type: ignore[misc]
+            if isinstance(res, TaskFailure):
+                store_failure(out, c, i, cfg.seed, res)
+                failures.append(f"run {c} #{i} failed: {res}")
+            else:
+                rec, data = res
+                store_run(out, c, i, rec, data)
             if time.monotonic() - last_csv > CSV_PERIOD_S:
                 write_runs_csv(out, collect(out, cfg))
                 last_csv = time.monotonic()
         clean = True
     finally:
-        bar.close()
-        # Runs already in flight finish (and are stored) when we stop cleanly or a run failed;
-        # pending ones are cancelled.
-        ex.shutdown(wait=True, cancel_futures=True)
         if not clean:
             write_runs_csv(out, collect(out, cfg))
+    return failures
+
+
+def _cores() -> int:
+    """Cores this process may run on (the affinity mask where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1

@@ -1,8 +1,11 @@
 """``aar campaign``: the Monte-Carlo docking campaign of the paper's Table I (DESIGN.md, "The
-paper's scenario"), every controller on the same per-run draws, in parallel worker processes.
+paper's scenario"), every controller on the same per-run draws, in parallel on Dask.
 
-    aar campaign --runs 50 --seed 0 --controllers standard,probe --out DIR [--workers K]
-                 [--json] [--resume] [--max-time-s T]
+    aar campaign --runs 50 --seed 0 --controllers standard,probe --out DIR
+                 [--workers K | --scheduler tcp://HOST:PORT] [--json] [--resume] [--max-time-s T]
+
+``--workers K`` starts a local Dask cluster of K worker processes (default: one per core);
+``--scheduler`` flies on a running cluster (README, "Campaigns on a cluster").
 
 Writes DIR/manifest.json, runs/, histories/, runs.csv, summary.json and figures/ (see
 ``tools.campaign``). ``--json`` prints the summary on stdout. An interrupted campaign keeps the
@@ -82,7 +85,13 @@ def register(p: argparse.ArgumentParser) -> None:
         "--workers",
         type=int_at_least("workers", 1),
         default=None,
-        help="worker processes (default: one per core)",
+        help="worker processes of the local Dask cluster (default: one per core)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="tcp://HOST:PORT",
+        help="fly on a running Dask cluster (dask scheduler + dask worker) instead",
     )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
@@ -130,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
         options=options,
         runner=args.runner or DEFAULT_RUNNER,
         resume=args.resume,
+        scheduler=args.scheduler,
     )
     try:
         summary = run_campaign(cfg)

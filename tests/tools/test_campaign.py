@@ -1,14 +1,17 @@
 """The campaign's file logic: reproducible files, interruption and --resume, the summary
 statistics, bad arguments. The docking itself is replaced by :func:`fake_runner` (the real
-closed loop is tested with the closed loop)."""
+closed loop is tested with the closed loop). The runs fly on the real Dask engine (a local
+cluster of spawned worker processes, which import this module by name)."""
 
 from __future__ import annotations
 
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -27,12 +30,25 @@ from tools.closed_loop import RunResult
 
 HERE = f"{__name__}"  # workers import this module by name (spawn copies sys.path)
 STOP_AT = 2  # the interrupting runners stop at run index 2
+ONLY_ENV = "AAR_TEST_ONLY_RUNS"  # fake_runner refuses runs not listed here (when set)
+SLOW_ENV = "AAR_TEST_RUN_SLEEP_S"  # fake_runner sleeps this long per run (when set)
+KILL_ENV = "AAR_TEST_KILL_AT"  # fake_runner's worker dies (os._exit) at this run index
 
 
 def fake_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
     """Stands in for the closed loop *only* to exercise the campaign's file logic: a
     deterministic function of (draw, controller) shaped like a RunResult with histories. It
-    is no model of the docking; the real closed loop is tested elsewhere."""
+    is no model of the docking; the real closed loop is tested elsewhere. The workers inherit
+    the environment: ONLY_ENV ("standard:1,probe:4") makes any other run fail, SLOW_ENV
+    makes every run take that long, KILL_ENV kills the worker (no cleanup at all) during
+    that run index."""
+    if os.environ.get(KILL_ENV) == str(draw.index):
+        os._exit(7)
+    only = os.environ.get(ONLY_ENV)
+    if only and f"{controller}:{draw.index}" not in only.split(","):
+        raise AssertionError(f"run {controller} #{draw.index} should have been skipped")
+    if os.environ.get(SLOW_ENV):
+        time.sleep(float(os.environ[SLOW_ENV]))
     gain = 1.0 if controller == "standard" else 0.5
     t = np.linspace(0.0, 4.0, 41)
     e0 = np.array(draw.delta0_m) + np.array([0.0, 0.02 * draw.crosswind_kt, 0.0])
@@ -60,20 +76,6 @@ def fake_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
         wall_s=0.0,  # fixed, so that runs.csv is byte-reproducible
         history={"t_s": t, "e_m": e, "e_dot_m_s": -e, "p_PD_N_m": p, "a_D_N_m_s2": 0 * e},
     )
-
-
-def interrupted_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
-    """fake_runner, but Ctrl-C arrives during run STOP_AT."""
-    if draw.index == STOP_AT:
-        raise KeyboardInterrupt
-    return fake_runner(draw, controller, **options)
-
-
-def killed_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
-    """fake_runner, but the worker process dies (no cleanup at all) during run STOP_AT."""
-    if draw.index == STOP_AT:
-        os._exit(7)
-    return fake_runner(draw, controller, **options)
 
 
 def _cfg(out: Path, runner: str = "fake_runner", **kw) -> CampaignConfig:  # noqa: ANN003
@@ -183,29 +185,77 @@ def test_summary_counts_bound_violations() -> None:
     assert s["std_error_m"] == 0.0 and s["success_rate"] == 1.0
 
 
-@pytest.mark.parametrize("runner", ["interrupted_runner", "killed_runner"])
-def test_interrupted_campaign_resumes_to_the_same_summary(
-    runner: str, reference: tuple[Path, dict], tmp_path: Path
+def test_a_run_that_kills_its_workers_fails_alone_and_resumes(
+    reference: tuple[Path, dict], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    import dask
+
     ref_out, ref_summary = reference
     out = tmp_path / "c"
-    expected = KeyboardInterrupt if runner == "interrupted_runner" else CampaignError
-    with pytest.raises(expected):
-        run_campaign(_cfg(out, runner, workers=1), progress=False)
+    # Dask re-runs the tasks of a dead worker elsewhere; a run that kills every worker it
+    # lands on is given up after allowed-failures (3 by default; 1 here to keep it short).
+    monkeypatch.setenv(KILL_ENV, str(STOP_AT))
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": 1}),
+        pytest.raises(CampaignError, match="runs failed .* KilledWorker"),
+    ):
+        run_campaign(_cfg(out, workers=1), progress=False)
+    monkeypatch.delenv(KILL_ENV)
     assert not (out / "summary.json").exists()
     recs = read_runs_csv(out / "runs.csv")  # complete and readable
     done = {(r["controller"], r["index"]) for r in recs}
-    assert {(c, i) for c in ("standard", "probe") for i in range(STOP_AT)} <= done
-    assert ("standard", STOP_AT) not in done
+    every = {(c, i) for c in ("standard", "probe") for i in range(5)}
+    assert done == every - {("standard", STOP_AT), ("probe", STOP_AT)}  # the others flew
     for c, i in done:  # every listed run has its history
         assert (out / "histories" / f"{c}_{i:04d}.npz").is_file()
+    failed = json.loads((out / "runs" / f"probe_{STOP_AT:04d}.json").read_text())["failed"]
+    assert "KilledWorker" in failed["error"] and failed["index"] == STOP_AT
+    with pytest.raises(ValueError, match="^runner: "):  # a changed runner is refused
+        run_campaign(_cfg(out, "failing_runner", resume=True), progress=False)
     summary = run_campaign(_cfg(out, resume=True), progress=False)
     assert _no_wall(summary) == _no_wall(ref_summary)
     assert _tree(out) == _tree(ref_out)
     assert len(json.loads((out / "manifest.json").read_text())["resumed_utc"]) == 1
 
 
-def test_resume_skips_complete_runs(reference: tuple[Path, dict], tmp_path: Path) -> None:
+def test_ctrl_c_cancels_and_leaves_finished_runs_resumable(
+    reference: tuple[Path, dict], tmp_path: Path
+) -> None:
+    """A real Ctrl-C: SIGINT to the whole process group of ``aar campaign`` (the client and
+    its local cluster's workers), as a terminal sends it, while runs are in flight."""
+    ref_out, ref_summary = reference
+    out = tmp_path / "c"
+    argv = [sys.executable, "-m", "tools.cli", "campaign", "--runs", "5", "--seed", "11",
+            "--workers", "1", "--out", str(out), "--runner", f"{HERE}:fake_runner"]  # fmt: skip
+    env = dict(os.environ, **{SLOW_ENV: "0.5"})
+    env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).parent), *sys.path])
+    proc = subprocess.Popen(argv, env=env, start_new_session=True, stderr=subprocess.PIPE,
+                            stdout=subprocess.DEVNULL, text=True)  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60.0
+        while len(list((out / "runs").glob("*.json"))) < 3 and time.monotonic() < deadline:
+            assert proc.poll() is None, proc.communicate()[1]
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=10)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "aar campaign: interrupted", err
+    assert not (out / "summary.json").exists()
+    done = {(r["controller"], r["index"]) for r in read_runs_csv(out / "runs.csv")}
+    assert 3 <= len(done) < 10
+    summary = run_campaign(_cfg(out, resume=True), progress=False)
+    assert _no_wall(summary) == _no_wall(ref_summary)
+    assert _tree(out) == _tree(ref_out)
+    assert len(json.loads((out / "manifest.json").read_text())["resumed_utc"]) == 1
+
+
+def test_resume_skips_complete_runs(
+    reference: tuple[Path, dict], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     import shutil
 
     ref_out, ref_summary = reference
@@ -213,17 +263,11 @@ def test_resume_skips_complete_runs(reference: tuple[Path, dict], tmp_path: Path
     shutil.copytree(ref_out, out)
     (out / "runs" / "probe_0004.json").unlink()  # one run lost
     (out / "histories" / "standard_0001.npz").write_bytes(b"PK")  # one history torn
-    # A runner that only works for the two damaged runs: the others must be skipped.
-    summary = run_campaign(_cfg(out, "only_damaged_runner", resume=True), progress=False)
+    # The runner now works only for the two damaged runs: the others must be skipped.
+    monkeypatch.setenv(ONLY_ENV, "probe:4,standard:1")
+    summary = run_campaign(_cfg(out, resume=True), progress=False)
     assert _no_wall(summary) == _no_wall(ref_summary)
     assert _tree(out) == _tree(ref_out)
-
-
-def only_damaged_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
-    """fake_runner for the two runs test_resume_skips_complete_runs damages; fails otherwise."""
-    if (controller, draw.index) not in {("probe", 4), ("standard", 1)}:
-        raise AssertionError(f"run {controller} #{draw.index} should have been skipped")
-    return fake_runner(draw, controller, **options)
 
 
 def failing_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
