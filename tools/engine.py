@@ -187,7 +187,7 @@ class Engine:
                 processes=True,
                 host="127.0.0.1",
                 scheduler_port=0,
-                dashboard_address=None,
+                dashboard_address="127.0.0.1:0",  # HTTP routes only (no bokeh), loopback
                 silence_logs=logging.ERROR,
             )
             self._client = Client(self._cluster)

@@ -5,6 +5,7 @@ cluster of spawned worker processes, which import this module by name)."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -251,6 +252,40 @@ def test_ctrl_c_cancels_and_leaves_finished_runs_resumable(
     assert _no_wall(summary) == _no_wall(ref_summary)
     assert _tree(out) == _tree(ref_out)
     assert len(json.loads((out / "manifest.json").read_text())["resumed_utc"]) == 1
+
+
+def test_no_process_outlives_a_killed_campaign(
+    reference: tuple[Path, dict], tmp_path: Path
+) -> None:
+    """kill -9 of ``aar campaign`` mid-campaign: its local cluster's workers (and the
+    multiprocessing resource tracker) exit within seconds; --resume completes the rest."""
+    import psutil
+
+    ref_out, ref_summary = reference
+    out = tmp_path / "c"
+    argv = [sys.executable, "-m", "tools.cli", "campaign", "--runs", "5", "--seed", "11",
+            "--workers", "2", "--out", str(out), "--runner", f"{HERE}:fake_runner"]  # fmt: skip
+    env = dict(os.environ, **{SLOW_ENV: "0.5"})
+    env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).parent), *sys.path])
+    proc = subprocess.Popen(argv, env=env, start_new_session=True, stderr=subprocess.DEVNULL,
+                            stdout=subprocess.DEVNULL)  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60.0
+        while len(list((out / "runs").glob("*.json"))) < 2 and time.monotonic() < deadline:
+            assert proc.poll() is None
+            time.sleep(0.05)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        assert len(children) >= 2  # the two workers (and a resource tracker)
+        proc.kill()
+        proc.wait(timeout=10)
+        _, alive = psutil.wait_procs(children, timeout=15)
+        assert not alive, [p.cmdline() for p in alive]
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)  # our own session only
+    summary = run_campaign(_cfg(out, resume=True), progress=False)
+    assert _no_wall(summary) == _no_wall(ref_summary)
+    assert _tree(out) == _tree(ref_out)
 
 
 def test_resume_skips_complete_runs(
