@@ -49,7 +49,6 @@ from __future__ import annotations
 
 import gc
 import json
-import os
 import signal
 import sys
 import time
@@ -60,6 +59,7 @@ from typing import Any, TextIO
 
 from fcs.core import FcsCore, FcsTelemetry
 from fcs.executive import NS_PER_S, Executive, percentile_ms
+from link.files import atomic_write_text
 from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/ICD.md)
     MAV_CMD_COMPONENT_ARM_DISARM,
     MAV_CMD_DO_SET_MODE,
@@ -557,9 +557,7 @@ class FcsService:
             stats["exit_status"] = status
             text = json.dumps(stats, allow_nan=False)
             if self.stats_path is not None:
-                tmp = self.stats_path.with_name(self.stats_path.name + ".tmp")
-                tmp.write_text(text + "\n")
-                os.replace(tmp, self.stats_path)
+                atomic_write_text(self.stats_path, text + "\n")  # O_EXCL temporary
             print(text, flush=True)
             if self._drogue_sub is not None:
                 self._drogue_sub.close()

@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import gc
 import json
-import os
 import signal
 import sys
 import time
@@ -54,6 +53,7 @@ from typing import Any, Protocol, TextIO
 
 import numpy as np
 
+from link.files import atomic_write_text
 from link.mavlink_codec import RUN_END_TEXT, ActuatorFrame, MavlinkDecoder, MavlinkEncoder
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError
@@ -432,9 +432,7 @@ class PlantServer:
             stats["exit_status"] = status
             text = json.dumps(stats, allow_nan=False)
             if self.stats_path is not None:
-                tmp = self.stats_path.with_name(self.stats_path.name + ".tmp")
-                tmp.write_text(text + "\n")
-                os.replace(tmp, self.stats_path)
+                atomic_write_text(self.stats_path, text + "\n")  # O_EXCL temporary
             print(text, flush=True)
             if self.tanker is not None:
                 time.sleep(0.05)  # let zenoh flush the docking event before closing

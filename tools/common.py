@@ -4,20 +4,14 @@ atomic file writes."""
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
-import os
 import sys
-import tempfile
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from link.files import atomic_write_bytes, atomic_write_text  # noqa: F401  (re-exported)
 from link.params import check_range
-
-_UMASK = os.umask(0)
-os.umask(_UMASK)
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -88,25 +82,3 @@ def float_list(name: str, n: int | None = None):  # noqa: ANN201
 
     parse.__name__ = name
     return parse
-
-
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file and rename: never a half file."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file normal permissions
-        os.replace(tmp, p)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-
-
-def atomic_write_text(path: str | Path, text: str) -> None:
-    atomic_write_bytes(path, text.encode())

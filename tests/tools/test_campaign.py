@@ -422,3 +422,28 @@ def test_manifest_holds_the_scenario_and_resume_refuses_a_changed_one(tmp_path: 
         run_campaign(
             _cfg(out, runs=2, options={"scenario": str(mine)}, resume=True), progress=False
         )
+
+
+def test_result_files_never_follow_a_planted_link(tmp_path: Path) -> None:
+    """Results and --stats files go through an O_EXCL temporary in the target directory:
+    a symlink planted where a fixed temporary name would be is left alone, and so is the
+    file it points to."""
+    from link.files import atomic_write_text
+
+    victim = tmp_path / "victim"
+    victim.write_text("keep me\n")
+    target = tmp_path / "stats.json"
+    for name in ("stats.json.tmp", ".stats.json.tmp"):
+        (tmp_path / name).symlink_to(victim)
+    atomic_write_text(target, '{"ok": true}\n')
+    assert target.read_text() == '{"ok": true}\n' and not target.is_symlink()
+    assert victim.read_text() == "keep me\n"
+    assert oct(target.stat().st_mode & 0o777) == oct(0o666 & ~_umask())
+    leftovers = {p.name for p in tmp_path.iterdir()} - {"victim", "stats.json"}
+    assert leftovers == {"stats.json.tmp", ".stats.json.tmp"}  # only the planted links
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
