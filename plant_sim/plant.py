@@ -8,11 +8,15 @@ loads or derivatives, only the integrator (:func:`full_rk4_steps`) advances the 
    the scenario's air (the same ISA at the tanker altitude unless overridden);
 3. wind at the helicopter's sample points (hub, fuselage reference, tail), in the body
    offsets of the airframe data: steady crosswind + Dryden frozen field + tanker wake
-   (``wind.wind_at``; the helicopter's own bow wave is not applied to itself);
+   (``wind.wind_at``; the helicopter's own bow wave is not applied to itself); the wake
+   there is evaluated once per step and extrapolated (``wind.field.wind_at_held``), the
+   turbulence at every stage;
 4. the UH-60 (``uh60.model.uh60_deriv``: controls, main rotor, tail rotor, engine,
    fuselage, empennage, rigid body);
 5. wind at the hose link midpoints and the drogue, now including the helicopter's bow wave
-   (its position, velocity, heading and rotor thrust from step 4);
+   (its position, velocity, heading and rotor thrust from step 4); the wake and bow wave
+   there are evaluated once per step and extrapolated (``wind.field.wind_at_held``), the
+   turbulence at every stage;
 6. hose and drogue (``hose.hose_deriv_after_nodes``: the kinematics of step 5 reused,
    tensions solved in the call).
 
@@ -58,7 +62,7 @@ from plant_sim.scenario import Scenario, load_scenario
 from plant_sim.uh60 import states as S
 from plant_sim.uh60.model import D_THRUST, N_DIAG, UH60Model, uh60_deriv
 from plant_sim.wind.bow_wave import N_HELI
-from plant_sim.wind.field import pack_wind, wind_at
+from plant_sim.wind.field import make_hold, pack_wind, wind_at, wind_at_held
 
 _TWO_PI = 2.0 * math.pi
 KT = 1852.0 / 3600.0
@@ -191,6 +195,8 @@ def full_deriv(
         pts_hose,
         w_hose,
         f_contact,
+        w_hold,
+        w_hold_h,
     ) = ws
     n = p_nodes.shape[0] - 1
     TK.tow_point_into(t, tp, wind_steady, tow_p, tow_v, tow_a)
@@ -201,7 +207,7 @@ def full_deriv(
             pts_h[k, i] = x[S.IX + i] + (
                 c[i, 0] * r_pts_B[k, 0] + c[i, 1] * r_pts_B[k, 1] + c[i, 2] * r_pts_B[k, 2]
             )
-    wind_at(pts_h, t, w_h, bw_off, *wind_packed)
+    wind_at_held(pts_h, t, w_h, bw_off, w_hold_h, *wind_packed)  # the wake: per step
     uh60_deriv(x, u, w_h, xdot_prev, rho, a_sound, xd_out, dg, *heli_packed)
     # helicopter as seen by the bow-wave model (plant_sim.wind.bow_wave layout)
     for i in range(3):
@@ -217,7 +223,7 @@ def full_deriv(
             pts_hose[j, i] = 0.5 * (p_nodes[j, i] + p_nodes[j + 1, i])
     for i in range(3):
         pts_hose[n, i] = p_nodes[n, i]
-    wind_at(pts_hose, t, w_hose, bw, *wind_packed)
+    wind_at_held(pts_hose, t, w_hose, bw, w_hold, *wind_packed)  # wake, bow wave: per step
     H.hose_deriv_after_nodes(
         xh,
         tow_p,
@@ -350,6 +356,7 @@ def make_workspace(n_links: int) -> tuple[np.ndarray, ...]:
         np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(N_HELI), np.zeros(N_HELI),
         np.zeros((n_links + 1, 3)), np.zeros((n_links + 1, 3)),
         np.zeros((n_links + 1, 3)), np.zeros((n_links + 1, 3)), np.zeros(3),
+        make_hold(n_links + 1), make_hold(3),
     )  # fmt: skip
 
 

@@ -1,7 +1,9 @@
 """``aar bench TARGET``: benchmarks that print figures (ratios, rates) measured in one run.
 
 Targets: ``plant`` (UH-60 open loop; ``--full`` for the whole plant), ``hose`` (hose-drogue
-alone), ``sil`` (lockstep and realtime SIL timing), ``link`` (codec and zenoh latency).
+alone), ``sil`` (lockstep and realtime SIL timing), ``link`` (codec and zenoh latency),
+``loop`` (one docking timed by part), ``campaign`` (the engine: walls and runs/s against
+worker count).
 Each lives in a module with ``register(p)`` and ``run(args)`` like any subcommand.
 """
 
@@ -10,13 +12,14 @@ from __future__ import annotations
 import argparse
 import importlib
 
-HELP = "benchmarks: plant, hose, sil, link, loop"
+HELP = "benchmarks: plant, hose, sil, link, loop, campaign"
 TARGETS = {
     "plant": ("tools.bench_plant", "UH-60 open loop at 110 kt (--full: whole plant)"),
     "hose": ("tools.bench_hose", "hose-drogue alone"),
     "sil": ("tools.bench_sil", "lockstep and realtime SIL timing"),
     "link": ("link.bench", "MAVLink codec and zenoh latency"),
     "loop": ("tools.bench_loop", "in-process closed loop of one docking, timed by part"),
+    "campaign": ("tools.bench_campaign", "campaign wall time and runs/s against worker count"),
 }
 
 

@@ -31,6 +31,8 @@ from numba import njit
 
 from plant_sim.hose import G0
 
+_INV_4PI = 1.0 / (4.0 * math.pi)
+
 
 def wake_strength(mass_kg: float, rho: float, v: float, span_m: float) -> tuple[float, float]:
     """(Gamma_0 m^2/s, b_0 m) for elliptic loading (drogue.md §5.5)."""
@@ -41,7 +43,10 @@ def wake_strength(mass_kg: float, rho: float, v: float, span_m: float) -> tuple[
 @njit(cache=True)
 def segment_sc(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, o0, o1, o2):  # noqa: ANN001, ANN201
     """(o0, o1, o2) plus the velocity induced at P by the vortex segment A->B (circulation
-    gam), as scalars (no array: the caller's loop keeps them in registers)."""
+    gam), as scalars (no array: the caller's loop keeps them in registers). The formula of
+    the module docstring with r0 . (r1/|r1| - r2/|r2|) as (r0.r1)/|r1| - (r0.r2)/|r2| and
+    gam / (4 pi) as a product: three divisions instead of eight (the same numbers to a few
+    units of the last place)."""
     r1x, r1y, r1z = px - ax, py - ay, pz - az
     r2x, r2y, r2z = px - bx, py - by, pz - bz
     r0x, r0y, r0z = bx - ax, by - ay, bz - az
@@ -54,8 +59,8 @@ def segment_sc(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, o0, o1, o2):  # noqa
     n2 = math.sqrt(r2x * r2x + r2y * r2y + r2z * r2z)
     if n1 < 1e-12 or n2 < 1e-12:
         return o0, o1, o2
-    dot = r0x * (r1x / n1 - r2x / n2) + r0y * (r1y / n1 - r2y / n2) + r0z * (r1z / n1 - r2z / n2)
-    k = gam / (4.0 * math.pi) * dot / (c2 + rc * rc * r0s)
+    dot = (r0x * r1x + r0y * r1y + r0z * r1z) / n1 - (r0x * r2x + r0y * r2y + r0z * r2z) / n2
+    k = gam * _INV_4PI * dot / (c2 + rc * rc * r0s)
     return o0 + k * cx, o1 + k * cy, o2 + k * cz
 
 
@@ -71,14 +76,14 @@ def semi_infinite_sc(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, o0, o1, o2):  
     cy = dz * r1x - dx * r1z
     cz = dx * r1y - dy * r1x
     c2 = cx * cx + cy * cy + cz * cz
-    k = gam / (4.0 * math.pi) * (1.0 + (dx * r1x + dy * r1y + dz * r1z) / n1) / (c2 + rc * rc)
+    k = gam * _INV_4PI * (1.0 + (dx * r1x + dy * r1y + dz * r1z) / n1) / (c2 + rc * rc)
     return o0 + k * cx, o1 + k * cy, o2 + k * cz
 
 
 @njit(cache=True)
 def horseshoe_sc(px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, o0, o1, o2):  # noqa: ANN001, ANN201
     """(o0, o1, o2) plus the horseshoe's velocity at P (see :func:`horseshoe_velocity`), as
-    scalars; the same operations in the same order, so the same numbers bit for bit."""
+    scalars."""
     h = 0.5 * span
     o0, o1, o2 = segment_sc(px, py, pz, 0.0, -h, 0.0, 0.0, h, 0.0, gam, rc_bound, o0, o1, o2)
     o0, o1, o2 = semi_infinite_sc(px, py, pz, 0.0, h, 0.0, dx, dy, dz, gam, rc, o0, o1, o2)

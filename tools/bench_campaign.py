@@ -1,0 +1,96 @@
+"""``aar bench campaign``: the engine's parallel speed-up and throughput on real dockings.
+
+    aar bench campaign [--runs N] [--workers 1,2] [--scenario NAME|PATH] [--seed S] [--json]
+
+Flies the same campaign (``--runs`` per controller, both controllers: 2N runs of the
+in-process closed loop, seed ``--seed``) once per worker count of ``--workers`` on the
+local Dask cluster (``tools.engine``), each into a fresh temporary directory, and prints
+per count: wall time (cluster start, worker warm-up and the files included: what a user
+waits for), throughput in runs/s, and the ratio of each wall to the first count's. It also
+checks that every count gave the same per-run results bit for bit (all fields but the
+run's own wall time, and the history files) and prints it as ``identical``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+from tools.common import int_at_least, print_json
+
+HELP = "campaign wall time and throughput against worker count"
+
+
+def _worker_counts(text: str) -> list[int]:
+    try:
+        counts = [int(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"workers: not a list of integers: {text!r}") from None
+    if not counts or min(counts) < 1:
+        raise argparse.ArgumentTypeError(f"workers: counts must be >= 1, got {text!r}")
+    return counts
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--runs", type=int_at_least("runs", 1), default=20,
+                   help="runs per controller (default 20: a 40-run campaign)")  # fmt: skip
+    p.add_argument("--workers", type=_worker_counts, default=[1, 2],
+                   help="comma-separated worker counts (default 1,2)")  # fmt: skip
+    p.add_argument("--seed", type=int_at_least("seed", 0), default=0)
+    p.add_argument("--scenario", default=None, help="plant scenario (default: paper)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _results(out: Path) -> dict[str, object]:
+    recs: dict[str, object] = {}
+    for p in sorted((out / "runs").glob("*.json")):
+        doc = json.loads(p.read_text())
+        rec = {k: v for k, v in doc["result"].items() if k != "wall_s"}
+        recs[p.stem] = (rec, doc["history"]["sha256"])
+    return recs
+
+
+def run(args: argparse.Namespace) -> int:
+    from tools.campaign import CampaignConfig, run_campaign
+
+    options: dict[str, object] = {}
+    if args.scenario is not None:
+        from plant_sim.scenario import load_scenario
+
+        load_scenario(args.scenario)  # an unknown name: one line, exit 2
+        options["scenario"] = args.scenario
+    n_runs = 2 * args.runs
+    rows = []
+    first: dict[str, object] | None = None
+    identical = True
+    with tempfile.TemporaryDirectory(prefix="aar-bench-campaign-") as tmp:
+        for k in args.workers:
+            out = Path(tmp) / f"w{k}"
+            cfg = CampaignConfig(runs=args.runs, seed=args.seed, controllers=("standard", "probe"),
+                                 out=out, workers=k, options=options, plots=False)  # fmt: skip
+            t0 = time.perf_counter()
+            run_campaign(cfg, progress=False)
+            wall = time.perf_counter() - t0
+            res = _results(out)
+            if first is None:
+                first = res
+            identical = identical and res == first and len(res) == n_runs
+            rows.append({"workers": k, "wall_s": wall, "runs_per_s": n_runs / wall})
+    for r in rows:
+        r["wall_ratio"] = r["wall_s"] / rows[0]["wall_s"]
+    out_doc = {"runs": n_runs, "seed": args.seed, "scenario": args.scenario or "paper",
+               "by_workers": rows, "identical": identical}  # fmt: skip
+    if args.json:
+        print_json(out_doc)
+    else:
+        for r in rows:
+            print(
+                f"{n_runs} runs on {r['workers']} worker(s): wall {r['wall_s']:.1f} s, "
+                f"{r['runs_per_s']:.2f} runs/s, {r['wall_ratio']:.2f}x the wall of "
+                f"{rows[0]['workers']}"
+            )
+        print(f"per-run results identical across worker counts: {identical}")
+    return 0 if identical else 1
