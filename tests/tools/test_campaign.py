@@ -381,6 +381,9 @@ def test_cli_json_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
         (["--runs", "many"], "runs"),
         (["--seed", "-1"], "seed"),
         (["--workers", "0"], "workers"),
+        (["--scheduler", "localhost"], "scheduler"),
+        (["--scheduler", "tcp://127.0.0.1:1"], "scheduler"),  # nothing listens on port 1
+        (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "workers"),
         (["--max-time-s", "-3"], "max_time_s"),
         (["--out", "FILE"], "out"),
     ],
