@@ -55,7 +55,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -538,7 +538,9 @@ def run_campaign(
         engine = Engine(workers=workers, scheduler=cfg.scheduler)
         engine.start()  # EngineError (a ParamError) before anything is written
     try:
-        desc = engine.describe() if engine is not None else {"engine": "local", "workers": 0}
+        desc: dict[str, Any] = (
+            engine.describe() if engine is not None else {"engine": "local", "workers": 0}
+        )
         out.mkdir(parents=True, exist_ok=True)
         if cfg.resume:  # temporary files of writes a killed process never finished
             for tmp in [*out.glob("runs/.*.tmp"), *out.glob("histories/.*.tmp")]:
@@ -599,7 +601,7 @@ def _fly(
     clean = False
     try:
         for key, res in engine.map(fly_one, tasks, progress=progress, desc="campaign"):
-            c, i = key  # type: ignore[misc]
+            c, i = cast(tuple[str, int], key)
             if isinstance(res, TaskFailure):
                 store_failure(out, c, i, cfg.seed, res)
                 failures.append(f"run {c} #{i} failed: {res}")

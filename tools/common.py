@@ -10,7 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from link.files import atomic_write_bytes, atomic_write_text  # noqa: F401  (re-exported)
+from link.files import atomic_write_bytes as atomic_write_bytes  # re-exported
+from link.files import atomic_write_text as atomic_write_text
 from link.params import check_range
 
 
