@@ -39,6 +39,11 @@ once; the workers write nothing, so they need no shared file system. Per-task be
   every outstanding task; what was yielded before stays the caller's;
 * a lost scheduler raises :class:`EngineError`.
 
+One engine can serve many campaigns (a sweep): ``tools.campaign.run_campaign(cfg,
+engine=eng)`` flies on ``eng`` and leaves it open, so the cluster starts once. A script
+that starts a local cluster must guard its entry point with ``if __name__ ==
+"__main__":`` (the workers are spawned processes that import the main module).
+
 Tasks are submitted in order, so with fewer workers than tasks the early ones run first.
 The progress bar (tqdm, on stderr) counts completed tasks. The local cluster's worker
 processes exit when their parent dies (Dask's nanny: each worker watches a pipe from its
