@@ -1,7 +1,7 @@
 """The one engine for parallel runs: Dask distributed, from a laptop to a cluster.
 
-Campaigns (``tools.campaign``) and sweeps fly their runs through this module; nothing else
-starts worker processes. Two ways to get workers:
+Campaigns (``tools.campaign``) and sweeps fly their runs through this module; no other
+pool of workers exists. Two ways to get workers:
 
 * ``workers=K`` (default: the cores this process may use): an in-process ``LocalCluster``
   of K worker processes, one thread each, started on loopback and closed at the end;

@@ -322,7 +322,11 @@ def test_failed_run_stops_with_one_line(tmp_path: Path, capsys: pytest.CaptureFi
         "aar campaign: error: run probe #2 failed: ValueError: trim did not converge"
     )
     done = {(r["controller"], r["index"]) for r in read_runs_csv(out / "runs.csv")}
-    assert ("standard", STOP_AT) in done and ("probe", STOP_AT) not in done
+    assert done == {(c, i) for c in ("standard", "probe") for i in range(4)} - {("probe", 2)}
+    failed = json.loads((out / "runs" / "probe_0002.json").read_text())["failed"]
+    assert failed["error"] == "ValueError: trim did not converge"
+    assert "in failing_runner" in failed["traceback"]  # the worker's own traceback
+    assert failed["traceback"].rstrip().endswith("ValueError: trim did not converge")
 
 
 def test_existing_campaign_needs_resume(reference: tuple[Path, dict]) -> None:
