@@ -9,14 +9,14 @@ loads or derivatives, only the integrator (:func:`full_rk4_steps`) advances the 
 3. wind at the helicopter's sample points (hub, fuselage reference, tail), in the body
    offsets of the airframe data: steady crosswind + Dryden frozen field + tanker wake
    (``wind.wind_at``; the helicopter's own bow wave is not applied to itself); the wake
-   there is evaluated once per step and extrapolated (``wind.field.wind_at_held``), the
-   turbulence at every stage;
+   there is evaluated every 10 ms and extrapolated in between
+   (``wind.field.wind_at_held``), the turbulence at every stage;
 4. the UH-60 (``uh60.model.uh60_deriv``: controls, main rotor, tail rotor, engine,
    fuselage, empennage, rigid body);
 5. wind at the hose link midpoints and the drogue, now including the helicopter's bow wave
    (its position, velocity, heading and rotor thrust from step 4); the wake and bow wave
-   there are evaluated once per step and extrapolated (``wind.field.wind_at_held``), the
-   turbulence at every stage;
+   there are evaluated every 10 ms and extrapolated in between
+   (``wind.field.wind_at_held``), the turbulence at every stage;
 6. hose and drogue (``hose.hose_deriv_after_nodes``: the kinematics of step 5 reused,
    tensions solved in the call).
 
@@ -207,7 +207,7 @@ def full_deriv(
             pts_h[k, i] = x[S.IX + i] + (
                 c[i, 0] * r_pts_B[k, 0] + c[i, 1] * r_pts_B[k, 1] + c[i, 2] * r_pts_B[k, 2]
             )
-    wind_at_held(pts_h, t, w_h, bw_off, w_hold_h, *wind_packed)  # the wake: per step
+    wind_at_held(pts_h, t, w_h, bw_off, w_hold_h, *wind_packed)  # the wake: every 10 ms
     uh60_deriv(x, u, w_h, xdot_prev, rho, a_sound, xd_out, dg, *heli_packed)
     # helicopter as seen by the bow-wave model (plant_sim.wind.bow_wave layout)
     for i in range(3):
@@ -223,7 +223,7 @@ def full_deriv(
             pts_hose[j, i] = 0.5 * (p_nodes[j, i] + p_nodes[j + 1, i])
     for i in range(3):
         pts_hose[n, i] = p_nodes[n, i]
-    wind_at_held(pts_hose, t, w_hose, bw, w_hold, *wind_packed)  # wake, bow wave: per step
+    wind_at_held(pts_hose, t, w_hose, bw, w_hold, *wind_packed)  # wake, bow wave: every 10 ms
     H.hose_deriv_after_nodes(
         xh,
         tow_p,
