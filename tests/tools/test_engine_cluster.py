@@ -4,7 +4,7 @@ scheduler file), started and stopped by PID here. A small campaign of the real c
 flown there equals the local engine's run for run (every result field but the run's own
 wall time, and the history files byte for byte); one worker killed (SIGKILL) mid-campaign
 costs nothing: every run comes back exactly once, with the same numbers. A worker whose
-package differs is refused, naming both versions."""
+package differs is refused, naming both versions, and so is one without the package."""
 
 from __future__ import annotations
 
@@ -41,9 +41,23 @@ def _stop(procs: list[subprocess.Popen]) -> None:
             p.wait(timeout=10)
 
 
-def _start_cluster(tmp: Path, n_workers: int, env: dict[str, str] | None = None):  # noqa: ANN202
+# A real dask worker in a Python that cannot import this package: the editable install's
+# finder and path hook dropped before the worker's command line runs (cwd: a temporary
+# directory without the sources).
+WITHOUT_PACKAGE = (
+    "import sys; "
+    "sys.meta_path[:] = [f for f in sys.meta_path if 'Editable' not in repr(f)]; "
+    "sys.path[:] = [p for p in sys.path if 'editable' not in p]; "
+    "from distributed.cli.dask_worker import main; sys.argv[0] = 'dask-worker'; main()"
+)
+
+
+def _start_cluster(  # noqa: ANN202
+    tmp: Path, n_workers: int, env: dict[str, str] | None = None, without_package: bool = False
+):
     """(address, scheduler process, worker processes): a scheduler and ``n_workers``
-    single-thread workers without nannies (the PID is the worker), on 127.0.0.1."""
+    single-thread workers without nannies (the PID is the worker), on 127.0.0.1;
+    ``without_package``: workers that cannot import this package."""
     sfile = tmp / "scheduler.json"
     log = open(tmp / "cluster.log", "ab")  # noqa: SIM115  (closed with the processes)
     procs: list[subprocess.Popen] = []
@@ -59,26 +73,11 @@ def _start_cluster(tmp: Path, n_workers: int, env: dict[str, str] | None = None)
             assert sched.poll() is None, (tmp / "cluster.log").read_text()
             time.sleep(0.1)
         address = json.loads(sfile.read_text())["address"]
+        head = [sys.executable, "-c", WITHOUT_PACKAGE] if without_package else [DASK, "worker"]
+        args = [address, "--host", "127.0.0.1", "--nthreads", "1", "--no-nanny",
+                "--no-dashboard", "--death-timeout", "30"]  # fmt: skip
         workers = [
-            subprocess.Popen(
-                [
-                    DASK,
-                    "worker",
-                    address,
-                    "--host",
-                    "127.0.0.1",
-                    "--nthreads",
-                    "1",
-                    "--no-nanny",
-                    "--no-dashboard",
-                    "--death-timeout",
-                    "30",
-                ],
-                stdout=log,
-                stderr=log,
-                cwd=tmp,
-                env=env,
-            )  # fmt: skip
+            subprocess.Popen([*head, *args], stdout=log, stderr=log, cwd=tmp, env=env)
             for _ in range(n_workers)
         ]
         procs += workers
@@ -193,6 +192,25 @@ def test_a_worker_with_other_sources_is_refused(tmp_path: Path) -> None:
         assert res.returncode == 2
         lines = res.stderr.strip().splitlines()
         assert len(lines) == 1 and "this client runs" in lines[0], res.stderr
+        assert not out.exists()
+    finally:
+        _stop([*workers, sched])
+
+
+def test_a_worker_without_the_package_is_refused(tmp_path: Path) -> None:
+    address, sched, workers = _start_cluster(tmp_path, 1, without_package=True)
+    try:
+        out = tmp_path / "c"
+        res = subprocess.run(
+            [sys.executable, "-m", "tools.cli", "campaign", "--runs", "2", "--scheduler",
+             address, "--out", str(out)],
+            capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+        assert res.returncode == 2
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1, res.stderr
+        assert lines[0].startswith("aar campaign: error: scheduler: worker tcp://127.0.0.1:")
+        assert f"runs no aar-sil installed; this client runs {fingerprint()}" in lines[0]
         assert not out.exists()
     finally:
         _stop([*workers, sched])
