@@ -327,7 +327,9 @@ class FcsState:
     attempts: int = 0
     final: bool = False  # committed: closing from the pre-contact point
     t_hold_s: float | None = None  # pre-contact hold (or post-abort station keeping) since
-    abort_stage: int = 0  # 0 none, 1 braking, 2 returning to the pre-contact point
+    abort_stage: int = 0  # breakaway: 0 none, 1 braking, 2 retreating, 3 holding (no drogue)
+    retreat_N_m: Vec3 = _ZERO3  # where a breakaway retreats to (the standoff or pre-contact)
+    aborted: bool = False  # the breakaway was the terminal guidance's abort (re-attempt)
     kf: KfState | None = None  # drogue estimate (predictive law)
     dob: DobState = DOB_ZERO  # disturbance observer (predictive law)
 
@@ -370,6 +372,8 @@ def _advance(
         final=st.final,
         t_hold_s=st.t_hold_s,
         abort_stage=st.abort_stage,
+        retreat_N_m=st.retreat_N_m,
+        aborted=st.aborted,
         kf=kf,
         dob=dob,
     )
@@ -493,6 +497,13 @@ class FcsCore:
         )  # fmt: skip
         dr = None if drogue_last is None else _Drogue(dp, dv, age)
         drogue_ok = dr is not None and age <= kc.drogue_timeout_s
+        # a lost drogue, dead-reckoned at its last velocity: what a breakaway backs off from
+        dr_dead = None
+        if drogue_last is not None and not drogue_ok:
+            p0, v0 = drogue_last.p_N_m, drogue_last.v_N_m_s
+            dr_dead = _Drogue(
+                (p0[0] + v0[0] * age, p0[1] + v0[1] * age, p0[2] + v0[2] * age), _t3(v0), age
+            )
         kf = st.kf
         a_D_est = _ZERO3
         if kc.predictive and drogue_last is not None:
@@ -506,8 +517,11 @@ class FcsCore:
 
         # ---- modes
         st, last_c = self._modes(
-            st, t_s, (phi, theta, psi), p_P, v_P, dr if drogue_ok else None, a_D_est
+            st, t_s, (phi, theta, psi), p_P, v_P, dr if drogue_ok else None, a_D_est, dr_dead
         )
+        if not drogue_ok and st.phase == RefuelPhase.BREAKAWAY and dr_dead is not None:
+            dr, drogue_ok = dr_dead, True  # the back-off flies on the dead-reckoned drogue
+            a_D_est = _ZERO3
 
         # ---- trim-attitude estimate for eq. 2
         theta_bar, phi_bar = self._trim_estimate(
@@ -557,6 +571,11 @@ class FcsCore:
                     c_ddot[2] + f2 * a_D_est[2] + kc.pitch_ff * kc.xbar[0] * a_pitch,
                 )
                 kp, kd = kc.pkp, kc.pkd
+                fg = prm.predictive.final_gain
+                if fg != 1.0 and -(p_P[0] - dp0) < prm.predictive.final_gain_m:
+                    # the last metres: the offset then is the miss (lateral and vertical)
+                    kp = (kp[0], fg * kp[1], kp[2])
+                    kd = (kd[0], math.sqrt(fg) * kd[1], kd[2])
             if kc.probe_law:
                 e, e_dot = e_probe, e_probe_dot
             else:
@@ -590,9 +609,14 @@ class FcsCore:
                 a_lat = -oc.a_c_N_m_s2[0] * sr + oc.a_c_N_m_s2[1] * cr
                 v_g = max(math.hypot(float(own.v_N_m_s[0]), float(own.v_N_m_s[1])), 10.0)
                 dpsi = (psi_r - psi + math.pi) % (2.0 * math.pi) - math.pi
-                oc = replace(
-                    oc, psidot_c_rad_s=kc.turn_coord * a_lat / v_g + kc.k_psi * dpsi
-                )
+                r_yaw = kc.turn_coord * a_lat / v_g + kc.k_psi * dpsi
+                ky = prm.predictive.yaw_steer_1_s
+                if ky > 0.0 and -(p_P[0] - dp0) < prm.predictive.final_gain_m:
+                    # the last metres: steer the probe tip with the nose (a yaw of e / xbar_x
+                    # moves the tip by e, through the yaw loop's faster response)
+                    e_lat = -e[0] * sr + e[1] * cr
+                    r_yaw += ky * e_lat / kc.xbar[0]
+                oc = replace(oc, psidot_c_rad_s=r_yaw)
         else:
             zdd = min(max(-kc.kd_z * float(own.v_N_m_s[2]), -kc.max_zddot), kc.max_zddot)
             oc = OuterCommand(phi_bar, theta_bar, zdd, 0.0, (0.0, 0.0, zdd))
@@ -737,6 +761,7 @@ class FcsCore:
         v_P: Vec3,
         dr: _Drogue | None,
         a_D: Vec3 = _ZERO3,
+        dr_dead: _Drogue | None = None,
     ) -> tuple[FcsState, Vec3 | None]:
         """The mode logic; returns the new state and the probe-drogue offset measured now
         (the next step's ``last_c_PD_N_m``, stored by the caller). ``a_D``: the drogue's
@@ -791,11 +816,17 @@ class FcsCore:
             st = self._terminal(st, t_s, measured_c, (v_P[0] - dr.v[0], v_P[1] - dr.v[1],
                                 v_P[2] - dr.v[2]), a_D)  # fmt: skip
 
-        # stale or missing drogue telemetry while tracking: break away
+        # stale or missing drogue telemetry while tracking: break away, backing off from the
+        # drogue dead-reckoned at its last velocity (own state only from here on)
         if dr is None and st.phase in (
             RefuelPhase.STATION_KEEP, RefuelPhase.APPROACH, RefuelPhase.CONTACT
         ):  # fmt: skip
-            st = replace(st, phase=RefuelPhase.BREAKAWAY, segment=None)
+            if dr_dead is not None:
+                mc = (p_P[0] - dr_dead.p[0], p_P[1] - dr_dead.p[1], p_P[2] - dr_dead.p[2])
+                mcd = (v_P[0] - dr_dead.v[0], v_P[1] - dr_dead.v[1], v_P[2] - dr_dead.v[2])
+                st = self._start_backoff(st, t_s, mc, mcd)
+            else:
+                st = replace(st, phase=RefuelPhase.BREAKAWAY, segment=None)
 
         if st.phase == RefuelPhase.APPROACH and measured_c is not None and measured_c[0] >= 0.0:
             # the docking instant lies between the last step and this one: interpolate the
@@ -819,25 +850,26 @@ class FcsCore:
                 c_dot = (v_P[0] - dr.v[0], v_P[1] - dr.v[1], v_P[2] - dr.v[2])
                 st = self._start_backoff(st, t_s, measured_c, c_dot)
             seg = st.segment
-            if isinstance(seg, BackoffSegment) and seg.done(t_s):
-                if st.abort_stage == 1:  # stopped: back to the pre-contact point
+            if st.abort_stage == 3 and dr is not None:  # the drogue is back: station keeping
+                st = replace(st, phase=RefuelPhase.STATION_KEEP, abort_stage=0)
+            elif isinstance(seg, BackoffSegment) and seg.done(t_s):
+                if st.abort_stage == 1:  # stopped: back to the standoff (or pre-contact) point
                     c, cd, cdd = seg.at_tuple(t_s)
-                    c_pre = self._precontact()
-                    T = backoff_duration_s(float(c[0]), c_pre[0], prm.predictive.final_rate_m_s)
+                    r = st.retreat_N_m
+                    T = backoff_duration_s(float(c[0]), r[0], prm.planner.closure_rate_m_s)
                     st = replace(
-                        st, segment=BackoffSegment(t_s, c, cd, cdd, c_pre, T), abort_stage=2
+                        st, segment=BackoffSegment(t_s, c, cd, cdd, r, T), abort_stage=2
                     )
-                elif st.abort_stage == 2:
+                elif dr is None:  # retreated without a drogue: hold there on own state
+                    st = replace(st, segment=HoldSegment(st.retreat_N_m), abort_stage=3)
+                else:
                     st = replace(
                         st,
                         phase=RefuelPhase.STATION_KEEP,
-                        segment=HoldSegment(self._precontact()),
+                        segment=HoldSegment(st.retreat_N_m if st.abort_stage else st.c_hold_N_m),
                         abort_stage=0,
-                        t_hold_s=t_s,
-                    )
-                else:
-                    st = replace(
-                        st, phase=RefuelPhase.STATION_KEEP, segment=HoldSegment(st.c_hold_N_m)
+                        t_hold_s=t_s if st.aborted else None,
+                        aborted=False,
                     )
         return st, last_c
 
@@ -909,6 +941,8 @@ class FcsCore:
                     t_s, (c[0], cp[1], cp[2]), (v, cpd[1], cpd[2]), _ZERO3, c_stop, Tb
                 ),
                 abort_stage=1,
+                retreat_N_m=self._precontact(),
+                aborted=True,
                 final=False,
             )
         return st
@@ -946,10 +980,33 @@ class FcsCore:
         measured_c: Vec3 | None,
         measured_c_dot: Vec3 | None,
     ) -> FcsState:
+        """A breakaway that separates: first stop the closure where the probe is (measured
+        along track, the plan across it) with a min-jerk brake of peak ``brake_m_s2``, then
+        retreat to the standoff (``c_hold``) and hold there (``_modes``); without any
+        measurement, the old min-jerk back-off from the plan."""
+        if measured_c is not None and measured_c_dot is not None:
+            v = max(measured_c_dot[0], 0.0)
+            if st.segment is not None:
+                cp, cpd, _cpdd = st.segment.at_tuple(t_s)
+            else:
+                cp, cpd = measured_c, measured_c_dot
+            Tb = brake_time_s(v, self.params.predictive.brake_m_s2)
+            c0 = (measured_c[0], cp[1], cp[2])
+            seg = BackoffSegment(
+                t_s, _t3(c0), (v, cpd[1], cpd[2]), _ZERO3,
+                (c0[0] + 0.5 * v * Tb, cp[1], cp[2]), Tb,
+            )  # fmt: skip
+            return replace(
+                st,
+                phase=RefuelPhase.BREAKAWAY,
+                segment=seg,
+                abort_stage=1,
+                retreat_N_m=st.c_hold_N_m,
+                aborted=False,
+                final=False,
+            )
         if st.segment is not None:
             c, cd, cdd = st.segment.at_tuple(t_s)
-        elif measured_c is not None and measured_c_dot is not None:
-            c, cd, cdd = measured_c, measured_c_dot, _ZERO3
         else:
             return replace(st, phase=RefuelPhase.BREAKAWAY, segment=None)
         T = backoff_duration_s(float(c[0]), st.c_hold_N_m[0], self.params.planner.closure_rate_m_s)

@@ -290,6 +290,18 @@ class PredictiveParams:
         default=1.5,
         metadata=_p("PR_FINAL_RATE", "m/s", 0.5, 2.6, "closure rate from pre-contact"),
     )
+    final_gain: float = field(
+        default=1.0,
+        metadata=_p("PR_FIN_GAIN", "", 0.2, 5.0, "lateral K_P factor in the last metres"),
+    )
+    final_gain_m: float = field(
+        default=1.5,
+        metadata=_p("PR_FIN_GAIN_M", "m", 0.0, 10.0, "distance to the plane of the last metres"),
+    )
+    yaw_steer_1_s: float = field(
+        default=0.0,
+        metadata=_p("PR_YAW_STEER", "1/s", 0.0, 10.0, "probe steering by yaw in the last metres"),
+    )
     commit_m: float = field(
         default=0.0,
         metadata=_p("PR_COMMIT_M", "m", 0.0, 1.0, "pre-contact offset to commit (0: no hold)"),

@@ -163,6 +163,8 @@ def test_advance_carries_every_field() -> None:
         final=True,
         t_hold_s=3.0,
         abort_stage=1,
+        retreat_N_m=(-2.0, 0.1, 0.2),
+        aborted=True,
         kf=(5, (1.0,) * 9),
         dob=(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9),
     )
