@@ -87,6 +87,7 @@ ABORT_T_GO_S = 0.6
 ABORT_WINDOW_M = 0.5
 # the shortest pre-contact hold before a commit, and the closure ramp of the final run-in (s)
 COMMIT_MIN_HOLD_S = 0.5
+TURN_COORD_MAX_RAD = math.radians(4.0)
 COMMIT_RAMP_S = 0.5
 
 
@@ -609,7 +610,13 @@ class FcsCore:
                 a_lat = -oc.a_c_N_m_s2[0] * sr + oc.a_c_N_m_s2[1] * cr
                 v_g = max(math.hypot(float(own.v_N_m_s[0]), float(own.v_N_m_s[1])), 10.0)
                 dpsi = (psi_r - psi + math.pi) % (2.0 * math.pi) - math.pi
-                r_yaw = kc.turn_coord * a_lat / v_g + kc.k_psi * dpsi
+                r_tc = kc.turn_coord * a_lat / v_g
+                if r_tc * dpsi < 0.0:
+                    # the turn may take the nose at most TURN_COORD_MAX_RAD off the planned
+                    # heading: beyond, the sideslip's drag and side force cost the power the
+                    # vertical channel needs (measured: 14 deg off, a 15 m sink)
+                    r_tc *= max(0.0, 1.0 - abs(dpsi) / TURN_COORD_MAX_RAD)
+                r_yaw = r_tc + kc.k_psi * dpsi
                 ky = prm.predictive.yaw_steer_1_s
                 if ky > 0.0 and -(p_P[0] - dp0) < prm.predictive.final_gain_m:
                     # the last metres: steer the probe tip with the nose (a yaw of e / xbar_x
