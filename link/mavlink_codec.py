@@ -753,13 +753,32 @@ class DecoderCounts:
     unhandled: int
     unpaired: int
     seq_lost: int
+    oversize: int = 0
+    overload: int = 0
 
     @property
     def dropped(self) -> int:
-        return self.bad_crc + self.truncated + self.malformed + self.unknown_id + self.unpaired
+        return (
+            self.bad_crc
+            + self.truncated
+            + self.malformed
+            + self.unknown_id
+            + self.unpaired
+            + self.oversize
+            + self.overload
+        )
 
 
 _FAST_CLASSES: dict[int, Any] = {cls.id: cls for cls in (_ODO, _DFA, _HAC)}
+
+#: a datagram is abandoned (the rest of it counted as garbage, ``overload``) after this many
+#: rejected frame starts: each costs at most one frame's CRC (<= 280 bytes), so the work per
+#: datagram is bounded whatever its content. A 64 KB datagram of 0xFE had cost ~210-330 ms
+#: (65,000 rejected starts); a real datagram of ours has none.
+MAX_REJECTS_PER_DATAGRAM = 16
+#: the largest datagram decoded by default (bigger ones are counted ``oversize`` and dropped
+#: unread): the largest of ours is the 10 Hz ground-station set, ~400 bytes
+MAX_DATAGRAM_BYTES = 4096
 
 
 class MavlinkDecoder:
@@ -783,7 +802,12 @@ class MavlinkDecoder:
         self,
         origin_N_m: Sequence[float] = (0.0, 0.0, 0.0),
         on_frame: Callable[[bytes], None] | None = None,
+        *,
+        max_datagram_bytes: int = MAX_DATAGRAM_BYTES,
+        max_rejects: int = MAX_REJECTS_PER_DATAGRAM,
     ) -> None:
+        self.max_datagram_bytes = max_datagram_bytes
+        self.max_rejects = max_rejects
         self._origin = (float(origin_N_m[0]), float(origin_N_m[1]), float(origin_N_m[2]))
         self._mav = mavlink.MAVLink(None)
         self._buf = bytearray()
@@ -819,7 +843,13 @@ class MavlinkDecoder:
         return self._run(data, final=False)
 
     def feed_datagram(self, data: bytes) -> list[Decoded]:
-        """Decode one self-contained datagram (an incomplete frame in it is dropped)."""
+        """Decode one self-contained datagram (an incomplete frame in it is dropped). Work is
+        bounded: a datagram over ``max_datagram_bytes`` is counted ``oversize`` and not read;
+        after ``max_rejects`` rejected frame starts the rest is abandoned (``overload``)."""
+        if len(data) > self.max_datagram_bytes:
+            self._c["bytes_in"] += len(data)
+            self._c["oversize"] += 1
+            return []
         return self._run(data, final=True)
 
     def flush(self) -> list[Decoded]:
@@ -833,7 +863,13 @@ class MavlinkDecoder:
         buf.extend(data)
         out: list[Decoded] = []
         i, n = 0, len(buf)
+        rejects = 0
         while i < n:
+            if final and rejects >= self.max_rejects:
+                c["overload"] += 1
+                c["garbage_bytes"] += n - i
+                i = n
+                break
             b = buf[i]
             if b != _V2 and b != _V1:
                 j2, j1 = buf.find(_V2, i), buf.find(_V1, i)
@@ -849,10 +885,15 @@ class MavlinkDecoder:
                 if not final:
                     break
                 c["truncated"] += 1
+                rejects += 1
                 i += 1
                 continue
             rec_ok = self._frame(buf[i : i + total], out)
-            i += total if rec_ok else 1
+            if rec_ok:
+                i += total
+            else:
+                rejects += 1
+                i += 1
         del buf[:i]
         if final:
             buf.clear()

@@ -120,6 +120,16 @@ class ZenohSettings:
         default=1, metadata=spec("", 1, 65535, "payload schema version (zenoh_link)")
     )
     express: bool = field(default=True, metadata=spec("", doc="zenoh express (no batching)"))
+    gossip: bool = field(
+        default=False,
+        metadata=spec("", doc="gossip scouting (off: a peer never connects to one it was told of)"),
+    )
+    credentials_file: str = field(
+        default="",
+        metadata=spec(
+            "", doc="file of 'user:password' lines: zenoh usrpwd authentication ('' = off)"
+        ),
+    )
 
 
 @dataclass(frozen=True)
@@ -199,6 +209,10 @@ def validate(s: LinkSettings) -> LinkSettings:
         raise ParamError("zenoh.mode", f"{z.mode!r}: only 'peer' is supported (no router)")
     check_endpoint("zenoh.tanker_listen", z.tanker_listen)
     check_endpoint("zenoh.fcs_connect", z.fcs_connect)
+    if z.credentials_file:
+        from link.zenoh_link import read_credentials  # zenoh is imported only when used
+
+        read_credentials(z.credentials_file)
     check_key_expr("zenoh.drogue_key", z.drogue_key)
     check_key_expr("zenoh.event_key", z.event_key)
     if z.drogue_key == z.event_key:

@@ -134,9 +134,40 @@ def decode_event(data: bytes, version: int = 1) -> tuple[DockingEvent, int]:
 # --------------------------------------------------------------------------- sessions
 
 
+def read_credentials(path: str) -> list[tuple[str, str]]:
+    """``user:password`` lines of a credentials file (zenoh's usrpwd dictionary format);
+    ParamError naming ``zenoh.credentials_file`` if it cannot be read, has no valid line, or
+    is readable by other users (it holds a secret)."""
+    where = "zenoh.credentials_file"
+    try:
+        st = os.stat(path)
+        if st.st_mode & 0o077:
+            raise ParamError(where, f"{path}: readable by other users (chmod 600)")
+        with open(path, encoding="utf-8") as f:
+            lines = [ln.strip() for ln in f.read(65536).splitlines()]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParamError(where, f"{path}: {exc.__class__.__name__}") from None
+    pairs = []
+    for ln in lines:
+        if not ln or ln.startswith("#"):
+            continue
+        user, sep, pw = ln.partition(":")
+        if not sep or not user or not pw:
+            raise ParamError(where, f"{path}: a line is not user:password")
+        pairs.append((user, pw))
+    if not pairs:
+        raise ParamError(where, f"{path}: no user:password line")
+    return pairs
+
+
 def zenoh_config(settings: ZenohSettings, role: Literal["listen", "connect"]) -> zenoh.Config:
-    """Session config: peer mode, multicast scouting as set (off by default), and only the
-    explicit endpoint of ``role`` (the default config would listen on every interface)."""
+    """Session config: peer mode, multicast scouting as set (off by default), gossip as set
+    (off by default: the session connects only to its configured endpoint, never to a peer
+    another one told it of), only the explicit endpoint of ``role`` (the default config would
+    listen on every interface), and zenoh usrpwd authentication when
+    ``credentials_file`` is set (own user and password = its first line; peers accepted =
+    all its lines). With authentication on, a peer without the credentials can neither
+    connect to the tanker nor stand in for it at the FCS's endpoint (tests/link)."""
     if settings.mode != "peer":
         raise ParamError("zenoh.mode", "only 'peer' is supported")
     if settings.schema_version not in SUPPORTED_VERSIONS:
@@ -147,6 +178,14 @@ def zenoh_config(settings: ZenohSettings, role: Literal["listen", "connect"]) ->
     c = zenoh.Config()
     c.insert_json5("mode", json.dumps(settings.mode))
     c.insert_json5("scouting/multicast/enabled", json.dumps(settings.multicast_scouting))
+    c.insert_json5("scouting/gossip/enabled", json.dumps(settings.gossip))
+    if settings.credentials_file:
+        user, pw = read_credentials(settings.credentials_file)[0]
+        c.insert_json5("transport/auth/usrpwd/user", json.dumps(user))
+        c.insert_json5("transport/auth/usrpwd/password", json.dumps(pw))
+        c.insert_json5(
+            "transport/auth/usrpwd/dictionary_file", json.dumps(settings.credentials_file)
+        )
     listen = [settings.tanker_listen] if role == "listen" else []
     connect = [settings.fcs_connect] if role == "connect" else []
     c.insert_json5("listen/endpoints", json.dumps(listen))

@@ -143,3 +143,55 @@ def test_unhandled_messages_and_sequence_gaps_are_counted_and_logged():
     out = d.feed_datagram(a + b)
     assert [type(r) for r in out] == [mc.StatusText]
     assert d.counts.unhandled == 1 and d.counts.seq_lost == 1 and raw == [a, b]
+
+
+# ----------------------------------------------------------------- bounded work (issue 13)
+
+
+def test_oversize_datagram_is_dropped_unread():
+    d = mc.MavlinkDecoder()
+    assert d.feed_datagram(b"\xfe" * 65507) == []
+    c = d.counts
+    assert c.oversize == 1 and c.bad_crc == 0 and c.dropped == 1
+
+
+def test_datagram_of_frame_starts_is_abandoned_after_the_reject_cap():
+    # 4 KB of 0xFE: every byte a MAVLink 1 start whose CRC fails; without the cap each of the
+    # ~3,800 starts cost a CRC of 262 bytes (a 64 KB datagram: ~210-330 ms here)
+    d = mc.MavlinkDecoder()
+    d.feed_datagram(b"\xfe" * mc.MAX_DATAGRAM_BYTES)
+    c = d.counts
+    assert c.overload == 1
+    assert c.bad_crc + c.truncated == mc.MAX_REJECTS_PER_DATAGRAM
+
+
+def test_reject_cap_still_finds_a_good_frame_behind_a_few_bad_starts():
+    good = _good_frames(1)[0]
+    d = mc.MavlinkDecoder()
+    out = d.feed_datagram(b"\xfd\x09" * (mc.MAX_REJECTS_PER_DATAGRAM - 1) + good)
+    assert [r.cmd.step for r in out if isinstance(r, mc.ActuatorFrame)] == [0]
+
+
+def test_worst_case_datagrams_cost_a_bounded_time():
+    import time
+
+    rng = np.random.default_rng(13)
+    n = mc.MAX_DATAGRAM_BYTES
+    worst = [
+        b"\xfe" * 65507,
+        b"\xfe" * n,
+        b"\xfd" * n,
+        b"\xfd\x01" * (n // 2),
+        rng.integers(0, 256, n, dtype=np.uint8).tobytes(),
+    ]
+    d = mc.MavlinkDecoder()
+    for data in worst:
+        t = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            d.feed_datagram(data)
+            t.append(time.perf_counter() - t0)
+        # measured: median <= 0.05 ms, max 0.4 ms (first call); 2 ms is a fifth of a 100 Hz
+        # period, far above a loaded CI machine's noise on the median and far below the
+        # ~210 ms one 64 KB datagram cost before the caps
+        assert sorted(t)[2] < 2e-3, (data[:4], t)

@@ -1,9 +1,9 @@
 """Realtime SIL: both processes paced by deadline loops; timing against issue 5's bands
 (from mavlink_zenoh.md section 2.5: rate within 0.5 %, period jitter p99 < 1 ms, HIL latency
 p99 < 2 ms -- loosened to 3 ms, see LATENCY_P99_MS --, drogue age p99 < 5 ms), then the
-same flight with garbage and malformed MAVLink at every UDP endpoint and malformed /
-wrong-version zenoh samples on the drogue key: all counted and dropped while the loops keep
-their rate."""
+same flight with garbage and malformed MAVLink at every UDP endpoint (all counted and
+dropped while the loops keep their rate) and a rogue zenoh peer joining the tanker with
+malformed / wrong-version samples on the drogue key (none reaches the FCS: gossip is off)."""
 
 from __future__ import annotations
 
@@ -75,10 +75,11 @@ def test_realtime_timing(tmp_path, ports) -> None:
 
 
 def _injector_session(z):  # noqa: ANN001, ANN202
-    """A third zenoh peer that listens on its own free port and connects to the tanker: the
-    FCS (which only connects to the tanker) learns of it by gossip and connects to it, so
-    its samples reach the FCS directly (peers do not forward each other's samples). The
-    link's publisher only sends valid payloads, hence a raw session here."""
+    """A third zenoh peer that listens on its own free port and connects to the tanker. With
+    gossip on, the FCS (which only connects to the tanker) had learnt of it and connected to
+    it, so its samples reached the FCS directly (peers do not forward each other's samples);
+    with gossip off (issue 13) it never does. The link's publisher only sends valid
+    payloads, hence a raw session here."""
     import dataclasses
     import json
     import socket
@@ -161,7 +162,8 @@ def test_realtime_drops_malformed_input_and_keeps_its_rate(tmp_path, ports) -> N
         assert dec["bad_crc"] > 0
         assert dec["truncated"] + dec["malformed"] > 0
     z = fs["zenoh"]
-    assert z["malformed"] > 0 and z["wrong_version"] > 0
+    # the rogue peer's samples never reach the FCS (they did, by gossip, before issue 13)
+    assert z["malformed"] == 0 and z["wrong_version"] == 0
     # every valid drogue sample is the tanker's (50 Hz over the run), none of ours got in
     assert z["valid"] <= ps["steps"] // 2 + 2
     _check_rate(sil)
