@@ -60,6 +60,7 @@ from typing import Any, TextIO
 
 from fcs.core import FcsCore, FcsTelemetry
 from fcs.executive import NS_PER_S, Executive, percentile_ms
+from link.hil_auth import HilEndpoint, load_hil_secret
 from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/ICD.md)
     MAV_CMD_COMPONENT_ARM_DISARM,
     MAV_CMD_DO_SET_MODE,
@@ -133,6 +134,7 @@ class FcsService:
         realtime_spin_ms: float | None = None,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
+        hil_secret: bytes | None | str = "settings",
     ) -> None:
         if mode not in MODES:
             raise ParamError("--mode", f"{mode!r} is not one of {', '.join(MODES)}")
@@ -156,7 +158,13 @@ class FcsService:
         rt_spin = REALTIME_SPIN_MS if realtime_spin_ms is None else realtime_spin_ms
         self.rt_spin_s = rt_spin * 1e-3 if mode == "realtime" and spin_allowed() else 0.0
 
-        self.hil = UdpEndpoint(m.host, m.fcs_port, remote=m.plant_addr)
+        secret = load_hil_secret(m, log=log) if isinstance(hil_secret, str) else hil_secret
+        self.hil = HilEndpoint(  # signed, source- and id-checked (link.hil_auth)
+            UdpEndpoint(m.host, m.fcs_port, remote=m.plant_addr),
+            secret,
+            m.plant_addr,
+            (m.plant_system_id, m.plant_component_id),
+        )
         self.gcs = UdpEndpoint(m.host, m.fcs_gcs_bind_port, remote=m.gcs_addr)
         self.enc = MavlinkEncoder(m.fcs_system_id, m.fcs_component_id)
         self.hil_dec = MavlinkDecoder(m.ownship.origin_N_m)
@@ -600,6 +608,7 @@ class FcsService:
             "relocks": self.relocks,
             "drogue_timeouts": self.drogue_timeouts,
             "hil_decoder": asdict(self.hil_dec.counts),
+            "hil_auth": asdict(self.hil.counts),
             "gcs_decoder": asdict(self.gcs_dec.counts),
             "zenoh": asdict(zc) if zc is not None else None,
             "phase": tel.phase.name if tel is not None else None,

@@ -75,6 +75,14 @@ class MavlinkSettings:
     link_loss_timeout_s: float = field(
         default=0.5, metadata=spec("s", 0.01, 1.0, "silence after which a link is lost")
     )
+    hil_signing: bool = field(
+        default=True,
+        metadata=spec("", doc="MAVLink 2 signing of the HIL link (link.hil_auth); off = unsigned"),
+    )
+    hil_key_file: str = field(
+        default="",
+        metadata=spec("", doc="HIL signing key file (0600); $AAR_HIL_KEY_FILE takes precedence"),
+    )
     geo: GeoReference = field(default_factory=GeoReference)
     ownship: OwnShipWire = field(default_factory=OwnShipWire)
 

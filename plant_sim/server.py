@@ -54,6 +54,7 @@ from typing import Any, Protocol, TextIO
 
 import numpy as np
 
+from link.hil_auth import HilEndpoint, load_hil_secret
 from link.mavlink_codec import RUN_END_TEXT, ActuatorFrame, MavlinkDecoder, MavlinkEncoder
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError
@@ -120,6 +121,7 @@ class PlantServer:
         realtime_spin_ms: float | None = None,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
+        hil_secret: bytes | None | str = "settings",
     ) -> None:
         if mode not in MODES:
             raise ParamError("--mode", f"{mode!r} is not one of {', '.join(MODES)}")
@@ -140,7 +142,13 @@ class PlantServer:
         ratio(r.fcs_hz, r.drogue_hz)
         self.period_ns = period_us(r.fcs_hz) * 1000
         self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)
-        self.hil = UdpEndpoint(m.host, m.plant_port, remote=m.fcs_addr)
+        secret = load_hil_secret(m, log=log) if isinstance(hil_secret, str) else hil_secret
+        self.hil = HilEndpoint(  # signed, source- and id-checked (link.hil_auth)
+            UdpEndpoint(m.host, m.plant_port, remote=m.fcs_addr),
+            secret,
+            m.fcs_addr,
+            (m.fcs_system_id, m.fcs_component_id),
+        )
         self.enc = MavlinkEncoder(m.plant_system_id, m.plant_component_id)
         self.dec = MavlinkDecoder()
         self.origin = m.ownship.origin_N_m
@@ -504,5 +512,6 @@ class PlantServer:
             "stale_frames": self.stale_frames,
             "late_frames": self.late_frames,
             "hil_decoder": asdict(self.dec.counts),
+            "hil_auth": asdict(self.hil.counts),
             "exit_reason": self.exit_reason,
         }

@@ -22,6 +22,7 @@ step rate the machine achieved and the jitter is about the mean period.
 from __future__ import annotations
 
 import argparse
+import shutil
 import struct
 import sys
 import tempfile
@@ -31,12 +32,14 @@ from typing import Any
 
 from tools.common import int_at_least, print_json
 from tools.sil_launch import (
+    HIL_KEY_ENV,
     Child,
     aar_argv,
     add_settings_args,
     check_cpu,
     free_ports_overrides,
     load_link_settings,
+    new_hil_key,
     parse_overrides,
     read_json,
 )
@@ -230,8 +233,12 @@ def fly(
         ) from None
     bar = None
     t_start = time.monotonic()
+    # a new HIL signing key for this run, in a private directory; both processes get its
+    # path in their environment (never on the command line: link.hil_auth)
+    key_path, key_dir = new_hil_key()
+    key_env = {HIL_KEY_ENV: key_path}
     try:
-        fcs.start(cpus=cpus)
+        fcs.start(env=key_env, cpus=cpus)
         t_end = time.monotonic() + ready_timeout_s
         while tap.heartbeats == 0:
             if fcs.poll() is not None:
@@ -244,7 +251,7 @@ def fly(
                     f"within {ready_timeout_s:g} s"
                 )
             tap.poll(0.05)
-        plant.start(cpus=cpus)
+        plant.start(env=key_env, cpus=cpus)
         if progress:
             from tqdm import tqdm
 
@@ -266,6 +273,7 @@ def fly(
             bar.close()
         plant_rc = plant.stop(5.0)
         fcs_rc = fcs.stop(5.0)
+        shutil.rmtree(key_dir, ignore_errors=True)
         tap.poll(0.0)
         tap.close()
     total_wall = time.monotonic() - t_start

@@ -7,12 +7,15 @@ Nothing here speaks MAVLink or zenoh; the links live in ``link``.
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,6 +42,34 @@ def free_ports_overrides() -> list[str]:
         f'zenoh.tanker_listen="tcp/127.0.0.1:{zport}"',
         f'zenoh.fcs_connect="tcp/127.0.0.1:{zport}"',
     ]
+
+
+#: environment variable naming the HIL signing key file (link.hil_auth.KEY_FILE_ENV; not
+#: imported here so that this module needs no link import)
+HIL_KEY_ENV = "AAR_HIL_KEY_FILE"
+_session_key: str | None = None
+
+
+def new_hil_key() -> tuple[str, Path]:
+    """A new HIL signing key file (random passphrase, mode 0600) in a new private directory
+    (mode 0700); returns (key file path, directory). The caller removes the directory."""
+    from link.signing import write_key_file
+
+    d = Path(tempfile.mkdtemp(prefix="aar-key-"))
+    path = d / "hil.key"
+    write_key_file(path)
+    return str(path), d
+
+
+def session_hil_key() -> str:
+    """The key file every child of this launching process gets unless told otherwise
+    (``Child.start``): made once, removed at exit. ``aar sil`` makes one per run instead."""
+    global _session_key
+    if _session_key is None:
+        path, d = new_hil_key()
+        atexit.register(shutil.rmtree, d, True)
+        _session_key = path
+    return _session_key
 
 
 def aar_argv(*args: str) -> list[str]:
@@ -76,6 +107,8 @@ class Child:
         full_env.setdefault("PYTHONUNBUFFERED", "1")
         if env:
             full_env.update(env)
+        if not full_env.get(HIL_KEY_ENV):  # a plant and an FCS started here share a key
+            full_env[HIL_KEY_ENV] = session_hil_key()
         old_cpus = None
         if cpus is not None:
             old_cpus = os.sched_getaffinity(0)

@@ -117,10 +117,13 @@ def test_lockstep_docking_error_equals_in_process(tmp_path, ports) -> None:
     ref = fly_docking(draw_run(SEED, 0), "probe", record=False)
     ps = sil["plant_stats"]
     assert ps["judged"], ps["exit_reason"]
-    # the stale frames were seen and dropped, never stepped on
-    assert blind[0] > 0 and passed and ps["stale_frames"] > 0
-    assert ps["hil_decoder"]["garbage_bytes"] > 0
-    assert sil["fcs_stats"]["hil_decoder"]["garbage_bytes"] > 0
+    # the stale frames and the garbage were dropped before decoding, never stepped on: they
+    # come from neither process's HIL endpoint and are not signed (link.hil_auth)
+    assert blind[0] > 0 and passed
+    assert ps["hil_auth"]["foreign_source"] > 0 and ps["stale_frames"] == 0
+    assert sil["fcs_stats"]["hil_auth"]["foreign_source"] > 0
+    assert ps["hil_decoder"]["garbage_bytes"] == 0
+    assert sil["fcs_stats"]["hil_decoder"]["garbage_bytes"] == 0
     # DESIGN.md: the same docking error within 1 mm; the only difference is the float32
     # own-ship wire (<= 0.06 mm per position, ~1e-7 relative elsewhere).
     assert abs(sil["docking_error_m"] - ref.error_m) < 1e-3

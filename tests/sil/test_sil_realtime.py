@@ -157,10 +157,15 @@ def test_realtime_drops_malformed_input_and_keeps_its_rate(tmp_path, ports) -> N
     assert done and done[0] > 100  # > 0.5 s of injection at 5 ms intervals
     ps, fs = sil["plant_stats"], sil["fcs_stats"]
     assert ps["judged"], ps["exit_reason"]
-    for dec in (ps["hil_decoder"], fs["hil_decoder"], fs["gcs_decoder"]):
-        assert dec["garbage_bytes"] > 0
-        assert dec["bad_crc"] > 0
-        assert dec["truncated"] + dec["malformed"] > 0
+    dec = fs["gcs_decoder"]
+    assert dec["garbage_bytes"] > 0
+    assert dec["bad_crc"] > 0
+    assert dec["truncated"] + dec["malformed"] > 0
+    # on the HIL link nothing of it is even decoded: it comes from neither process's HIL
+    # endpoint and is not signed (link.hil_auth)
+    for auth, dec in ((ps["hil_auth"], ps["hil_decoder"]), (fs["hil_auth"], fs["hil_decoder"])):
+        assert auth["foreign_source"] > 100
+        assert dec["garbage_bytes"] == dec["bad_crc"] == dec["malformed"] == 0
     z = fs["zenoh"]
     # the rogue peer's samples never reach the FCS (they did, by gossip, before issue 13)
     assert z["malformed"] == 0 and z["wrong_version"] == 0
