@@ -59,6 +59,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from fcs.core import FcsCore, FcsTelemetry
+from fcs.drogue_gate import DrogueGate, GateResult, GateVerdict
 from fcs.executive import NS_PER_S, Executive, percentile_ms
 from link.hil_auth import HilEndpoint, load_hil_secret
 from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/ICD.md)
@@ -72,6 +73,7 @@ from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/IC
     MAV_SEVERITY_WARNING,
     MAV_STATE_ACTIVE,
     MAV_STATE_STANDBY,
+    RUN_END_ACK_TEXT,
     RUN_END_TEXT,
     CommandLong,
     FtpFrame,
@@ -180,7 +182,7 @@ class FcsService:
         self._last_step_end_ns = 0
         self._last_hb_ns = 0
         self._last_drogue_seq = 0
-        self._last_drogue_time_us = -1
+        self.gate = DrogueGate()
         self._last_phase: RefuelPhase | None = None
         self._last_tel: FcsTelemetry | None = None
         self._last_own: OwnShipState | None = None
@@ -190,6 +192,11 @@ class FcsService:
         self._drogue_age_ns: list[int] = []
         self._drogue_lat_ns: list[int] = []
         self._input_ns: list[int] = []  # own-ship frame drained -> step begins
+        self._ref_own: OwnShipState | None = None  # newest plausible own-ship frame
+        #: the largest step jump taken: the plant steps on alone for at most the link-loss
+        #: time, then stops (plant_sim.server), plus a margin of 10 steps
+        self.max_step_jump = -(-self.link_loss_ns // (self.period_us * 1000)) + 10
+        self.implausible_frames = 0
         self.repeated_frames = 0
         self.missed_ticks = 0
         self.drogue_timeouts = 0
@@ -215,6 +222,9 @@ class FcsService:
             now = time.monotonic_ns()
             for rec in self.hil_dec.feed_datagram(data):
                 if isinstance(rec, OwnShipState):
+                    if not self._plausible(rec):
+                        self.implausible_frames += 1
+                        continue
                     if rec.step <= self._last_step or any(
                         p.step == rec.step for p in self._pending
                     ):
@@ -230,12 +240,31 @@ class FcsService:
                     isinstance(rec, StatusText) and rec.src_system == self.s.mavlink.plant_system_id
                 ):
                     if rec.text.startswith(RUN_END_TEXT):
+                        # acknowledged every time (the plant repeats it until it hears this)
+                        self.hil.send(self.enc.statustext(RUN_END_ACK_TEXT, MAV_SEVERITY_INFO))
                         self.run_over = True
                         self.exit_reason = f"plant: {rec.text}"
                         continue
                     self.plant_texts.append(rec.text)
                     self._say(f"plant: {rec.text}")
                     self._send_gcs(self.enc.statustext(rec.text, rec.severity))
+
+    def _plausible(self, rec: OwnShipState) -> bool:
+        """An own-ship frame's step and time against the newest one taken: time moves with
+        the step (``period_us`` per step) and the step jumps at most ``max_step_jump`` ahead
+        (the plant steps on without us for at most the link-loss time). An implausible frame
+        is dropped, never a state change (a step far ahead had made the FCS discard every
+        real frame after it)."""
+        ref = self._ref_own
+        if ref is None:
+            self._ref_own = rec
+            return True
+        dk = rec.step - ref.step
+        if dk > self.max_step_jump or rec.time_us - ref.time_us != dk * self.period_us:
+            return False
+        if dk > 0:
+            self._ref_own = rec
+        return True
 
     def _wait_hil(self, timeout_s: float, spin_s: float | None = None) -> None:
         """Block at most ``timeout_s`` for HIL input (busy-polling for ``spin_s`` of it
@@ -368,16 +397,17 @@ class FcsService:
         self.ex.step_begin()
         self._input_ns.append(self.ex._step_start_ns - self._last_rx_ns)
         drogue = None
-        if (
-            drogue_sample is not None
-            and drogue_sample.seq > self._last_drogue_seq
-            and drogue_sample.state.time_us > self._last_drogue_time_us
-        ):  # a new sample, not a re-publication of one already handed over
+        if drogue_sample is not None and drogue_sample.seq > self._last_drogue_seq:
+            # a new sample: gated against our time and prediction (fcs.drogue_gate); a
+            # re-publication of one already handed over is STALE
             self._last_drogue_seq = drogue_sample.seq
-            self._last_drogue_time_us = drogue_sample.state.time_us
-            drogue = drogue_sample.state
-            self._drogue_age_ns.append(time.monotonic_ns() - drogue_sample.pub_mono_ns)
-            self._drogue_lat_ns.append(drogue_sample.latency_ns)
+            verdict = self.gate.check(drogue_sample.state, own.time_us)
+            if verdict.verdict is GateVerdict.ACCEPT:
+                drogue = drogue_sample.state
+                self._drogue_age_ns.append(time.monotonic_ns() - drogue_sample.pub_mono_ns)
+                self._drogue_lat_ns.append(drogue_sample.latency_ns)
+            elif verdict.verdict is not GateVerdict.STALE:
+                self._drogue_rejected(verdict, own)
         cmd, tel = self.core.step(own, drogue, self.dt_s)
         self._last_act = self.enc.actuators(cmd, armed=True, lockstep=self.mode == "lockstep")
         self.hil.send(self._last_act)
@@ -388,6 +418,22 @@ class FcsService:
         self._telemetry(own, cmd, tel)
         if self._steps % GC_EVERY == 0:
             gc.collect(1)  # off the latency path: the actuator frame is out
+
+    def _drogue_rejected(self, r: GateResult, own: OwnShipState) -> None:
+        """A drogue sample failed the gate: counted (``drogue_gate`` in the stats); the first
+        of a run of rejections and a persistent disagreement are said, the latter with a
+        BREAKAWAY request through the core's mode interface."""
+        if r.state.rejects_in_row == 1:
+            self._say(
+                f"drogue sample rejected ({r.verdict.name}, innovation {r.innovation_m:.2f} m)"
+                f" at t={own.time_us * 1e-6:.2f} s"
+            )
+        if r.breakaway and r.state.rejects_in_row == self.gate.params.persist_n:
+            self._say("drogue telemetry disagrees with its prediction: BREAKAWAY")
+            self._send_gcs(
+                self.enc.statustext("FCS drogue implausible: BREAKAWAY", MAV_SEVERITY_WARNING)
+            )
+            self.core.breakaway()
 
     def _drogue_for(self, own: OwnShipState, wait_s: float) -> Any:
         """The drogue sample to use with ``own``: when one is due at ``own.time_us``, wait
@@ -604,9 +650,11 @@ class FcsService:
                 "p99": percentile_ms(self._input_ns, 99),
             },
             "repeated_frames": self.repeated_frames,
+            "implausible_frames": self.implausible_frames,
             "missed_ticks": self.missed_ticks,
             "relocks": self.relocks,
             "drogue_timeouts": self.drogue_timeouts,
+            "drogue_gate": self.gate.summary(),
             "hil_decoder": asdict(self.hil_dec.counts),
             "hil_auth": asdict(self.hil.counts),
             "gcs_decoder": asdict(self.gcs_dec.counts),

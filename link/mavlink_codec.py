@@ -90,6 +90,8 @@ MAV_SEVERITY_NOTICE = 5
 MAV_SEVERITY_INFO = 6
 #: the plant's end-of-run STATUSTEXT prefix (docs/ICD.md, "End of a run")
 RUN_END_TEXT = "RUN END"
+#: the FCS's answer to each RUN END it receives (the plant repeats RUN END until it comes)
+RUN_END_ACK_TEXT = "RUN END ACK"
 
 FTP_OP_NAK = 129
 FTP_OP_OPEN_FILE_RO = 4

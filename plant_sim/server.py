@@ -55,7 +55,14 @@ from typing import Any, Protocol, TextIO
 import numpy as np
 
 from link.hil_auth import HilEndpoint, load_hil_secret
-from link.mavlink_codec import RUN_END_TEXT, ActuatorFrame, MavlinkDecoder, MavlinkEncoder
+from link.mavlink_codec import (
+    RUN_END_ACK_TEXT,
+    RUN_END_TEXT,
+    ActuatorFrame,
+    MavlinkDecoder,
+    MavlinkEncoder,
+    StatusText,
+)
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
@@ -68,6 +75,8 @@ EXIT_DIVERGED = 4
 EXIT_LINK_OPEN = 1
 #: STATUSTEXT prefix the plant sends to the FCS when a run ends normally.
 
+#: the end of a run is repeated this often until the FCS acknowledges it
+RUN_END_REPEAT_S = 0.02
 #: a realtime tick this many periods late resynchronises instead of catching up
 MAX_CATCHUP = 10
 #: the automatic garbage collector is off while flying; cycles are collected every this
@@ -165,6 +174,8 @@ class PlantServer:
         self.stale_frames = 0
         self.late_frames = 0
         self.unarmed_frames = 0
+        self.run_end_sent = 0
+        self.run_end_acked = False
         self.event: DockingEvent | None = None
         self.own: OwnShipState | None = None
         self.t0_us = 0
@@ -375,6 +386,29 @@ class PlantServer:
                     f"(last answered step {own.step - 1})"
                 )
 
+    def _announce_end(self, text: str) -> None:
+        """Send the end of the run (signed, like every HIL frame) and repeat it every
+        ``RUN_END_REPEAT_S`` until the FCS acknowledges it (RUN END ACK), for at most the
+        link-loss time: one lost datagram must not leave the FCS to time out (exit 3)."""
+        frame = self.enc.statustext(text)
+        t_end = time.monotonic() + self.link_loss_ns / NS_PER_S
+        while not self.run_end_acked:
+            self.hil.send(frame)
+            self.run_end_sent += 1
+            t_next = min(time.monotonic() + RUN_END_REPEAT_S, t_end)
+            while not self.run_end_acked:
+                left = t_next - time.monotonic()
+                if left <= 0.0:
+                    break
+                data = self.hil.recv(left)
+                if data is None:
+                    continue
+                for rec in self.dec.feed_datagram(data):
+                    if isinstance(rec, StatusText) and rec.text == RUN_END_ACK_TEXT:
+                        self.run_end_acked = True
+            if time.monotonic() >= t_end:
+                break
+
     def _on_signal(self, signum: int, frame: object) -> None:
         self._stop = True
         self.exit_reason = f"signal {signum}"
@@ -417,7 +451,7 @@ class PlantServer:
                 "docking judged" if self.event else "time limit"
             )
             # tell the FCS the run is over, so that silence from now on is not a dead plant
-            self.hil.send(self.enc.statustext(f"{RUN_END_TEXT}: {self.exit_reason}"[:50]))
+            self._announce_end(f"{RUN_END_TEXT}: {self.exit_reason}"[:50])
         except LinkLostError as exc:
             self.exit_reason = str(exc)
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
@@ -511,6 +545,7 @@ class PlantServer:
             "loop": rt,
             "stale_frames": self.stale_frames,
             "late_frames": self.late_frames,
+            "run_end": {"sent": self.run_end_sent, "acked": self.run_end_acked},
             "hil_decoder": asdict(self.dec.counts),
             "hil_auth": asdict(self.hil.counts),
             "exit_reason": self.exit_reason,
