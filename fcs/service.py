@@ -72,6 +72,7 @@ from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/IC
     MAV_SEVERITY_INFO,
     MAV_SEVERITY_WARNING,
     MAV_STATE_ACTIVE,
+    MAV_STATE_CRITICAL,
     MAV_STATE_STANDBY,
     RUN_END_ACK_TEXT,
     RUN_END_TEXT,
@@ -90,7 +91,7 @@ from link.messages import ActuatorCommand, OwnShipState, RefuelPhase
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
 from link.udp import UdpEndpoint, spin_allowed, wait_readable
-from link.zenoh_link import DrogueSubscriber
+from link.zenoh_link import DrogueSubscriber, close_bounded
 
 #: realtime phase lock: re-lock the grid after this many misaligned ticks in a row, where a
 #: frame that waited this long (ns) before the wake-up counts as misaligned (it adds that
@@ -112,6 +113,10 @@ REALTIME_SPIN_MS = 1.5
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
+#: the longest the zenoh session may take to close at exit (it waits for its peer, which
+#: may be stopped); then the process ends anyway (``close_timed_out``)
+CLOSE_TIMEOUT_S = 1.0
+MAV_SEVERITY_CRITICAL = 2
 
 MODES = ("lockstep", "realtime")
 
@@ -205,6 +210,10 @@ class FcsService:
         self._missed_run = False
         self.plant_texts: list[str] = []
         self.exit_reason = ""
+        #: the HIL link is lost: HEARTBEAT says MAV_STATE_CRITICAL until the process ends
+        self.critical = False
+        #: a zenoh close did not return within CLOSE_TIMEOUT_S: end with os._exit
+        self.close_timed_out = False
 
     # ------------------------------------------------------------------ I/O helpers
     def _say(self, text: str) -> None:
@@ -296,11 +305,12 @@ class FcsService:
         self._last_hb_ns = now
         phase = self._last_phase if self._last_phase is not None else RefuelPhase.STANDBY
         armed = phase != RefuelPhase.STANDBY
+        status = MAV_STATE_ACTIVE if armed else MAV_STATE_STANDBY
         self._send_gcs(
             self.enc.heartbeat(
                 custom_mode=int(phase),
                 armed=armed,
-                system_status=MAV_STATE_ACTIVE if armed else MAV_STATE_STANDBY,
+                system_status=MAV_STATE_CRITICAL if self.critical else status,
             )
         )
 
@@ -603,6 +613,14 @@ class FcsService:
             self.exit_reason = str(exc)
             print(f"aar fcs: error: {exc}", file=self.log, flush=True)
             status = EXIT_LINK_LOST
+            # the ground station hears it at once, and the heartbeat goes on (CRITICAL)
+            # until the process ends (CLOSE_TIMEOUT_S at most)
+            self.critical = True
+            self._last_hb_ns = 0
+            self._heartbeat_due()
+            self._send_gcs(
+                self.enc.statustext("FCS HIL link lost: stopping", MAV_SEVERITY_CRITICAL)
+            )
         finally:
             gc.enable()
             for s, h in old.items():
@@ -615,8 +633,11 @@ class FcsService:
                 tmp.write_text(text + "\n")
                 os.replace(tmp, self.stats_path)
             print(text, flush=True)
-            if self._drogue_sub is not None:
-                self._drogue_sub.close()
+            if self._drogue_sub is not None and not close_bounded(
+                self._drogue_sub.close, CLOSE_TIMEOUT_S, self._heartbeat_due
+            ):
+                self.close_timed_out = True
+                self._say(f"zenoh did not close within {CLOSE_TIMEOUT_S:g} s: exiting anyway")
             self.hil.close()
             self.gcs.close()
         return status

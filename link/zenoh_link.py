@@ -24,6 +24,7 @@ dropped, never raised. CLOCK_MONOTONIC is shared by every process on one Linux h
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -198,6 +199,34 @@ def open_session(settings: ZenohSettings, role: Literal["listen", "connect"]) ->
     or the harness. A connecting peer opens even if the listener is not up yet (zenoh
     retries in the background)."""
     return zenoh.open(zenoh_config(settings, role))
+
+
+def close_bounded(
+    close: Any, timeout_s: float, while_waiting: Any = None, poll_s: float = 0.05
+) -> bool:
+    """Call ``close()`` (a session's or a publisher's) on a daemon thread and wait at most
+    ``timeout_s`` for it, calling ``while_waiting()`` every ``poll_s`` meanwhile (e.g. a
+    heartbeat); True if it returned. A zenoh close waits for its peers: with a peer stopped
+    (SIGSTOP) it had waited as long as the peer stayed stopped. A close that has not
+    returned is abandoned with its thread; the caller then ends the process at once
+    (``os._exit``) rather than wait at interpreter exit."""
+    done = threading.Event()
+
+    def run() -> None:
+        with contextlib.suppress(Exception):  # a failing close must not block the exit
+            close()
+        done.set()
+
+    threading.Thread(target=run, name="zenoh-close", daemon=True).start()
+    t_end = time.monotonic() + timeout_s
+    while not done.is_set():
+        left = t_end - time.monotonic()
+        if left <= 0.0:
+            return False
+        if while_waiting is not None:
+            while_waiting()
+        done.wait(min(poll_s, left))
+    return True
 
 
 # --------------------------------------------------------------------------- publisher

@@ -67,7 +67,7 @@ from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipSta
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
 from link.udp import UdpEndpoint, spin_allowed
-from link.zenoh_link import TankerPublisher
+from link.zenoh_link import TankerPublisher, close_bounded
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
@@ -75,6 +75,8 @@ EXIT_DIVERGED = 4
 EXIT_LINK_OPEN = 1
 #: STATUSTEXT prefix the plant sends to the FCS when a run ends normally.
 
+#: the longest the zenoh session may take to close at exit (then the process ends anyway)
+CLOSE_TIMEOUT_S = 1.0
 #: the end of a run is repeated this often until the FCS acknowledges it
 RUN_END_REPEAT_S = 0.02
 #: a realtime tick this many periods late resynchronises instead of catching up
@@ -175,6 +177,7 @@ class PlantServer:
         self.late_frames = 0
         self.unarmed_frames = 0
         self.run_end_sent = 0
+        self.close_timed_out = False
         self.run_end_acked = False
         self.event: DockingEvent | None = None
         self.own: OwnShipState | None = None
@@ -480,7 +483,10 @@ class PlantServer:
             print(text, flush=True)
             if self.tanker is not None:
                 time.sleep(0.05)  # let zenoh flush the docking event before closing
-                self.tanker.close()
+                # a close waits for the peer, which may be stopped: bounded (link.zenoh_link)
+                if not close_bounded(self.tanker.close, CLOSE_TIMEOUT_S):
+                    self.close_timed_out = True
+                    self._say(f"zenoh did not close within {CLOSE_TIMEOUT_S:g} s: exiting anyway")
             self.hil.close()
         return status
 

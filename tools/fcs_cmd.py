@@ -6,6 +6,7 @@ on stdout (and in ``--stats``) at exit."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from tools.sil_launch import (
@@ -70,4 +71,9 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 1
-    return svc.run()
+    rc = svc.run()
+    if svc.close_timed_out:  # a zenoh thread still waits for a stopped peer: do not join it
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(rc)
+    return rc

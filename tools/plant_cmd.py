@@ -6,6 +6,7 @@ status 3 when the FCS goes silent; statistics as JSON on stdout (and in ``--stat
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from tools.common import float_in, int_at_least
@@ -75,4 +76,9 @@ def run(args: argparse.Namespace) -> int:
         m = settings.mavlink
         print(f"aar plant: error: cannot open udp {m.host}:{m.plant_port}: {exc}", file=sys.stderr)
         return 1
-    return server.run(draw_run(args.seed, args.run))
+    rc = server.run(draw_run(args.seed, args.run))
+    if server.close_timed_out:  # a zenoh thread still waits for a stopped peer: do not join it
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(rc)
+    return rc
