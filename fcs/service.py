@@ -59,7 +59,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from fcs.core import FcsCore, FcsTelemetry
-from fcs.drogue_gate import DrogueGate, GateResult, GateVerdict
+from fcs.drogue_gate import DrogueGate, GateParams, GateResult, GateVerdict
 from fcs.executive import NS_PER_S, Executive, percentile_ms
 from link.hil_auth import HilEndpoint, load_hil_secret
 from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/ICD.md)
@@ -187,7 +187,9 @@ class FcsService:
         self._last_step_end_ns = 0
         self._last_hb_ns = 0
         self._last_drogue_seq = 0
-        self.gate = DrogueGate()
+        # a sample may be stamped up to the HIL delay budget ahead of the own-ship state
+        # (the drogue feed is not delayed with the HIL link); far ahead is a FUTURE reject
+        self.gate = DrogueGate(GateParams(ahead_tol_us=int(m.hil_delay_budget_ms * 1000)))
         self._last_phase: RefuelPhase | None = None
         self._last_tel: FcsTelemetry | None = None
         self._last_own: OwnShipState | None = None

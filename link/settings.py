@@ -75,6 +75,12 @@ class MavlinkSettings:
     link_loss_timeout_s: float = field(
         default=0.5, metadata=spec("s", 0.01, 1.0, "silence after which a link is lost")
     )
+    hil_delay_budget_ms: float = field(
+        default=25.0,
+        metadata=spec(
+            "ms", 0.0, 200.0, "one-way HIL delay + jitter tolerated (late answers used, counted)"
+        ),
+    )
     hil_signing: bool = field(
         default=True,
         metadata=spec("", doc="MAVLink 2 signing of the HIL link (link.hil_auth); off = unsigned"),

@@ -167,6 +167,16 @@ class PlantServer:
 
         self._stop = False
         self._sent_ns: dict[int, int] = {}
+        self._sent_time_us: dict[int, int] = {}  # step -> time of the states not yet answered
+        self._last_answered_step = -1
+        #: realtime: an answer may be this many steps late (the delay budget, both ways,
+        #: mavlink.hil_delay_budget_ms, plus one step); lockstep: none
+        self.max_late_steps = (
+            0
+            if mode == "lockstep"
+            else 1 + -(-int(2 * m.hil_delay_budget_ms * 1e6) // self.period_ns)
+        )
+        self.late_answers = 0
         self._unanswered_since_ns: int | None = None
         self._latency_ns: list[int] = []
         self._core_ns: list[int] = []
@@ -210,6 +220,7 @@ class PlantServer:
             # freewheel, a first call that compiles kernels) is not flying time
             self._clock0 = (own.time_us, now)
         self._sent_ns[own.step] = now
+        self._sent_time_us[own.step] = own.time_us
         if self._unanswered_since_ns is None:
             self._unanswered_since_ns = now
         self.hil.send(data)
@@ -231,14 +242,30 @@ class PlantServer:
         return out
 
     def _accept(self, cmd: ActuatorCommand, rx_ns: int, step: int, *, taken: bool) -> bool:
-        """True if ``cmd`` answers ``step`` and that step has not been ``taken`` (answered)
-        already; records its latency. Others (repeats included) are counted stale."""
-        if taken or cmd.step != step or cmd.time_us != self._expected_time_us:
+        """True if ``cmd`` answers ``step`` (in realtime: or a state up to ``max_late_steps``
+        earlier, newer than the last answer used: the freshest answer there is, counted
+        ``late_answers``), with that state's time, and this period's answer has not been
+        ``taken`` already; records its latency. Others (repeats included) are stale."""
+        late = step - cmd.step
+        if (
+            taken
+            or not 0 <= late <= self.max_late_steps
+            or cmd.step <= self._last_answered_step
+            or self._sent_time_us.get(cmd.step) != cmd.time_us
+        ):
             self.stale_frames += 1
             return False
-        sent = self._sent_ns.pop(step, None)
+        if late:
+            # realtime: the answer to an earlier state, delayed on the link; it is the
+            # freshest command there is, so it is used (and counted)
+            self.late_answers += 1
+        self._last_answered_step = cmd.step
+        sent = self._sent_ns.pop(cmd.step, None)
         if sent is not None:
             self._latency_ns.append(rx_ns - sent)
+        for k in [k for k in self._sent_time_us if k <= cmd.step]:
+            self._sent_time_us.pop(k)
+            self._sent_ns.pop(k, None)
         self._last_rx_ns = rx_ns
         self._unanswered_since_ns = None
         return True
@@ -369,7 +396,8 @@ class PlantServer:
                         continue
                     time.sleep(left / NS_PER_S)
                     continue
-                for c, rx in self._frames(left / NS_PER_S, self.rt_spin_s):
+                got = self._frames(left / NS_PER_S, self.rt_spin_s)
+                for c, rx in sorted(got, key=lambda f: -f[0].step):  # the freshest first
                     if self._accept(c, rx, own.step, taken=ready):
                         last_cmd = c
                         own, drogue, ev = self.core.step(c)
@@ -551,6 +579,7 @@ class PlantServer:
             "loop": rt,
             "stale_frames": self.stale_frames,
             "late_frames": self.late_frames,
+            "late_answers": self.late_answers,
             "run_end": {"sent": self.run_end_sent, "acked": self.run_end_acked},
             "hil_decoder": asdict(self.dec.counts),
             "hil_auth": asdict(self.hil.counts),

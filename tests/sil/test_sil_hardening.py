@@ -117,3 +117,48 @@ def test_forged_actuator_frames_are_never_applied(tmp_path, ports) -> None:
     assert auth["foreign_source"] >= 10_000
     assert ps["judged"] and sil["docked"], ps["exit_reason"]
     assert sil["exit_status"] == {"plant": 0, "fcs": 0}
+
+
+def _fly_through_proxy(tmp_path, ports, **proxy_kw):  # noqa: ANN001, ANN003, ANN202
+    """A realtime flight with the HIL link through a UdpFaultProxy (tests/faultproxy.py)."""
+    from link.settings import load_settings
+    from tests.faultproxy import UdpFaultProxy
+    from tools.sil_launch import parse_overrides
+
+    s = load_settings(overrides=parse_overrides(ports))
+    with UdpFaultProxy(s.mavlink.fcs_addr, s.mavlink.plant_addr, seed=13, **proxy_kw) as px:
+        sil = fly(
+            "realtime", "probe", SEED, overrides=ports, log_dir=tmp_path, timeout_s=240.0,
+            fcs_extra=[a for o in px.fcs_overrides() for a in ("--set", o)],
+            plant_extra=[a for o in px.plant_overrides() for a in ("--set", o)],
+        )  # fmt: skip
+    return sil, px.counts
+
+
+@pytest.mark.parametrize(
+    ("proxy_kw", "max_error_m"),
+    [
+        # measured (this VM, loaded): 0.0114 m at 5 ms, 0.094 m at 20 ms (40 ms more
+        # round trip: the closure runs on older commands), 0.025 m at 20 % loss, against
+        # 0.012 m on a direct link; the bounds are the paper's success radius (0.2 m)
+        ({"delay_s": 0.005, "jitter_s": 0.001}, 0.2),
+        ({"delay_s": 0.020, "jitter_s": 0.002}, 0.2),
+        ({"drop": 0.2}, 0.2),
+    ],
+    ids=["5ms", "20ms", "loss20"],
+)
+def test_realtime_link_under_delay_and_loss_docks_and_ends_cleanly(
+    tmp_path, ports, proxy_kw, max_error_m
+) -> None:
+    sil, counts = _fly_through_proxy(tmp_path, ports, **proxy_kw)
+    ps = sil["plant_stats"]
+    assert counts.forwarded > 800  # ~620 steps, two datagrams each, less the losses
+    assert sil["docked"] and sil["docking_error_m"] < max_error_m, ps["exit_reason"]
+    # ends cleanly: RUN END repeated until acknowledged, both exit 0
+    assert ps["run_end"]["acked"], ps["run_end"]
+    assert sil["exit_status"] == {"plant": 0, "fcs": 0}
+    if "delay_s" in proxy_kw:
+        # every answer is a period or more late, and used (the freshest command there is)
+        assert ps["late_answers"] > 0.8 * ps["steps"]
+    else:
+        assert counts.dropped > 100
