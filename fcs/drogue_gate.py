@@ -5,6 +5,11 @@ A sample is
 
 - ``STALE`` when it is not newer than the last accepted one (a re-publication, or a sample
   overtaken on the way): ignored, not a rejection;
+- ``CONFLICT`` when it has the reference's time stamp but another position: two sources
+  publish the drogue (a forger relaying the tanker's feed, or one that came first), and the
+  gate cannot tell which is the tanker; a rejection, and ``persist_n`` references in a row
+  each contradicted this way are a persistent disagreement too (if the forger's samples came
+  first they are the reference: the probe must not follow them);
 - ``FUTURE`` when it is stamped more than ``ahead_tol_us`` ahead of the own-ship state it
   would be used with (the tanker publishes the sample of time t for the step of time t, so
   only a bad clock or a forger gets ahead). A rejected sample never moves the reference: one
@@ -15,8 +20,9 @@ A sample is
   drogue fails it at once);
 - ``ACCEPT`` otherwise; it becomes the reference.
 
-``persist_n`` rejections (FUTURE or JUMP) in a row without an accepted sample in between
-are a persistent disagreement: :attr:`GateResult.breakaway` is set, and the shell asks the
+``persist_n`` rejections (FUTURE, JUMP or CONFLICT) in a row without an accepted sample in
+between, or ``persist_n`` contradicted references in a row, are a persistent disagreement:
+:attr:`GateResult.breakaway` is set, and the shell asks the
 core for a BREAKAWAY (the same request the ground station can make).
 
 Numbers (``GateParams`` defaults): the drogue of the scenario moves by ~0.01-0.1 m between
@@ -44,6 +50,7 @@ class GateVerdict(enum.IntEnum):
     STALE = 1
     FUTURE = 2
     JUMP = 3
+    CONFLICT = 4
 
 
 @dataclass(frozen=True)
@@ -54,6 +61,7 @@ class GateParams:
     pos_tol_m: float = 0.25  # innovation gate at zero gap (m)
     accel_max_m_s2: float = 30.0  # the largest unmodelled drogue acceleration (m/s^2)
     persist_n: int = 5  # rejections in a row = persistent disagreement (0.1 s at 50 Hz)
+    same_tol_m: float = 1e-6  # a re-publication is bit-identical; beyond this: CONFLICT
 
 
 @dataclass(frozen=True)
@@ -62,6 +70,8 @@ class GateState:
 
     ref: DrogueState | None = None
     rejects_in_row: int = 0
+    ref_conflicted: bool = False  # a CONFLICT was seen against the current reference
+    conflicted_refs_in_row: int = 0  # references in a row that were contradicted
 
 
 @dataclass(frozen=True)
@@ -86,7 +96,15 @@ def predict(ref: DrogueState, t_us: int) -> tuple[float, float, float]:
 def check(st: GateState, s: DrogueState, own_time_us: int, prm: GateParams) -> GateResult:
     """Judge sample ``s`` for use with the own-ship state of ``own_time_us`` (module doc)."""
     ref = st.ref
-    if ref is not None and s.time_us <= ref.time_us:
+    if ref is not None and s.time_us == ref.time_us:
+        d = math.dist(ref.p_N_m, s.p_N_m)
+        if d <= prm.same_tol_m:
+            return GateResult(GateVerdict.STALE, st, 0.0, False)
+        n = st.conflicted_refs_in_row + (0 if st.ref_conflicted else 1)
+        new = GateState(ref, st.rejects_in_row + 1, True, n)
+        brk = n >= prm.persist_n or new.rejects_in_row >= prm.persist_n
+        return GateResult(GateVerdict.CONFLICT, new, d, brk)
+    if ref is not None and s.time_us < ref.time_us:
         return GateResult(GateVerdict.STALE, st, 0.0, False)
     innovation = 0.0
     verdict = GateVerdict.ACCEPT
@@ -99,9 +117,11 @@ def check(st: GateState, s: DrogueState, own_time_us: int, prm: GateParams) -> G
         if not innovation <= prm.pos_tol_m + 0.5 * prm.accel_max_m_s2 * dt * dt:
             verdict = GateVerdict.JUMP
     if verdict is GateVerdict.ACCEPT:
-        return GateResult(verdict, GateState(s, 0), innovation, False)
+        runs = st.conflicted_refs_in_row if st.ref_conflicted else 0
+        return GateResult(verdict, GateState(s, 0, False, runs), innovation, False)
     n = st.rejects_in_row + 1
-    return GateResult(verdict, GateState(ref, n), innovation, n >= prm.persist_n)
+    new = GateState(ref, n, st.ref_conflicted, st.conflicted_refs_in_row)
+    return GateResult(verdict, new, innovation, n >= prm.persist_n)
 
 
 class DrogueGate:

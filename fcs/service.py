@@ -204,6 +204,7 @@ class FcsService:
         #: time, then stops (plant_sim.server), plus a margin of 10 steps
         self.max_step_jump = -(-self.link_loss_ns // (self.period_us * 1000)) + 10
         self.implausible_frames = 0
+        self._gate_breakaway = False  # the gate asked for a BREAKAWAY (once)
         self.repeated_frames = 0
         self.missed_ticks = 0
         self.drogue_timeouts = 0
@@ -410,16 +411,26 @@ class FcsService:
         self._input_ns.append(self.ex._step_start_ns - self._last_rx_ns)
         drogue = None
         if drogue_sample is not None and drogue_sample.seq > self._last_drogue_seq:
-            # a new sample: gated against our time and prediction (fcs.drogue_gate); a
-            # re-publication of one already handed over is STALE
+            # every sample that came since the last step, up to the one picked, in order,
+            # gated against our time and prediction (fcs.drogue_gate): one that follows
+            # the real sample cannot hide it. A re-publication of one handed over is STALE.
+            news = [
+                x
+                for x in self._drogue_sub.since(self._last_drogue_seq)
+                if x.seq <= drogue_sample.seq
+            ] or [drogue_sample]
             self._last_drogue_seq = drogue_sample.seq
-            verdict = self.gate.check(drogue_sample.state, own.time_us)
-            if verdict.verdict is GateVerdict.ACCEPT:
-                drogue = drogue_sample.state
-                self._drogue_age_ns.append(time.monotonic_ns() - drogue_sample.pub_mono_ns)
-                self._drogue_lat_ns.append(drogue_sample.latency_ns)
-            elif verdict.verdict is not GateVerdict.STALE:
-                self._drogue_rejected(verdict, own)
+            chosen = None
+            for x in news:
+                verdict = self.gate.check(x.state, own.time_us)
+                if verdict.verdict is GateVerdict.ACCEPT:
+                    chosen = x
+                elif verdict.verdict is not GateVerdict.STALE:
+                    self._drogue_rejected(verdict, own)
+            if chosen is not None:
+                drogue = chosen.state
+                self._drogue_age_ns.append(time.monotonic_ns() - chosen.pub_mono_ns)
+                self._drogue_lat_ns.append(chosen.latency_ns)
         cmd, tel = self.core.step(own, drogue, self.dt_s)
         self._last_act = self.enc.actuators(cmd, armed=True, lockstep=self.mode == "lockstep")
         self.hil.send(self._last_act)
@@ -432,19 +443,22 @@ class FcsService:
             gc.collect(1)  # off the latency path: the actuator frame is out
 
     def _drogue_rejected(self, r: GateResult, own: OwnShipState) -> None:
-        """A drogue sample failed the gate: counted (``drogue_gate`` in the stats); the first
-        of a run of rejections and a persistent disagreement are said, the latter with a
-        BREAKAWAY request through the core's mode interface."""
-        if r.state.rejects_in_row == 1:
+        """A drogue sample failed the gate: counted (``drogue_gate`` in the stats), the first
+        ones said; a persistent disagreement is said once and requests BREAKAWAY through the
+        core's mode interface (as long as it persists)."""
+        n = sum(v for k, v in self.gate.counts.items() if k not in ("accept", "stale"))
+        if n in (1, 10, 100, 1000) or n % 10_000 == 0:  # the first ones, then sparsely
             self._say(
                 f"drogue sample rejected ({r.verdict.name}, innovation {r.innovation_m:.2f} m)"
-                f" at t={own.time_us * 1e-6:.2f} s"
+                f" at t={own.time_us * 1e-6:.2f} s ({n} so far)"
             )
-        if r.breakaway and r.state.rejects_in_row == self.gate.params.persist_n:
-            self._say("drogue telemetry disagrees with its prediction: BREAKAWAY")
-            self._send_gcs(
-                self.enc.statustext("FCS drogue implausible: BREAKAWAY", MAV_SEVERITY_WARNING)
-            )
+        if r.breakaway:
+            if not self._gate_breakaway:  # said once; requested as long as it persists
+                self._gate_breakaway = True
+                self._say("drogue telemetry disagrees with its prediction: BREAKAWAY")
+                self._send_gcs(
+                    self.enc.statustext("FCS drogue implausible: BREAKAWAY", MAV_SEVERITY_WARNING)
+                )
             self.core.breakaway()
 
     def _drogue_for(self, own: OwnShipState, wait_s: float) -> Any:

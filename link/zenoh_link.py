@@ -409,6 +409,7 @@ class DrogueSubscriber(_Subscriber):
 
     def __init__(self, settings: ZenohSettings, session: zenoh.Session | None = None) -> None:
         self._latest: DrogueSample | None = None
+        self._recent: deque[DrogueSample] = deque(maxlen=DROGUE_QUEUE)
         super().__init__(settings, settings.drogue_key, session)
 
     def _declare(self, key: str) -> Any:
@@ -438,6 +439,15 @@ class DrogueSubscriber(_Subscriber):
         assert isinstance(item, tuple)
         st, pub, rx = item
         self._latest = DrogueSample(st, int(pub), int(rx), self._valid)
+        self._recent.append(self._latest)
+
+    def since(self, seq: int) -> list[DrogueSample]:
+        """Every valid sample with a ``seq`` greater than ``seq`` still held (the last
+        ``DROGUE_QUEUE``), oldest first: a consumer that gates samples sees each one, not
+        only the newest (a forged sample right after each real one would hide it)."""
+        with self._cond:
+            self._pump()
+            return [x for x in self._recent if x.seq > seq]
 
     def latest(self) -> DrogueSample | None:
         """The newest valid sample, or None before the first one."""

@@ -136,3 +136,21 @@ def test_the_plants_own_drogue_samples_all_pass(monkeypatch, scenario, index):
     assert len(seen) > 100
     # measured: 2.3e-7 m (paper run 0); the gate is 0.25 m
     assert g.max_innovation_m < 0.05
+
+
+def test_two_sources_with_the_same_time_stamp_are_a_conflict_and_persist_to_breakaway():
+    """A forger whose samples come first is the reference; the tanker's, same stamps and
+    2 m away, contradict it every period: persist_n contradicted references = BREAKAWAY."""
+    prm = GateParams()
+    g = DrogueGate(prm)
+    out = []
+    for k in range(prm.persist_n):
+        real = _truth(k)
+        fake = dataclasses.replace(real, p_N_m=(real.p_N_m[0], real.p_N_m[1] + 2.0, -1000.0))
+        assert g.check(fake, k * P).verdict is GateVerdict.ACCEPT
+        r = g.check(real, k * P)
+        assert r.verdict is GateVerdict.CONFLICT and r.innovation_m == pytest.approx(2.0)
+        out.append(r.breakaway)
+    assert out == [False] * (prm.persist_n - 1) + [True]
+    # a bit-identical re-publication is no conflict
+    assert g.check(g.state.ref, 0).verdict is GateVerdict.STALE
