@@ -16,6 +16,7 @@ Typical use::
 
 from __future__ import annotations
 
+import ipaddress
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
@@ -89,6 +90,10 @@ class MavlinkSettings:
         default="",
         metadata=spec("", doc="HIL signing key file (0600); $AAR_HIL_KEY_FILE takes precedence"),
     )
+    allow_remote: bool = field(
+        default=False,
+        metadata=spec("", doc="allow a non-loopback or wildcard host (warned at start)"),
+    )
     geo: GeoReference = field(default_factory=GeoReference)
     ownship: OwnShipWire = field(default_factory=OwnShipWire)
 
@@ -137,6 +142,10 @@ class ZenohSettings:
     gossip: bool = field(
         default=False,
         metadata=spec("", doc="gossip scouting (off: a peer never connects to one it was told of)"),
+    )
+    allow_remote: bool = field(
+        default=False,
+        metadata=spec("", doc="allow a non-loopback or wildcard endpoint (warned at start)"),
     )
     credentials_file: str = field(
         default="",
@@ -200,6 +209,42 @@ def check_endpoint(where: str, endpoint: str) -> None:
         raise ParamError(where, f"{endpoint!r} is not an endpoint like tcp/127.0.0.1:7447")
 
 
+def is_loopback(host: str) -> bool:
+    """True for ``localhost`` and loopback addresses (127.0.0.0/8, ::1); a wildcard
+    (0.0.0.0, ::) or any other host is not."""
+    h = host.strip("[]")
+    if h.lower() == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(h).is_loopback
+    except ValueError:
+        return False  # a name: it may resolve off-host
+
+
+def remote_endpoints(s: LinkSettings) -> list[tuple[str, str]]:
+    """(setting, value) of every host or endpoint that is not loopback (issue 13: the links
+    belong to the processes of one host unless the user opts in)."""
+    out = []
+    for name in ("host", "gcs_host"):
+        v = getattr(s.mavlink, name)
+        if not is_loopback(v):
+            out.append((f"mavlink.{name}", v))
+    for name in ("tanker_listen", "fcs_connect"):
+        v = getattr(s.zenoh, name)
+        m = _ENDPOINT.match(v)
+        if m and not is_loopback(m.group(2)):
+            out.append((f"zenoh.{name}", v))
+    return out
+
+
+def remote_warnings(s: LinkSettings) -> list[str]:
+    """One line per off-host endpoint the settings allow (for the shells to print)."""
+    return [
+        f"{name} = {value!r} is not loopback: the link is reachable from other hosts"
+        for name, value in remote_endpoints(s)
+    ]
+
+
 def validate(s: LinkSettings) -> LinkSettings:
     """Cross-field checks (rates, ids, zenoh syntax); returns ``s`` or raises ParamError."""
     rates = {f.name: getattr(s.rates, f.name) for f in fields(s.rates)}
@@ -236,6 +281,14 @@ def validate(s: LinkSettings) -> LinkSettings:
         raise ParamError("mavlink.fcs_port", "must differ from mavlink.plant_port")
     if m.fcs_system_id in (m.plant_system_id, m.gcs_system_id):
         raise ParamError("mavlink.fcs_system_id", "must differ from the plant and GCS ids")
+    for name, value in remote_endpoints(s):
+        section = name.split(".")[0]
+        if not getattr(s, section).allow_remote:
+            raise ParamError(
+                name,
+                f"{value!r} is not loopback (a wildcard or another host): set "
+                f"{section}.allow_remote = true to use it",
+            )
     return s
 
 

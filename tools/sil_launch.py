@@ -73,8 +73,10 @@ def session_hil_key() -> str:
 
 
 def aar_argv(*args: str) -> list[str]:
-    """The command line that runs ``aar ARGS`` with this interpreter (no PATH lookup)."""
-    return [sys.executable, "-m", "tools.cli", *args]
+    """The command line that runs ``aar ARGS`` with this interpreter (no PATH lookup) from
+    the installed package: ``-P`` keeps the working directory off ``sys.path``, so a
+    ``tools/`` (or ``fcs/``, ``link/``...) folder there never runs in place of ours."""
+    return [sys.executable, "-P", "-m", "tools.cli", *args]
 
 
 @dataclass
@@ -224,9 +226,14 @@ def add_settings_args(p: Any) -> None:
 
 
 def load_link_settings(args: Any) -> Any:
-    from link.settings import load_settings
+    """The settings of ``--settings`` and ``--set``; each off-host endpoint they allow
+    (``allow_remote``) is warned about on stderr."""
+    from link.settings import load_settings, remote_warnings
 
-    return load_settings(args.settings, overrides=parse_overrides(args.set))
+    s = load_settings(args.settings, overrides=parse_overrides(args.set))
+    for line in remote_warnings(s):
+        print(f"aar: warning: {line}", file=sys.stderr)
+    return s
 
 
 def check_cpu(cpu: int | None) -> set[int] | None:
