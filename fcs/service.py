@@ -89,6 +89,7 @@ from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/IC
 )
 from link.messages import ActuatorCommand, OwnShipState, RefuelPhase
 from link.params import ParamError
+from link.ratelimit import PerSourceLimiter
 from link.settings import LinkSettings, period_us, ratio
 from link.udp import UdpEndpoint, spin_allowed, wait_readable
 from link.zenoh_link import DrogueSubscriber, close_bounded
@@ -98,6 +99,13 @@ from link.zenoh_link import DrogueSubscriber, close_bounded
 #: much latency; the plant's own wake-up jitter p99 is ~0.3 ms, mavlink_zenoh.md 2.3)
 RELOCK_AFTER = 5
 RELOCK_EARLY_NS = 1_000_000
+
+#: ground-station link: datagrams taken per source and second (burst), the rest dropped
+#: and counted (link.ratelimit); a parameter download is ~100 requests in a burst
+GCS_RATE_HZ = 500.0
+GCS_BURST = 200.0
+#: at most this many ground-station datagrams are read per call
+GCS_DRAIN_MAX = 256
 
 #: collect cycles every this many steps (the automatic collector is off while flying)
 GC_EVERY = 10
@@ -176,6 +184,7 @@ class FcsService:
         self.enc = MavlinkEncoder(m.fcs_system_id, m.fcs_component_id)
         self.hil_dec = MavlinkDecoder(m.ownship.origin_N_m)
         self.gcs_dec = MavlinkDecoder()
+        self._gcs_limit = PerSourceLimiter(GCS_RATE_HZ, GCS_BURST)
         self.ex = Executive(self.period_us)
         self._drogue_sub: Any = None
 
@@ -319,10 +328,12 @@ class FcsService:
 
     def _service_gcs(self) -> None:
         m = self.s.mavlink
-        while True:
+        for _ in range(GCS_DRAIN_MAX):  # bounded work per call: a flood cannot stall a tick
             data = self.gcs.recv(0.0)
             if data is None:
                 break
+            if not self._gcs_limit.allow(self.gcs.last_peer):
+                continue  # over its rate (counted: gcs_rate_limited)
             for rec in self.gcs_dec.feed_datagram(data):
                 if not is_for(rec, m.fcs_system_id, m.fcs_component_id):
                     continue
@@ -695,6 +706,7 @@ class FcsService:
             "hil_decoder": asdict(self.hil_dec.counts),
             "hil_auth": asdict(self.hil.counts),
             "gcs_decoder": asdict(self.gcs_dec.counts),
+            "gcs_rate_limited": self._gcs_limit.dropped,
             "zenoh": asdict(zc) if zc is not None else None,
             "phase": tel.phase.name if tel is not None else None,
             "contact_error_m": tel.contact_error_m if tel is not None else None,
