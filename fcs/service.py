@@ -105,7 +105,7 @@ RELOCK_EARLY_NS = 1_000_000
 GCS_RATE_HZ = 500.0
 GCS_BURST = 200.0
 #: at most this many ground-station datagrams are read per call
-GCS_DRAIN_MAX = 256
+GCS_DRAIN_MAX = 32
 
 #: collect cycles every this many steps (the automatic collector is off while flying)
 GC_EVERY = 10

@@ -48,7 +48,7 @@ MAX_DATAGRAM_BYTES = 2048
 #: frames in one HIL datagram at most (ours: 2)
 MAX_FRAMES = 8
 #: datagrams looked at per ``recv`` call at most (then it returns; the caller polls again)
-MAX_DRAIN = 256
+MAX_DRAIN = 64
 _V2 = 0xFD
 
 
