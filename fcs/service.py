@@ -100,6 +100,9 @@ from link.zenoh_link import DrogueSubscriber, close_bounded
 RELOCK_AFTER = 5
 RELOCK_EARLY_NS = 1_000_000
 
+#: realtime: this many steps in a row ending past the next deadline = BREAKAWAY
+OVERRUNS_IN_ROW = 5
+
 #: ground-station link: datagrams taken per source and second (burst), the rest dropped
 #: and counted (link.ratelimit); a parameter download is ~100 requests in a burst
 GCS_RATE_HZ = 500.0
@@ -214,6 +217,8 @@ class FcsService:
         self.max_step_jump = -(-self.link_loss_ns // (self.period_us * 1000)) + 10
         self.implausible_frames = 0
         self._gate_breakaway = False  # the gate asked for a BREAKAWAY (once)
+        self._overruns_seen = 0
+        self._overruns_in_row = 0
         self.repeated_frames = 0
         self.missed_ticks = 0
         self.drogue_timeouts = 0
@@ -446,12 +451,25 @@ class FcsService:
         self._last_act = self.enc.actuators(cmd, armed=True, lockstep=self.mode == "lockstep")
         self.hil.send(self._last_act)
         self._last_step_end_ns = self.ex.step_end(realtime=self.mode == "realtime")
+        if self.mode == "realtime":
+            self._watch_overruns()
         self._last_step = own.step
         self._last_own, self._last_cmd, self._last_tel = own, cmd, tel
         self._steps += 1
         self._telemetry(own, cmd, tel)
         if self._steps % GC_EVERY == 0:
             gc.collect(1)  # off the latency path: the actuator frame is out
+
+    def _watch_overruns(self) -> None:
+        """``OVERRUNS_IN_ROW`` steps in a row that ended past the next deadline: the FCS
+        cannot keep its rate, so it says so and breaks away (failsafe table, docs/FAILSAFE.md)."""
+        n = self.ex.stats.overruns
+        self._overruns_in_row = self._overruns_in_row + 1 if n > self._overruns_seen else 0
+        self._overruns_seen = n
+        if self._overruns_in_row == OVERRUNS_IN_ROW:
+            self._say(f"{OVERRUNS_IN_ROW} overruns in a row: BREAKAWAY")
+            self._send_gcs(self.enc.statustext("FCS overruns: BREAKAWAY", MAV_SEVERITY_WARNING))
+            self.core.breakaway()
 
     def _drogue_rejected(self, r: GateResult, own: OwnShipState) -> None:
         """A drogue sample failed the gate: counted (``drogue_gate`` in the stats), the first
