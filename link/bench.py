@@ -1,8 +1,9 @@
 """Link benchmarks: codec cost per own-ship datagram and zenoh one-way latency.
 
-``python -m link.bench codec [--n N]`` and ``python -m link.bench zenoh [--n N] [--hz HZ]
-[--same-process] [--json]``: a few lines of figures, or all of them as one JSON object
-with ``--json``. Same ``register(p)`` / ``run(args)`` shape as the
+``python -m link.bench codec [--n N]``, ``python -m link.bench hostile`` (decoder cost of
+worst-case datagrams, HIL signing and verification cost) and ``python -m link.bench zenoh
+[--n N] [--hz HZ] [--same-process] [--json]``: a few lines of figures, or all of them as
+one JSON object with ``--json``. Same ``register(p)`` / ``run(args)`` shape as the
 ``aar bench`` targets, so ``tools/bench_cmd.py`` can list it as ``link``.
 
 The zenoh figure is publisher -> subscriber callback, one way, measured with the shared
@@ -74,6 +75,64 @@ def bench_codec(n: int) -> dict[str, Any]:
                 _pct([a + b for a, b in zip(t_enc, t_dec, strict=True)], 0.99), 2
             ),
         }
+    return out
+
+
+def bench_hostile(n: int) -> dict[str, Any]:
+    """Decoder cost of worst-case datagrams (issue 13: a 64 KB datagram of 0xFE had cost
+    ~210-330 ms) and the HIL link's signing and verification per own-ship datagram."""
+    import numpy as np
+
+    from link.hil_auth import HilEndpoint
+    from link.mavlink_codec import MAX_DATAGRAM_BYTES, MavlinkDecoder, MavlinkEncoder
+    from link.signing import secret_from_passphrase
+    from link.udp import UdpEndpoint
+
+    rng = np.random.default_rng(13)
+    k = MAX_DATAGRAM_BYTES
+    cases = {
+        "fe_64k": b"\xfe" * 65507,
+        "fe_4k": b"\xfe" * k,
+        "fd_4k": b"\xfd" * k,
+        "fd01_4k": b"\xfd\x01" * (k // 2),
+        "random_4k": rng.integers(0, 256, k, dtype=np.uint8).tobytes(),
+    }
+    out: dict[str, Any] = {"n": n}
+    dec = MavlinkDecoder()
+    for name, data in cases.items():
+        t = []
+        for _ in range(n):
+            t0 = time.perf_counter_ns()
+            dec.feed_datagram(data)
+            t.append((time.perf_counter_ns() - t0) / 1e3)
+        out[name] = {"bytes": len(data), "us_p50": round(statistics.median(t), 1),
+                     "us_max": round(max(t), 1)}  # fmt: skip
+    key = secret_from_passphrase("bench")
+    with UdpEndpoint() as u:
+        ep = HilEndpoint(u, key, ("127.0.0.1", 9), (2, 1))
+        raw = MavlinkEncoder(2, 1).own_ship(
+            OwnShipState(
+                0,
+                0,
+                (1.0, 2.0, -1000.0),
+                (56.6, 0.0, 0.0),
+                (0.0,) * 3,
+                (0.0,) * 3,
+                (0.0,) * 3,
+                (56.6, 0.0, 0.0),
+                27.0,
+            )  # fmt: skip
+        )
+        signed = [ep.sign_datagram(raw) for _ in range(n)]
+        t0 = time.perf_counter_ns()
+        for _ in range(n):
+            ep.sign_datagram(raw)
+        t1 = time.perf_counter_ns()
+        for d in signed:
+            ep._check(d)
+        t2 = time.perf_counter_ns()
+    out["hil_sign_own_ship_us"] = round((t1 - t0) / n / 1e3, 2)
+    out["hil_verify_own_ship_us"] = round((t2 - t1) / n / 1e3, 2)
     return out
 
 
@@ -158,7 +217,7 @@ def bench_zenoh(n: int, hz: int, same_process: bool, express: bool = True) -> di
 
 
 def register(p: argparse.ArgumentParser) -> None:
-    p.add_argument("what", choices=["codec", "zenoh"], help="which figure")
+    p.add_argument("what", choices=["codec", "zenoh", "hostile"], help="which figure")
     p.add_argument("--n", type=int, default=2000, help="samples (default 2000)")
     p.add_argument("--hz", type=int, default=200, help="zenoh publish rate (default 200)")
     p.add_argument("--same-process", action="store_true", help="zenoh subscriber in this process")
@@ -173,6 +232,8 @@ def run(args: argparse.Namespace) -> int:
             return 2
     if args.what == "codec":
         res = bench_codec(args.n)
+    elif args.what == "hostile":
+        res = bench_hostile(min(args.n, 200))
     else:
         res = bench_zenoh(args.n, args.hz, args.same_process, not args.no_express)
     if getattr(args, "json", False):
@@ -184,6 +245,17 @@ def run(args: argparse.Namespace) -> int:
 
 def _summary(what: str, res: dict[str, Any]) -> str:
     """The figures of ``res`` in a few lines (``--json`` prints them all)."""
+    if what == "hostile":
+        lines = [
+            f"{name}: {r['bytes']} B, decode p50 {r['us_p50']} us, max {r['us_max']} us"
+            for name, r in res.items()
+            if isinstance(r, dict)
+        ]
+        lines.append(
+            f"HIL own-ship datagram: sign {res['hil_sign_own_ship_us']} us, "
+            f"verify {res['hil_verify_own_ship_us']} us"
+        )
+        return "\n".join(lines)
     if what == "codec":
         return "\n".join(
             f"{name}: {r['bytes']} B, encode {r['encode_us_p50']:.1f} us, decode "
