@@ -138,6 +138,12 @@ def read_toml(path: str | Path) -> dict[str, Any]:
             return tomllib.load(fh)
     except FileNotFoundError:
         raise ParamError(str(p), "file not found") from None
+    except IsADirectoryError:
+        raise ParamError(str(p), "is a directory, not a TOML file") from None
+    except OSError as exc:
+        raise ParamError(str(p), f"cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise ParamError(str(p), "not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
         raise ParamError(str(p), f"malformed TOML: {exc}") from None
 

@@ -9,10 +9,12 @@ import argparse
 import os
 import sys
 
+from tools.common import float_in
 from tools.sil_launch import (
     add_rt_priority_arg,
     add_settings_args,
     load_link_settings,
+    out_file_arg,
     set_rt_priority,
 )
 
@@ -28,10 +30,16 @@ def register(p: argparse.ArgumentParser) -> None:
         help="outer-loop law (default: the parameter file's)",
     )
     p.add_argument("--params", default=None, metavar="TOML", help="FCS parameter file")
-    p.add_argument("--stats", default=None, metavar="PATH", help="write timing stats (JSON)")
+    p.add_argument(
+        "--stats",
+        default=None,
+        metavar="PATH",
+        type=out_file_arg("--stats"),
+        help="write timing stats (JSON)",
+    )
     p.add_argument(
         "--startup-timeout-s",
-        type=float,
+        type=float_in("--startup-timeout-s", 0.1, 3600.0),
         default=300.0,
         help="wait this long for the first own-ship frame",
     )

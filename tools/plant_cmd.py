@@ -14,6 +14,7 @@ from tools.sil_launch import (
     add_rt_priority_arg,
     add_settings_args,
     load_link_settings,
+    out_file_arg,
     set_rt_priority,
 )
 
@@ -34,11 +35,17 @@ def register(p: argparse.ArgumentParser) -> None:
         default=120.0,
         help="end the run after this much simulation time",
     )
-    p.add_argument("--stats", default=None, metavar="PATH", help="write statistics (JSON)")
+    p.add_argument(
+        "--stats",
+        default=None,
+        metavar="PATH",
+        type=out_file_arg("--stats"),
+        help="write statistics (JSON)",
+    )
     p.add_argument("--plant-config", default=None, metavar="TOML", help="plant parameters")
     p.add_argument(
         "--startup-timeout-s",
-        type=float,
+        type=float_in("--startup-timeout-s", 0.1, 3600.0),
         default=300.0,
         help="wait this long for the first actuator frame",
     )

@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from tools.common import int_at_least, print_json
+from tools.common import float_in, int_at_least, print_json
 from tools.sil_launch import (
     HIL_KEY_ENV,
     Child,
@@ -40,6 +40,8 @@ from tools.sil_launch import (
     free_ports_overrides,
     load_link_settings,
     new_hil_key,
+    out_dir_arg,
+    out_file_arg,
     parse_overrides,
     read_json,
 )
@@ -71,11 +73,22 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--tlog",
         default=None,
+        type=out_file_arg("--tlog"),
         metavar="PATH",
         help="telemetry log of the ground-station link (default: in the log dir)",
     )
-    p.add_argument("--log-dir", default=None, help="where the processes' logs go (default: temp)")
-    p.add_argument("--max-sim-s", type=float, default=120.0, help="plant's time limit (sim s)")
+    p.add_argument(
+        "--log-dir",
+        default=None,
+        type=out_dir_arg("--log-dir"),
+        help="where the processes' logs go (default: temp)",
+    )
+    p.add_argument(
+        "--max-sim-s",
+        type=float_in("--max-sim-s", 1.0, 3600.0),
+        default=120.0,
+        help="plant's time limit (sim s)",
+    )
     p.add_argument(
         "--rt-priority",
         type=int,
@@ -90,7 +103,12 @@ def register(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="run both processes on CPU N only (default: any CPU; lockstep is faster on two)",
     )
-    p.add_argument("--timeout-s", type=float, default=900.0, help="wall-clock limit of the run")
+    p.add_argument(
+        "--timeout-s",
+        type=float_in("--timeout-s", 1.0, 86400.0),
+        default=900.0,
+        help="wall-clock limit of the run",
+    )
     p.add_argument(
         "--gcs-forward",
         default=None,

@@ -236,6 +236,51 @@ def load_link_settings(args: Any) -> Any:
     return s
 
 
+def out_file_arg(name: str):  # noqa: ANN201
+    """argparse type: a file to write at the end of a run; refused now (one line naming
+    ``name``, exit 2) if it is a directory or its directory does not exist or takes no new
+    file (probed with an anonymous temporary file there), so nothing starts in vain."""
+    import argparse
+    import tempfile
+
+    def parse(text: str) -> str:
+        p = Path(text)
+        parent = p.parent if str(p.parent) else Path(".")
+        if p.is_dir():
+            raise argparse.ArgumentTypeError(f"{name}: {text} is a directory")
+        if not parent.is_dir():
+            raise argparse.ArgumentTypeError(f"{name}: {parent} is not a directory")
+        try:
+            with tempfile.TemporaryFile(dir=parent):
+                pass
+        except OSError as exc:
+            raise argparse.ArgumentTypeError(
+                f"{name}: cannot write in {parent} ({exc.strerror})"
+            ) from None
+        return text
+
+    parse.__name__ = name
+    return parse
+
+
+def out_dir_arg(name: str):  # noqa: ANN201
+    """argparse type: a directory to write in, created now if missing; refused (one line
+    naming ``name``, exit 2) if that fails (a file in its path, a read-only place)."""
+    import argparse
+
+    def parse(text: str) -> str:
+        try:
+            Path(text).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise argparse.ArgumentTypeError(
+                f"{name}: cannot make directory {text} ({exc.strerror})"
+            ) from None
+        return text
+
+    parse.__name__ = name
+    return parse
+
+
 def check_cpu(cpu: int | None) -> set[int] | None:
     """``--cpu N`` -> ``{N}`` if this process may run on CPU N, else ParamError; None -> None."""
     from link.params import ParamError
