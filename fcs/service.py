@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import gc
 import json
+import math
 import os
 import signal
 import sys
@@ -670,9 +671,7 @@ class FcsService:
             gc.enable()
             for s, h in old.items():
                 signal.signal(s, h)
-            stats = self.stats()
-            stats["exit_status"] = status
-            text = json.dumps(stats, allow_nan=False)
+            text = self.stats_json(status)
             if self.stats_path is not None:
                 tmp = self.stats_path.with_name(self.stats_path.name + ".tmp")
                 tmp.write_text(text + "\n")
@@ -688,6 +687,14 @@ class FcsService:
         return status
 
     # ------------------------------------------------------------------ statistics
+    def stats_json(self, status: int) -> str:
+        """The statistics with the exit status as one line of strict JSON: a non-finite
+        number (a diverged state's error) becomes null, so the file is always written (a
+        NaN had made the dump raise: exit 1, a traceback and no statistics)."""
+        stats = self.stats()
+        stats["exit_status"] = status
+        return json.dumps(_json_safe(stats), allow_nan=False)
+
     def stats(self) -> dict[str, Any]:
         ages = self._drogue_age_ns
         tel = self._last_tel
@@ -731,3 +738,14 @@ class FcsService:
             "plant_texts": self.plant_texts[-5:],
             "exit_reason": self.exit_reason,
         }
+
+
+def _json_safe(x: Any) -> Any:
+    """``x`` with every non-finite float replaced by None (dicts and lists walked)."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_safe(v) for v in x]
+    return x

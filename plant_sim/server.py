@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import gc
 import json
+import math
 import os
 import signal
 import sys
@@ -491,7 +492,7 @@ class PlantServer:
             self.exit_reason = str(exc)
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
             status = EXIT_LINK_OPEN
-        except FloatingPointError as exc:  # the core's divergence check
+        except ArithmeticError as exc:  # the core's divergence check (FloatingPointError)
             self.exit_reason = str(exc)
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
             status = EXIT_DIVERGED
@@ -501,9 +502,7 @@ class PlantServer:
             self.wall_s = time.monotonic() - t_wall0
             for s, h in old.items():
                 signal.signal(s, h)
-            stats = self.stats()
-            stats["exit_status"] = status
-            text = json.dumps(stats, allow_nan=False)
+            text = self.stats_json(status)
             if self.stats_path is not None:
                 tmp = self.stats_path.with_name(self.stats_path.name + ".tmp")
                 tmp.write_text(text + "\n")
@@ -525,6 +524,14 @@ class PlantServer:
         if info is None:
             return None
         return float(np.linalg.norm(np.asarray(info.p_probe_N) - np.asarray(info.p_drogue_N)))
+
+    def stats_json(self, status: int) -> str:
+        """The statistics with the exit status as one line of strict JSON: a non-finite
+        number (a diverged state's error) becomes null, so the file is always written (a
+        NaN had made the dump raise: exit 1, a traceback and no statistics)."""
+        stats = self.stats()
+        stats["exit_status"] = status
+        return json.dumps(_json_safe(stats), allow_nan=False)
 
     def stats(self) -> dict[str, Any]:
         ev = self.event
@@ -585,3 +592,14 @@ class PlantServer:
             "hil_auth": asdict(self.hil.counts),
             "exit_reason": self.exit_reason,
         }
+
+
+def _json_safe(x: Any) -> Any:
+    """``x`` with every non-finite float replaced by None (dicts and lists walked)."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_safe(v) for v in x]
+    return x
