@@ -53,6 +53,7 @@ def test_frozen_peer_survivor_reports_and_exits_in_bounded_time(tmp_path, ports,
         stopped.signal(signal.SIGSTOP)
         dt, statuses = _watch_heartbeats(tap, survivor, EXIT_LIMIT_S + 5.0)
         rc = survivor.wait(0.1)
+        print(f"{frozen} stopped: {survivor.name} exited {rc} after {dt:.2f} s")
         assert rc == 3, survivor.stderr_tail()
         assert dt < EXIT_LIMIT_S, (dt, survivor.stderr_tail())
         word = "plant dead" if frozen == "plant" else "FCS dead"
