@@ -123,8 +123,8 @@ class HilEndpoint:
         peer_ids: tuple[int, int],
         *,
         link_id: int = 0,
-        rate_limit_hz: float = 2000.0,
-        rate_burst: float = 200.0,
+        rate_limit_hz: float = 20_000.0,
+        rate_burst: float = 2_000.0,
     ) -> None:
         self.udp = udp
         self.peer = peer
