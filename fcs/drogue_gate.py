@@ -10,7 +10,11 @@ A sample is
   gate cannot tell which is the tanker; a rejection, and ``persist_n`` references in a row
   each contradicted this way are a persistent disagreement too (if the forger's samples came
   first they are the reference: the probe must not follow them);
-- ``FUTURE`` when it is stamped more than ``ahead_tol_us`` ahead of the own-ship state it
+- ``EARLY`` when it is stamped more than ``ahead_tol_us`` but at most ``defer_us`` ahead of
+  the own-ship state: the own-ship state is late (a delayed HIL link, a burst of samples
+  after a stall), not the sample; it is neither taken nor a rejection, and the shell offers
+  it again at the next step;
+- ``FUTURE`` when it is stamped more than ``defer_us`` ahead of the own-ship state it
   would be used with (the tanker publishes the sample of time t for the step of time t, so
   only a bad clock or a forger gets ahead). A rejected sample never moves the reference: one
   future stamp used to hide every real sample behind it (~1,670 of them, issue 13);
@@ -51,6 +55,7 @@ class GateVerdict(enum.IntEnum):
     FUTURE = 2
     JUMP = 3
     CONFLICT = 4
+    EARLY = 5
 
 
 @dataclass(frozen=True)
@@ -58,6 +63,7 @@ class GateParams:
     """Thresholds of the gate (module doc)."""
 
     ahead_tol_us: int = 0  # a sample may be at most this much newer than the own-ship state
+    defer_us: int = 500_000  # up to this much newer: EARLY (offered again), beyond: FUTURE
     pos_tol_m: float = 0.25  # innovation gate at zero gap (m)
     accel_max_m_s2: float = 30.0  # the largest unmodelled drogue acceleration (m/s^2)
     persist_n: int = 5  # rejections in a row = persistent disagreement (0.1 s at 50 Hz)
@@ -108,8 +114,10 @@ def check(st: GateState, s: DrogueState, own_time_us: int, prm: GateParams) -> G
         return GateResult(GateVerdict.STALE, st, 0.0, False)
     innovation = 0.0
     verdict = GateVerdict.ACCEPT
-    if s.time_us > own_time_us + prm.ahead_tol_us:
+    if s.time_us > own_time_us + max(prm.ahead_tol_us, prm.defer_us):
         verdict = GateVerdict.FUTURE
+    elif s.time_us > own_time_us + prm.ahead_tol_us:
+        return GateResult(GateVerdict.EARLY, st, 0.0, False)
     elif ref is not None:
         q = predict(ref, s.time_us)
         innovation = math.dist(q, s.p_N_m)

@@ -101,8 +101,11 @@ from link.zenoh_link import DrogueSubscriber, close_bounded
 RELOCK_AFTER = 5
 RELOCK_EARLY_NS = 1_000_000
 
-#: realtime: this many steps in a row ending past the next deadline = BREAKAWAY
-OVERRUNS_IN_ROW = 5
+#: realtime: this many steps in a row ending past the next deadline (the link-loss time's
+#: worth: the FCS has not kept its rate for that long) = BREAKAWAY. A few in a row are a
+#: stall's catch-up (5 in a row happened 3 times in 120 s with the machine's load average
+#: at 5: a failsafe there broke away from healthy approaches)
+OVERRUNS_IN_ROW = 50
 
 #: ground-station link: datagrams taken per source and second (burst), the rest dropped
 #: and counted (link.ratelimit); a parameter download is ~100 requests in a burst
@@ -202,7 +205,12 @@ class FcsService:
         self._last_drogue_seq = 0
         # a sample may be stamped up to the HIL delay budget ahead of the own-ship state
         # (the drogue feed is not delayed with the HIL link); far ahead is a FUTURE reject
-        self.gate = DrogueGate(GateParams(ahead_tol_us=int(m.hil_delay_budget_ms * 1000)))
+        self.gate = DrogueGate(
+            GateParams(
+                ahead_tol_us=int(m.hil_delay_budget_ms * 1000),
+                defer_us=int(m.link_loss_timeout_s * 1e6),
+            )
+        )
         self._last_phase: RefuelPhase | None = None
         self._last_tel: FcsTelemetry | None = None
         self._last_own: OwnShipState | None = None
@@ -436,10 +444,12 @@ class FcsService:
                 for x in self._drogue_sub.since(self._last_drogue_seq)
                 if x.seq <= drogue_sample.seq
             ] or [drogue_sample]
-            self._last_drogue_seq = drogue_sample.seq
             chosen = None
             for x in news:
                 verdict = self.gate.check(x.state, own.time_us)
+                if verdict.verdict is GateVerdict.EARLY:
+                    break  # our state is late: this one and those after it, next step
+                self._last_drogue_seq = x.seq
                 if verdict.verdict is GateVerdict.ACCEPT:
                     chosen = x
                 elif verdict.verdict is not GateVerdict.STALE:
@@ -476,7 +486,7 @@ class FcsService:
         """A drogue sample failed the gate: counted (``drogue_gate`` in the stats), the first
         ones said; a persistent disagreement is said once and requests BREAKAWAY through the
         core's mode interface (as long as it persists)."""
-        n = sum(v for k, v in self.gate.counts.items() if k not in ("accept", "stale"))
+        n = sum(v for k, v in self.gate.counts.items() if k not in ("accept", "stale", "early"))
         if n in (1, 10, 100, 1000) or n % 10_000 == 0:  # the first ones, then sparsely
             self._say(
                 f"drogue sample rejected ({r.verdict.name}, innovation {r.innovation_m:.2f} m)"

@@ -55,9 +55,24 @@ def test_future_stamped_sample_is_rejected_and_changes_nothing():
     assert all(g.check(_truth(k), k * P).verdict is GateVerdict.ACCEPT for k in range(10, 50))
 
 
-def test_sample_newer_than_the_own_ship_state_is_future():
-    assert check(GateState(), _truth(3), 3 * P - 1, GateParams()).verdict is GateVerdict.FUTURE
-    assert check(GateState(), _truth(3), 3 * P, GateParams()).verdict is GateVerdict.ACCEPT
+def test_sample_newer_than_the_own_ship_state_is_early_then_future():
+    prm = GateParams()  # ahead_tol_us 0, defer_us 0.5 s
+    st = GateState()
+    assert check(st, _truth(3), 3 * P, prm).verdict is GateVerdict.ACCEPT
+    r = check(st, _truth(3), 3 * P - 1, prm)  # our state is late: offered again, no reject
+    assert r.verdict is GateVerdict.EARLY and r.state == st and not r.breakaway
+    late = 3 * P - prm.defer_us - 1
+    assert check(st, _truth(3), late, prm).verdict is GateVerdict.FUTURE
+
+
+def test_a_burst_of_early_samples_is_no_disagreement():
+    """After a stall the samples of 0.1 s arrive at once, ahead of a late own-ship state:
+    none is a rejection (they had made a BREAKAWAY at 20 ms of HIL delay under load)."""
+    g = DrogueGate(GateParams(ahead_tol_us=25_000))
+    g.check(_truth(0), 0)
+    rs = [g.check(_truth(k), 2 * P) for k in range(5, 11)]  # 60-160 ms ahead
+    assert all(r.verdict is GateVerdict.EARLY for r in rs)
+    assert g.breakaways == 0 and g.state.rejects_in_row == 0
 
 
 def test_repeat_or_older_sample_is_stale_not_a_rejection():
