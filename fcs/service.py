@@ -49,6 +49,8 @@ from __future__ import annotations
 
 import gc
 import json
+import math
+import os
 import signal
 import sys
 import time
@@ -58,8 +60,10 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from fcs.core import FcsCore, FcsTelemetry
+from fcs.drogue_gate import DrogueGate, GateParams, GateResult, GateVerdict
 from fcs.executive import NS_PER_S, Executive, percentile_ms
 from link.files import atomic_write_text
+from link.hil_auth import HilEndpoint, load_hil_secret
 from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/ICD.md)
     MAV_CMD_COMPONENT_ARM_DISARM,
     MAV_CMD_DO_SET_MODE,
@@ -70,7 +74,9 @@ from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/IC
     MAV_SEVERITY_INFO,
     MAV_SEVERITY_WARNING,
     MAV_STATE_ACTIVE,
+    MAV_STATE_CRITICAL,
     MAV_STATE_STANDBY,
+    RUN_END_ACK_TEXT,
     RUN_END_TEXT,
     CommandLong,
     FtpFrame,
@@ -85,15 +91,29 @@ from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/IC
 )
 from link.messages import ActuatorCommand, OwnShipState, RefuelPhase
 from link.params import ParamError
+from link.ratelimit import PerSourceLimiter
 from link.settings import LinkSettings, period_us, ratio
 from link.udp import UdpEndpoint, spin_allowed, wait_readable
-from link.zenoh_link import DrogueSubscriber
+from link.zenoh_link import DrogueSubscriber, close_bounded
 
 #: realtime phase lock: re-lock the grid after this many misaligned ticks in a row, where a
 #: frame that waited this long (ns) before the wake-up counts as misaligned (it adds that
 #: much latency; the plant's own wake-up jitter p99 is ~0.3 ms, mavlink_zenoh.md 2.3)
 RELOCK_AFTER = 5
 RELOCK_EARLY_NS = 1_000_000
+
+#: realtime: this many steps in a row ending past the next deadline (the link-loss time's
+#: worth: the FCS has not kept its rate for that long) = BREAKAWAY. A few in a row are a
+#: stall's catch-up (5 in a row happened 3 times in 120 s with the machine's load average
+#: at 5: a failsafe there broke away from healthy approaches)
+OVERRUNS_IN_ROW = 50
+
+#: ground-station link: datagrams taken per source and second (burst), the rest dropped
+#: and counted (link.ratelimit); a parameter download is ~100 requests in a burst
+GCS_RATE_HZ = 500.0
+GCS_BURST = 200.0
+#: at most this many ground-station datagrams are read per call
+GCS_DRAIN_MAX = 32
 
 #: collect cycles every this many steps (the automatic collector is off while flying)
 GC_EVERY = 10
@@ -109,6 +129,10 @@ REALTIME_SPIN_MS = 1.5
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
+#: the longest the zenoh session may take to close at exit (it waits for its peer, which
+#: may be stopped); then the process ends anyway (``close_timed_out``)
+CLOSE_TIMEOUT_S = 1.0
+MAV_SEVERITY_CRITICAL = 2
 
 MODES = ("lockstep", "realtime")
 
@@ -133,6 +157,7 @@ class FcsService:
         realtime_spin_ms: float | None = None,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
+        hil_secret: bytes | None | str = "settings",
     ) -> None:
         if mode not in MODES:
             raise ParamError("--mode", f"{mode!r} is not one of {', '.join(MODES)}")
@@ -156,11 +181,18 @@ class FcsService:
         rt_spin = REALTIME_SPIN_MS if realtime_spin_ms is None else realtime_spin_ms
         self.rt_spin_s = rt_spin * 1e-3 if mode == "realtime" and spin_allowed() else 0.0
 
-        self.hil = UdpEndpoint(m.host, m.fcs_port, remote=m.plant_addr)
+        secret = load_hil_secret(m, log=log) if isinstance(hil_secret, str) else hil_secret
+        self.hil = HilEndpoint(  # signed, source- and id-checked (link.hil_auth)
+            UdpEndpoint(m.host, m.fcs_port, remote=m.plant_addr),
+            secret,
+            m.plant_addr,
+            (m.plant_system_id, m.plant_component_id),
+        )
         self.gcs = UdpEndpoint(m.host, m.fcs_gcs_bind_port, remote=m.gcs_addr)
         self.enc = MavlinkEncoder(m.fcs_system_id, m.fcs_component_id)
         self.hil_dec = MavlinkDecoder(m.ownship.origin_N_m)
         self.gcs_dec = MavlinkDecoder()
+        self._gcs_limit = PerSourceLimiter(GCS_RATE_HZ, GCS_BURST)
         self.ex = Executive(self.period_us)
         self._drogue_sub: Any = None
 
@@ -172,7 +204,14 @@ class FcsService:
         self._last_step_end_ns = 0
         self._last_hb_ns = 0
         self._last_drogue_seq = 0
-        self._last_drogue_time_us = -1
+        # a sample may be stamped up to the HIL delay budget ahead of the own-ship state
+        # (the drogue feed is not delayed with the HIL link); far ahead is a FUTURE reject
+        self.gate = DrogueGate(
+            GateParams(
+                ahead_tol_us=int(m.hil_delay_budget_ms * 1000),
+                defer_us=int(m.link_loss_timeout_s * 1e6),
+            )
+        )
         self._last_phase: RefuelPhase | None = None
         self._last_tel: FcsTelemetry | None = None
         self._last_own: OwnShipState | None = None
@@ -182,6 +221,14 @@ class FcsService:
         self._drogue_age_ns: list[int] = []
         self._drogue_lat_ns: list[int] = []
         self._input_ns: list[int] = []  # own-ship frame drained -> step begins
+        self._ref_own: OwnShipState | None = None  # newest plausible own-ship frame
+        #: the largest step jump taken: the plant steps on alone for at most the link-loss
+        #: time, then stops (plant_sim.server), plus a margin of 10 steps
+        self.max_step_jump = -(-self.link_loss_ns // (self.period_us * 1000)) + 10
+        self.implausible_frames = 0
+        self._gate_breakaway = False  # the gate asked for a BREAKAWAY (once)
+        self._overruns_seen = 0
+        self._overruns_in_row = 0
         self.repeated_frames = 0
         self.missed_ticks = 0
         self.drogue_timeouts = 0
@@ -190,6 +237,10 @@ class FcsService:
         self._missed_run = False
         self.plant_texts: list[str] = []
         self.exit_reason = ""
+        #: the HIL link is lost: HEARTBEAT says MAV_STATE_CRITICAL until the process ends
+        self.critical = False
+        #: a zenoh close did not return within CLOSE_TIMEOUT_S: end with os._exit
+        self.close_timed_out = False
 
     # ------------------------------------------------------------------ I/O helpers
     def _say(self, text: str) -> None:
@@ -207,6 +258,9 @@ class FcsService:
             now = time.monotonic_ns()
             for rec in self.hil_dec.feed_datagram(data):
                 if isinstance(rec, OwnShipState):
+                    if not self._plausible(rec):
+                        self.implausible_frames += 1
+                        continue
                     if rec.step <= self._last_step or any(
                         p.step == rec.step for p in self._pending
                     ):
@@ -222,12 +276,31 @@ class FcsService:
                     isinstance(rec, StatusText) and rec.src_system == self.s.mavlink.plant_system_id
                 ):
                     if rec.text.startswith(RUN_END_TEXT):
+                        # acknowledged every time (the plant repeats it until it hears this)
+                        self.hil.send(self.enc.statustext(RUN_END_ACK_TEXT, MAV_SEVERITY_INFO))
                         self.run_over = True
                         self.exit_reason = f"plant: {rec.text}"
                         continue
                     self.plant_texts.append(rec.text)
                     self._say(f"plant: {rec.text}")
                     self._send_gcs(self.enc.statustext(rec.text, rec.severity))
+
+    def _plausible(self, rec: OwnShipState) -> bool:
+        """An own-ship frame's step and time against the newest one taken: time moves with
+        the step (``period_us`` per step) and the step jumps at most ``max_step_jump`` ahead
+        (the plant steps on without us for at most the link-loss time). An implausible frame
+        is dropped, never a state change (a step far ahead had made the FCS discard every
+        real frame after it)."""
+        ref = self._ref_own
+        if ref is None:
+            self._ref_own = rec
+            return True
+        dk = rec.step - ref.step
+        if dk > self.max_step_jump or rec.time_us - ref.time_us != dk * self.period_us:
+            return False
+        if dk > 0:
+            self._ref_own = rec
+        return True
 
     def _wait_hil(self, timeout_s: float, spin_s: float | None = None) -> None:
         """Block at most ``timeout_s`` for HIL input (busy-polling for ``spin_s`` of it
@@ -259,20 +332,23 @@ class FcsService:
         self._last_hb_ns = now
         phase = self._last_phase if self._last_phase is not None else RefuelPhase.STANDBY
         armed = phase != RefuelPhase.STANDBY
+        status = MAV_STATE_ACTIVE if armed else MAV_STATE_STANDBY
         self._send_gcs(
             self.enc.heartbeat(
                 custom_mode=int(phase),
                 armed=armed,
-                system_status=MAV_STATE_ACTIVE if armed else MAV_STATE_STANDBY,
+                system_status=MAV_STATE_CRITICAL if self.critical else status,
             )
         )
 
     def _service_gcs(self) -> None:
         m = self.s.mavlink
-        while True:
+        for _ in range(GCS_DRAIN_MAX):  # bounded work per call: a flood cannot stall a tick
             data = self.gcs.recv(0.0)
             if data is None:
                 break
+            if not self._gcs_limit.allow(self.gcs.last_peer):
+                continue  # over its rate (counted: gcs_rate_limited)
             for rec in self.gcs_dec.feed_datagram(data):
                 if not is_for(rec, m.fcs_system_id, m.fcs_component_id):
                     continue
@@ -360,26 +436,71 @@ class FcsService:
         self.ex.step_begin()
         self._input_ns.append(self.ex._step_start_ns - self._last_rx_ns)
         drogue = None
-        if (
-            drogue_sample is not None
-            and drogue_sample.seq > self._last_drogue_seq
-            and drogue_sample.state.time_us > self._last_drogue_time_us
-        ):  # a new sample, not a re-publication of one already handed over
-            self._last_drogue_seq = drogue_sample.seq
-            self._last_drogue_time_us = drogue_sample.state.time_us
-            drogue = drogue_sample.state
-            self._drogue_age_ns.append(time.monotonic_ns() - drogue_sample.pub_mono_ns)
-            self._drogue_lat_ns.append(drogue_sample.latency_ns)
+        if drogue_sample is not None and drogue_sample.seq > self._last_drogue_seq:
+            # every sample that came since the last step, up to the one picked, in order,
+            # gated against our time and prediction (fcs.drogue_gate): one that follows
+            # the real sample cannot hide it. A re-publication of one handed over is STALE.
+            news = [
+                x
+                for x in self._drogue_sub.since(self._last_drogue_seq)
+                if x.seq <= drogue_sample.seq
+            ] or [drogue_sample]
+            chosen = None
+            for x in news:
+                verdict = self.gate.check(x.state, own.time_us)
+                if verdict.verdict is GateVerdict.EARLY:
+                    break  # our state is late: this one and those after it, next step
+                self._last_drogue_seq = x.seq
+                if verdict.verdict is GateVerdict.ACCEPT:
+                    chosen = x
+                elif verdict.verdict is not GateVerdict.STALE:
+                    self._drogue_rejected(verdict, own)
+            if chosen is not None:
+                drogue = chosen.state
+                self._drogue_age_ns.append(time.monotonic_ns() - chosen.pub_mono_ns)
+                self._drogue_lat_ns.append(chosen.latency_ns)
         cmd, tel = self.core.step(own, drogue, self.dt_s)
         self._last_act = self.enc.actuators(cmd, armed=True, lockstep=self.mode == "lockstep")
         self.hil.send(self._last_act)
         self._last_step_end_ns = self.ex.step_end(realtime=self.mode == "realtime")
+        if self.mode == "realtime":
+            self._watch_overruns()
         self._last_step = own.step
         self._last_own, self._last_cmd, self._last_tel = own, cmd, tel
         self._steps += 1
         self._telemetry(own, cmd, tel)
         if self._steps % GC_EVERY == 0:
             gc.collect(1)  # off the latency path: the actuator frame is out
+
+    def _watch_overruns(self) -> None:
+        """``OVERRUNS_IN_ROW`` steps in a row that ended past the next deadline: the FCS
+        cannot keep its rate, so it says so and breaks away (failsafe table, docs/FAILSAFE.md)."""
+        n = self.ex.stats.overruns
+        self._overruns_in_row = self._overruns_in_row + 1 if n > self._overruns_seen else 0
+        self._overruns_seen = n
+        if self._overruns_in_row == OVERRUNS_IN_ROW:
+            self._say(f"{OVERRUNS_IN_ROW} overruns in a row: BREAKAWAY")
+            self._send_gcs(self.enc.statustext("FCS overruns: BREAKAWAY", MAV_SEVERITY_WARNING))
+            self.core.breakaway()
+
+    def _drogue_rejected(self, r: GateResult, own: OwnShipState) -> None:
+        """A drogue sample failed the gate: counted (``drogue_gate`` in the stats), the first
+        ones said; a persistent disagreement is said once and requests BREAKAWAY through the
+        core's mode interface (as long as it persists)."""
+        n = sum(v for k, v in self.gate.counts.items() if k not in ("accept", "stale", "early"))
+        if n in (1, 10, 100, 1000) or n % 10_000 == 0:  # the first ones, then sparsely
+            self._say(
+                f"drogue sample rejected ({r.verdict.name}, innovation {r.innovation_m:.2f} m)"
+                f" at t={own.time_us * 1e-6:.2f} s ({n} so far)"
+            )
+        if r.breakaway:
+            if not self._gate_breakaway:  # said once; requested as long as it persists
+                self._gate_breakaway = True
+                self._say("drogue telemetry disagrees with its prediction: BREAKAWAY")
+                self._send_gcs(
+                    self.enc.statustext("FCS drogue implausible: BREAKAWAY", MAV_SEVERITY_WARNING)
+                )
+            self.core.breakaway()
 
     def _drogue_for(self, own: OwnShipState, wait_s: float) -> Any:
         """The drogue sample to use with ``own``: when one is due at ``own.time_us``, wait
@@ -554,23 +675,40 @@ class FcsService:
             self.exit_reason = str(exc)
             print(f"aar fcs: error: {exc}", file=self.log, flush=True)
             status = EXIT_LINK_LOST
+            # the ground station hears it at once, and the heartbeat goes on (CRITICAL)
+            # until the process ends (CLOSE_TIMEOUT_S at most)
+            self.critical = True
+            self._last_hb_ns = 0
+            self._heartbeat_due()
+            self._send_gcs(
+                self.enc.statustext("FCS HIL link lost: stopping", MAV_SEVERITY_CRITICAL)
+            )
         finally:
             gc.enable()
             for s, h in old.items():
                 signal.signal(s, h)
-            stats = self.stats()
-            stats["exit_status"] = status
-            text = json.dumps(stats, allow_nan=False)
+            text = self.stats_json(status)
             if self.stats_path is not None:
                 atomic_write_text(self.stats_path, text + "\n")  # O_EXCL temporary
             print(text, flush=True)
-            if self._drogue_sub is not None:
-                self._drogue_sub.close()
+            if self._drogue_sub is not None and not close_bounded(
+                self._drogue_sub.close, CLOSE_TIMEOUT_S, self._heartbeat_due
+            ):
+                self.close_timed_out = True
+                self._say(f"zenoh did not close within {CLOSE_TIMEOUT_S:g} s: exiting anyway")
             self.hil.close()
             self.gcs.close()
         return status
 
     # ------------------------------------------------------------------ statistics
+    def stats_json(self, status: int) -> str:
+        """The statistics with the exit status as one line of strict JSON: a non-finite
+        number (a diverged state's error) becomes null, so the file is always written (a
+        NaN had made the dump raise: exit 1, a traceback and no statistics)."""
+        stats = self.stats()
+        stats["exit_status"] = status
+        return json.dumps(_json_safe(stats), allow_nan=False)
+
     def stats(self) -> dict[str, Any]:
         ages = self._drogue_age_ns
         tel = self._last_tel
@@ -599,14 +737,29 @@ class FcsService:
                 "p99": percentile_ms(self._input_ns, 99),
             },
             "repeated_frames": self.repeated_frames,
+            "implausible_frames": self.implausible_frames,
             "missed_ticks": self.missed_ticks,
             "relocks": self.relocks,
             "drogue_timeouts": self.drogue_timeouts,
+            "drogue_gate": self.gate.summary(),
             "hil_decoder": asdict(self.hil_dec.counts),
+            "hil_auth": asdict(self.hil.counts),
             "gcs_decoder": asdict(self.gcs_dec.counts),
+            "gcs_rate_limited": self._gcs_limit.dropped,
             "zenoh": asdict(zc) if zc is not None else None,
             "phase": tel.phase.name if tel is not None else None,
             "contact_error_m": tel.contact_error_m if tel is not None else None,
             "plant_texts": self.plant_texts[-5:],
             "exit_reason": self.exit_reason,
         }
+
+
+def _json_safe(x: Any) -> Any:
+    """``x`` with every non-finite float replaced by None (dicts and lists walked)."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_safe(v) for v in x]
+    return x

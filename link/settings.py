@@ -16,6 +16,7 @@ Typical use::
 
 from __future__ import annotations
 
+import ipaddress
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
@@ -75,6 +76,24 @@ class MavlinkSettings:
     link_loss_timeout_s: float = field(
         default=0.5, metadata=spec("s", 0.01, 1.0, "silence after which a link is lost")
     )
+    hil_delay_budget_ms: float = field(
+        default=25.0,
+        metadata=spec(
+            "ms", 0.0, 200.0, "one-way HIL delay + jitter tolerated (late answers used, counted)"
+        ),
+    )
+    hil_signing: bool = field(
+        default=True,
+        metadata=spec("", doc="MAVLink 2 signing of the HIL link (link.hil_auth); off = unsigned"),
+    )
+    hil_key_file: str = field(
+        default="",
+        metadata=spec("", doc="HIL signing key file (0600); $AAR_HIL_KEY_FILE takes precedence"),
+    )
+    allow_remote: bool = field(
+        default=False,
+        metadata=spec("", doc="allow a non-loopback or wildcard host (warned at start)"),
+    )
     geo: GeoReference = field(default_factory=GeoReference)
     ownship: OwnShipWire = field(default_factory=OwnShipWire)
 
@@ -120,6 +139,20 @@ class ZenohSettings:
         default=1, metadata=spec("", 1, 65535, "payload schema version (zenoh_link)")
     )
     express: bool = field(default=True, metadata=spec("", doc="zenoh express (no batching)"))
+    gossip: bool = field(
+        default=False,
+        metadata=spec("", doc="gossip scouting (off: a peer never connects to one it was told of)"),
+    )
+    allow_remote: bool = field(
+        default=False,
+        metadata=spec("", doc="allow a non-loopback or wildcard endpoint (warned at start)"),
+    )
+    credentials_file: str = field(
+        default="",
+        metadata=spec(
+            "", doc="file of 'user:password' lines: zenoh usrpwd authentication ('' = off)"
+        ),
+    )
 
 
 @dataclass(frozen=True)
@@ -176,6 +209,42 @@ def check_endpoint(where: str, endpoint: str) -> None:
         raise ParamError(where, f"{endpoint!r} is not an endpoint like tcp/127.0.0.1:7447")
 
 
+def is_loopback(host: str) -> bool:
+    """True for ``localhost`` and loopback addresses (127.0.0.0/8, ::1); a wildcard
+    (0.0.0.0, ::) or any other host is not."""
+    h = host.strip("[]")
+    if h.lower() == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(h).is_loopback
+    except ValueError:
+        return False  # a name: it may resolve off-host
+
+
+def remote_endpoints(s: LinkSettings) -> list[tuple[str, str]]:
+    """(setting, value) of every host or endpoint that is not loopback (issue 13: the links
+    belong to the processes of one host unless the user opts in)."""
+    out = []
+    for name in ("host", "gcs_host"):
+        v = getattr(s.mavlink, name)
+        if not is_loopback(v):
+            out.append((f"mavlink.{name}", v))
+    for name in ("tanker_listen", "fcs_connect"):
+        v = getattr(s.zenoh, name)
+        m = _ENDPOINT.match(v)
+        if m and not is_loopback(m.group(2)):
+            out.append((f"zenoh.{name}", v))
+    return out
+
+
+def remote_warnings(s: LinkSettings) -> list[str]:
+    """One line per off-host endpoint the settings allow (for the shells to print)."""
+    return [
+        f"{name} = {value!r} is not loopback: the link is reachable from other hosts"
+        for name, value in remote_endpoints(s)
+    ]
+
+
 def validate(s: LinkSettings) -> LinkSettings:
     """Cross-field checks (rates, ids, zenoh syntax); returns ``s`` or raises ParamError."""
     rates = {f.name: getattr(s.rates, f.name) for f in fields(s.rates)}
@@ -199,6 +268,10 @@ def validate(s: LinkSettings) -> LinkSettings:
         raise ParamError("zenoh.mode", f"{z.mode!r}: only 'peer' is supported (no router)")
     check_endpoint("zenoh.tanker_listen", z.tanker_listen)
     check_endpoint("zenoh.fcs_connect", z.fcs_connect)
+    if z.credentials_file:
+        from link.zenoh_link import read_credentials  # zenoh is imported only when used
+
+        read_credentials(z.credentials_file)
     check_key_expr("zenoh.drogue_key", z.drogue_key)
     check_key_expr("zenoh.event_key", z.event_key)
     if z.drogue_key == z.event_key:
@@ -208,6 +281,14 @@ def validate(s: LinkSettings) -> LinkSettings:
         raise ParamError("mavlink.fcs_port", "must differ from mavlink.plant_port")
     if m.fcs_system_id in (m.plant_system_id, m.gcs_system_id):
         raise ParamError("mavlink.fcs_system_id", "must differ from the plant and GCS ids")
+    for name, value in remote_endpoints(s):
+        section = name.split(".")[0]
+        if not getattr(s, section).allow_remote:
+            raise ParamError(
+                name,
+                f"{value!r} is not loopback (a wildcard or another host): set "
+                f"{section}.allow_remote = true to use it",
+            )
     return s
 
 

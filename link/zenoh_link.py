@@ -24,6 +24,7 @@ dropped, never raised. CLOCK_MONOTONIC is shared by every process on one Linux h
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -134,9 +135,40 @@ def decode_event(data: bytes, version: int = 1) -> tuple[DockingEvent, int]:
 # --------------------------------------------------------------------------- sessions
 
 
+def read_credentials(path: str) -> list[tuple[str, str]]:
+    """``user:password`` lines of a credentials file (zenoh's usrpwd dictionary format);
+    ParamError naming ``zenoh.credentials_file`` if it cannot be read, has no valid line, or
+    is readable by other users (it holds a secret)."""
+    where = "zenoh.credentials_file"
+    try:
+        st = os.stat(path)
+        if st.st_mode & 0o077:
+            raise ParamError(where, f"{path}: readable by other users (chmod 600)")
+        with open(path, encoding="utf-8") as f:
+            lines = [ln.strip() for ln in f.read(65536).splitlines()]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParamError(where, f"{path}: {exc.__class__.__name__}") from None
+    pairs = []
+    for ln in lines:
+        if not ln or ln.startswith("#"):
+            continue
+        user, sep, pw = ln.partition(":")
+        if not sep or not user or not pw:
+            raise ParamError(where, f"{path}: a line is not user:password")
+        pairs.append((user, pw))
+    if not pairs:
+        raise ParamError(where, f"{path}: no user:password line")
+    return pairs
+
+
 def zenoh_config(settings: ZenohSettings, role: Literal["listen", "connect"]) -> zenoh.Config:
-    """Session config: peer mode, multicast scouting as set (off by default), and only the
-    explicit endpoint of ``role`` (the default config would listen on every interface)."""
+    """Session config: peer mode, multicast scouting as set (off by default), gossip as set
+    (off by default: the session connects only to its configured endpoint, never to a peer
+    another one told it of), only the explicit endpoint of ``role`` (the default config would
+    listen on every interface), and zenoh usrpwd authentication when
+    ``credentials_file`` is set (own user and password = its first line; peers accepted =
+    all its lines). With authentication on, a peer without the credentials can neither
+    connect to the tanker nor stand in for it at the FCS's endpoint (tests/link)."""
     if settings.mode != "peer":
         raise ParamError("zenoh.mode", "only 'peer' is supported")
     if settings.schema_version not in SUPPORTED_VERSIONS:
@@ -147,6 +179,14 @@ def zenoh_config(settings: ZenohSettings, role: Literal["listen", "connect"]) ->
     c = zenoh.Config()
     c.insert_json5("mode", json.dumps(settings.mode))
     c.insert_json5("scouting/multicast/enabled", json.dumps(settings.multicast_scouting))
+    c.insert_json5("scouting/gossip/enabled", json.dumps(settings.gossip))
+    if settings.credentials_file:
+        user, pw = read_credentials(settings.credentials_file)[0]
+        c.insert_json5("transport/auth/usrpwd/user", json.dumps(user))
+        c.insert_json5("transport/auth/usrpwd/password", json.dumps(pw))
+        c.insert_json5(
+            "transport/auth/usrpwd/dictionary_file", json.dumps(settings.credentials_file)
+        )
     listen = [settings.tanker_listen] if role == "listen" else []
     connect = [settings.fcs_connect] if role == "connect" else []
     c.insert_json5("listen/endpoints", json.dumps(listen))
@@ -159,6 +199,34 @@ def open_session(settings: ZenohSettings, role: Literal["listen", "connect"]) ->
     or the harness. A connecting peer opens even if the listener is not up yet (zenoh
     retries in the background)."""
     return zenoh.open(zenoh_config(settings, role))
+
+
+def close_bounded(
+    close: Any, timeout_s: float, while_waiting: Any = None, poll_s: float = 0.05
+) -> bool:
+    """Call ``close()`` (a session's or a publisher's) on a daemon thread and wait at most
+    ``timeout_s`` for it, calling ``while_waiting()`` every ``poll_s`` meanwhile (e.g. a
+    heartbeat); True if it returned. A zenoh close waits for its peers: with a peer stopped
+    (SIGSTOP) it had waited as long as the peer stayed stopped. A close that has not
+    returned is abandoned with its thread; the caller then ends the process at once
+    (``os._exit``) rather than wait at interpreter exit."""
+    done = threading.Event()
+
+    def run() -> None:
+        with contextlib.suppress(Exception):  # a failing close must not block the exit
+            close()
+        done.set()
+
+    threading.Thread(target=run, name="zenoh-close", daemon=True).start()
+    t_end = time.monotonic() + timeout_s
+    while not done.is_set():
+        left = t_end - time.monotonic()
+        if left <= 0.0:
+            return False
+        if while_waiting is not None:
+            while_waiting()
+        done.wait(min(poll_s, left))
+    return True
 
 
 # --------------------------------------------------------------------------- publisher
@@ -341,6 +409,7 @@ class DrogueSubscriber(_Subscriber):
 
     def __init__(self, settings: ZenohSettings, session: zenoh.Session | None = None) -> None:
         self._latest: DrogueSample | None = None
+        self._recent: deque[DrogueSample] = deque(maxlen=DROGUE_QUEUE)
         super().__init__(settings, settings.drogue_key, session)
 
     def _declare(self, key: str) -> Any:
@@ -370,6 +439,15 @@ class DrogueSubscriber(_Subscriber):
         assert isinstance(item, tuple)
         st, pub, rx = item
         self._latest = DrogueSample(st, int(pub), int(rx), self._valid)
+        self._recent.append(self._latest)
+
+    def since(self, seq: int) -> list[DrogueSample]:
+        """Every valid sample with a ``seq`` greater than ``seq`` still held (the last
+        ``DROGUE_QUEUE``), oldest first: a consumer that gates samples sees each one, not
+        only the newest (a forged sample right after each real one would hide it)."""
+        with self._cond:
+            self._pump()
+            return [x for x in self._recent if x.seq > seq]
 
     def latest(self) -> DrogueSample | None:
         """The newest valid sample, or None before the first one."""

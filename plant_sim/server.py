@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import gc
 import json
+import math
 import signal
 import sys
 import time
@@ -54,12 +55,20 @@ from typing import Any, Protocol, TextIO
 import numpy as np
 
 from link.files import atomic_write_text
-from link.mavlink_codec import RUN_END_TEXT, ActuatorFrame, MavlinkDecoder, MavlinkEncoder
+from link.hil_auth import HilEndpoint, load_hil_secret
+from link.mavlink_codec import (
+    RUN_END_ACK_TEXT,
+    RUN_END_TEXT,
+    ActuatorFrame,
+    MavlinkDecoder,
+    MavlinkEncoder,
+    StatusText,
+)
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
 from link.udp import UdpEndpoint, spin_allowed
-from link.zenoh_link import TankerPublisher
+from link.zenoh_link import TankerPublisher, close_bounded
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
@@ -67,6 +76,10 @@ EXIT_DIVERGED = 4
 EXIT_LINK_OPEN = 1
 #: STATUSTEXT prefix the plant sends to the FCS when a run ends normally.
 
+#: the longest the zenoh session may take to close at exit (then the process ends anyway)
+CLOSE_TIMEOUT_S = 1.0
+#: the end of a run is repeated this often until the FCS acknowledges it
+RUN_END_REPEAT_S = 0.02
 #: a realtime tick this many periods late resynchronises instead of catching up
 MAX_CATCHUP = 10
 #: the automatic garbage collector is off while flying; cycles are collected every this
@@ -120,6 +133,7 @@ class PlantServer:
         realtime_spin_ms: float | None = None,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
+        hil_secret: bytes | None | str = "settings",
     ) -> None:
         if mode not in MODES:
             raise ParamError("--mode", f"{mode!r} is not one of {', '.join(MODES)}")
@@ -140,7 +154,13 @@ class PlantServer:
         ratio(r.fcs_hz, r.drogue_hz)
         self.period_ns = period_us(r.fcs_hz) * 1000
         self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)
-        self.hil = UdpEndpoint(m.host, m.plant_port, remote=m.fcs_addr)
+        secret = load_hil_secret(m, log=log) if isinstance(hil_secret, str) else hil_secret
+        self.hil = HilEndpoint(  # signed, source- and id-checked (link.hil_auth)
+            UdpEndpoint(m.host, m.plant_port, remote=m.fcs_addr),
+            secret,
+            m.fcs_addr,
+            (m.fcs_system_id, m.fcs_component_id),
+        )
         self.enc = MavlinkEncoder(m.plant_system_id, m.plant_component_id)
         self.dec = MavlinkDecoder()
         self.origin = m.ownship.origin_N_m
@@ -148,6 +168,16 @@ class PlantServer:
 
         self._stop = False
         self._sent_ns: dict[int, int] = {}
+        self._sent_time_us: dict[int, int] = {}  # step -> time of the states not yet answered
+        self._last_answered_step = -1
+        #: realtime: an answer may be this many steps late (the delay budget, both ways,
+        #: mavlink.hil_delay_budget_ms, plus one step); lockstep: none
+        self.max_late_steps = (
+            0
+            if mode == "lockstep"
+            else 1 + -(-int(2 * m.hil_delay_budget_ms * 1e6) // self.period_ns)
+        )
+        self.late_answers = 0
         self._unanswered_since_ns: int | None = None
         self._latency_ns: list[int] = []
         self._core_ns: list[int] = []
@@ -157,6 +187,9 @@ class PlantServer:
         self.stale_frames = 0
         self.late_frames = 0
         self.unarmed_frames = 0
+        self.run_end_sent = 0
+        self.close_timed_out = False
+        self.run_end_acked = False
         self.event: DockingEvent | None = None
         self.own: OwnShipState | None = None
         self.t0_us = 0
@@ -188,6 +221,7 @@ class PlantServer:
             # freewheel, a first call that compiles kernels) is not flying time
             self._clock0 = (own.time_us, now)
         self._sent_ns[own.step] = now
+        self._sent_time_us[own.step] = own.time_us
         if self._unanswered_since_ns is None:
             self._unanswered_since_ns = now
         self.hil.send(data)
@@ -209,14 +243,30 @@ class PlantServer:
         return out
 
     def _accept(self, cmd: ActuatorCommand, rx_ns: int, step: int, *, taken: bool) -> bool:
-        """True if ``cmd`` answers ``step`` and that step has not been ``taken`` (answered)
-        already; records its latency. Others (repeats included) are counted stale."""
-        if taken or cmd.step != step or cmd.time_us != self._expected_time_us:
+        """True if ``cmd`` answers ``step`` (in realtime: or a state up to ``max_late_steps``
+        earlier, newer than the last answer used: the freshest answer there is, counted
+        ``late_answers``), with that state's time, and this period's answer has not been
+        ``taken`` already; records its latency. Others (repeats included) are stale."""
+        late = step - cmd.step
+        if (
+            taken
+            or not 0 <= late <= self.max_late_steps
+            or cmd.step <= self._last_answered_step
+            or self._sent_time_us.get(cmd.step) != cmd.time_us
+        ):
             self.stale_frames += 1
             return False
-        sent = self._sent_ns.pop(step, None)
+        if late:
+            # realtime: the answer to an earlier state, delayed on the link; it is the
+            # freshest command there is, so it is used (and counted)
+            self.late_answers += 1
+        self._last_answered_step = cmd.step
+        sent = self._sent_ns.pop(cmd.step, None)
         if sent is not None:
             self._latency_ns.append(rx_ns - sent)
+        for k in [k for k in self._sent_time_us if k <= cmd.step]:
+            self._sent_time_us.pop(k)
+            self._sent_ns.pop(k, None)
         self._last_rx_ns = rx_ns
         self._unanswered_since_ns = None
         return True
@@ -347,7 +397,8 @@ class PlantServer:
                         continue
                     time.sleep(left / NS_PER_S)
                     continue
-                for c, rx in self._frames(left / NS_PER_S, self.rt_spin_s):
+                got = self._frames(left / NS_PER_S, self.rt_spin_s)
+                for c, rx in sorted(got, key=lambda f: -f[0].step):  # the freshest first
                     if self._accept(c, rx, own.step, taken=ready):
                         last_cmd = c
                         own, drogue, ev = self.core.step(c)
@@ -366,6 +417,29 @@ class PlantServer:
                     f"FCS dead: no actuator frame for {self.link_loss_ns / 1e9:g} s "
                     f"(last answered step {own.step - 1})"
                 )
+
+    def _announce_end(self, text: str) -> None:
+        """Send the end of the run (signed, like every HIL frame) and repeat it every
+        ``RUN_END_REPEAT_S`` until the FCS acknowledges it (RUN END ACK), for at most the
+        link-loss time: one lost datagram must not leave the FCS to time out (exit 3)."""
+        frame = self.enc.statustext(text)
+        t_end = time.monotonic() + self.link_loss_ns / NS_PER_S
+        while not self.run_end_acked:
+            self.hil.send(frame)
+            self.run_end_sent += 1
+            t_next = min(time.monotonic() + RUN_END_REPEAT_S, t_end)
+            while not self.run_end_acked:
+                left = t_next - time.monotonic()
+                if left <= 0.0:
+                    break
+                data = self.hil.recv(left)
+                if data is None:
+                    continue
+                for rec in self.dec.feed_datagram(data):
+                    if isinstance(rec, StatusText) and rec.text == RUN_END_ACK_TEXT:
+                        self.run_end_acked = True
+            if time.monotonic() >= t_end:
+                break
 
     def _on_signal(self, signum: int, frame: object) -> None:
         self._stop = True
@@ -409,7 +483,7 @@ class PlantServer:
                 "docking judged" if self.event else "time limit"
             )
             # tell the FCS the run is over, so that silence from now on is not a dead plant
-            self.hil.send(self.enc.statustext(f"{RUN_END_TEXT}: {self.exit_reason}"[:50]))
+            self._announce_end(f"{RUN_END_TEXT}: {self.exit_reason}"[:50])
         except LinkLostError as exc:
             self.exit_reason = str(exc)
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
@@ -418,7 +492,7 @@ class PlantServer:
             self.exit_reason = str(exc)
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
             status = EXIT_LINK_OPEN
-        except FloatingPointError as exc:  # the core's divergence check
+        except ArithmeticError as exc:  # the core's divergence check (FloatingPointError)
             self.exit_reason = str(exc)
             print(f"aar plant: error: {exc}", file=self.log, flush=True)
             status = EXIT_DIVERGED
@@ -428,15 +502,16 @@ class PlantServer:
             self.wall_s = time.monotonic() - t_wall0
             for s, h in old.items():
                 signal.signal(s, h)
-            stats = self.stats()
-            stats["exit_status"] = status
-            text = json.dumps(stats, allow_nan=False)
+            text = self.stats_json(status)
             if self.stats_path is not None:
                 atomic_write_text(self.stats_path, text + "\n")  # O_EXCL temporary
             print(text, flush=True)
             if self.tanker is not None:
                 time.sleep(0.05)  # let zenoh flush the docking event before closing
-                self.tanker.close()
+                # a close waits for the peer, which may be stopped: bounded (link.zenoh_link)
+                if not close_bounded(self.tanker.close, CLOSE_TIMEOUT_S):
+                    self.close_timed_out = True
+                    self._say(f"zenoh did not close within {CLOSE_TIMEOUT_S:g} s: exiting anyway")
             self.hil.close()
         return status
 
@@ -447,6 +522,14 @@ class PlantServer:
         if info is None:
             return None
         return float(np.linalg.norm(np.asarray(info.p_probe_N) - np.asarray(info.p_drogue_N)))
+
+    def stats_json(self, status: int) -> str:
+        """The statistics with the exit status as one line of strict JSON: a non-finite
+        number (a diverged state's error) becomes null, so the file is always written (a
+        NaN had made the dump raise: exit 1, a traceback and no statistics)."""
+        stats = self.stats()
+        stats["exit_status"] = status
+        return json.dumps(_json_safe(stats), allow_nan=False)
 
     def stats(self) -> dict[str, Any]:
         ev = self.event
@@ -501,6 +584,20 @@ class PlantServer:
             "loop": rt,
             "stale_frames": self.stale_frames,
             "late_frames": self.late_frames,
+            "late_answers": self.late_answers,
+            "run_end": {"sent": self.run_end_sent, "acked": self.run_end_acked},
             "hil_decoder": asdict(self.dec.counts),
+            "hil_auth": asdict(self.hil.counts),
             "exit_reason": self.exit_reason,
         }
+
+
+def _json_safe(x: Any) -> Any:
+    """``x`` with every non-finite float replaced by None (dicts and lists walked)."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_safe(v) for v in x]
+    return x

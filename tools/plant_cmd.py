@@ -6,6 +6,7 @@ status 3 when the FCS goes silent; statistics as JSON on stdout (and in ``--stat
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from tools.common import float_in, int_at_least
@@ -13,6 +14,7 @@ from tools.sil_launch import (
     add_rt_priority_arg,
     add_settings_args,
     load_link_settings,
+    out_file_arg,
     set_rt_priority,
 )
 
@@ -33,14 +35,20 @@ def register(p: argparse.ArgumentParser) -> None:
         default=120.0,
         help="end the run after this much simulation time",
     )
-    p.add_argument("--stats", default=None, metavar="PATH", help="write statistics (JSON)")
+    p.add_argument(
+        "--stats",
+        default=None,
+        metavar="PATH",
+        type=out_file_arg("--stats"),
+        help="write statistics (JSON)",
+    )
     p.add_argument("--plant-config", default=None, metavar="TOML", help="plant parameters")
     p.add_argument(
         "--scenario", default=None, help="scenario name or .toml path (over the plant config's)"
     )
     p.add_argument(
         "--startup-timeout-s",
-        type=float,
+        type=float_in("--startup-timeout-s", 0.1, 3600.0),
         default=300.0,
         help="wait this long for the first actuator frame",
     )
@@ -84,4 +92,9 @@ def run(args: argparse.Namespace) -> int:
         m = settings.mavlink
         print(f"aar plant: error: cannot open udp {m.host}:{m.plant_port}: {exc}", file=sys.stderr)
         return 1
-    return server.run(draw_run(args.seed, args.run))
+    rc = server.run(draw_run(args.seed, args.run))
+    if server.close_timed_out:  # a zenoh thread still waits for a stopped peer: do not join it
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(rc)
+    return rc

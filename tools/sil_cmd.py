@@ -22,6 +22,7 @@ step rate the machine achieved and the jitter is about the mean period.
 from __future__ import annotations
 
 import argparse
+import shutil
 import struct
 import sys
 import tempfile
@@ -29,14 +30,18 @@ import time
 from pathlib import Path
 from typing import Any
 
-from tools.common import int_at_least, print_json
+from tools.common import float_in, int_at_least, print_json
 from tools.sil_launch import (
+    HIL_KEY_ENV,
     Child,
     aar_argv,
     add_settings_args,
     check_cpu,
     free_ports_overrides,
     load_link_settings,
+    new_hil_key,
+    out_dir_arg,
+    out_file_arg,
     parse_overrides,
     read_json,
 )
@@ -73,11 +78,22 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--tlog",
         default=None,
+        type=out_file_arg("--tlog"),
         metavar="PATH",
         help="telemetry log of the ground-station link (default: in the log dir)",
     )
-    p.add_argument("--log-dir", default=None, help="where the processes' logs go (default: temp)")
-    p.add_argument("--max-sim-s", type=float, default=120.0, help="plant's time limit (sim s)")
+    p.add_argument(
+        "--log-dir",
+        default=None,
+        type=out_dir_arg("--log-dir"),
+        help="where the processes' logs go (default: temp)",
+    )
+    p.add_argument(
+        "--max-sim-s",
+        type=float_in("--max-sim-s", 1.0, 3600.0),
+        default=120.0,
+        help="plant's time limit (sim s)",
+    )
     p.add_argument(
         "--rt-priority",
         type=int,
@@ -92,7 +108,12 @@ def register(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="run both processes on CPU N only (default: any CPU; lockstep is faster on two)",
     )
-    p.add_argument("--timeout-s", type=float, default=900.0, help="wall-clock limit of the run")
+    p.add_argument(
+        "--timeout-s",
+        type=float_in("--timeout-s", 1.0, 86400.0),
+        default=900.0,
+        help="wall-clock limit of the run",
+    )
     p.add_argument(
         "--gcs-forward",
         default=None,
@@ -235,8 +256,12 @@ def fly(
         ) from None
     bar = None
     t_start = time.monotonic()
+    # a new HIL signing key for this run, in a private directory; both processes get its
+    # path in their environment (never on the command line: link.hil_auth)
+    key_path, key_dir = new_hil_key()
+    key_env = {HIL_KEY_ENV: key_path}
     try:
-        fcs.start(cpus=cpus)
+        fcs.start(env=key_env, cpus=cpus)
         t_end = time.monotonic() + ready_timeout_s
         while tap.heartbeats == 0:
             if fcs.poll() is not None:
@@ -249,7 +274,7 @@ def fly(
                     f"within {ready_timeout_s:g} s"
                 )
             tap.poll(0.05)
-        plant.start(cpus=cpus)
+        plant.start(env=key_env, cpus=cpus)
         if progress:
             from tqdm import tqdm
 
@@ -271,6 +296,7 @@ def fly(
             bar.close()
         plant_rc = plant.stop(5.0)
         fcs_rc = fcs.stop(5.0)
+        shutil.rmtree(key_dir, ignore_errors=True)
         tap.poll(0.0)
         tap.close()
     total_wall = time.monotonic() - t_start

@@ -7,12 +7,15 @@ Nothing here speaks MAVLink or zenoh; the links live in ``link``.
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,9 +44,39 @@ def free_ports_overrides() -> list[str]:
     ]
 
 
+#: environment variable naming the HIL signing key file (link.hil_auth.KEY_FILE_ENV; not
+#: imported here so that this module needs no link import)
+HIL_KEY_ENV = "AAR_HIL_KEY_FILE"
+_session_key: str | None = None
+
+
+def new_hil_key() -> tuple[str, Path]:
+    """A new HIL signing key file (random passphrase, mode 0600) in a new private directory
+    (mode 0700); returns (key file path, directory). The caller removes the directory."""
+    from link.signing import write_key_file
+
+    d = Path(tempfile.mkdtemp(prefix="aar-key-"))
+    path = d / "hil.key"
+    write_key_file(path)
+    return str(path), d
+
+
+def session_hil_key() -> str:
+    """The key file every child of this launching process gets unless told otherwise
+    (``Child.start``): made once, removed at exit. ``aar sil`` makes one per run instead."""
+    global _session_key
+    if _session_key is None:
+        path, d = new_hil_key()
+        atexit.register(shutil.rmtree, d, True)
+        _session_key = path
+    return _session_key
+
+
 def aar_argv(*args: str) -> list[str]:
-    """The command line that runs ``aar ARGS`` with this interpreter (no PATH lookup)."""
-    return [sys.executable, "-m", "tools.cli", *args]
+    """The command line that runs ``aar ARGS`` with this interpreter (no PATH lookup) from
+    the installed package: ``-P`` keeps the working directory off ``sys.path``, so a
+    ``tools/`` (or ``fcs/``, ``link/``...) folder there never runs in place of ours."""
+    return [sys.executable, "-P", "-m", "tools.cli", *args]
 
 
 @dataclass
@@ -76,6 +109,8 @@ class Child:
         full_env.setdefault("PYTHONUNBUFFERED", "1")
         if env:
             full_env.update(env)
+        if not full_env.get(HIL_KEY_ENV):  # a plant and an FCS started here share a key
+            full_env[HIL_KEY_ENV] = session_hil_key()
         old_cpus = None
         if cpus is not None:
             old_cpus = os.sched_getaffinity(0)
@@ -191,9 +226,59 @@ def add_settings_args(p: Any) -> None:
 
 
 def load_link_settings(args: Any) -> Any:
-    from link.settings import load_settings
+    """The settings of ``--settings`` and ``--set``; each off-host endpoint they allow
+    (``allow_remote``) is warned about on stderr."""
+    from link.settings import load_settings, remote_warnings
 
-    return load_settings(args.settings, overrides=parse_overrides(args.set))
+    s = load_settings(args.settings, overrides=parse_overrides(args.set))
+    for line in remote_warnings(s):
+        print(f"aar: warning: {line}", file=sys.stderr)
+    return s
+
+
+def out_file_arg(name: str):  # noqa: ANN201
+    """argparse type: a file to write at the end of a run; refused now (one line naming
+    ``name``, exit 2) if it is a directory or its directory does not exist or takes no new
+    file (probed with an anonymous temporary file there), so nothing starts in vain."""
+    import argparse
+    import tempfile
+
+    def parse(text: str) -> str:
+        p = Path(text)
+        parent = p.parent if str(p.parent) else Path(".")
+        if p.is_dir():
+            raise argparse.ArgumentTypeError(f"{name}: {text} is a directory")
+        if not parent.is_dir():
+            raise argparse.ArgumentTypeError(f"{name}: {parent} is not a directory")
+        try:
+            with tempfile.TemporaryFile(dir=parent):
+                pass
+        except OSError as exc:
+            raise argparse.ArgumentTypeError(
+                f"{name}: cannot write in {parent} ({exc.strerror})"
+            ) from None
+        return text
+
+    parse.__name__ = name
+    return parse
+
+
+def out_dir_arg(name: str):  # noqa: ANN201
+    """argparse type: a directory to write in, created now if missing; refused (one line
+    naming ``name``, exit 2) if that fails (a file in its path, a read-only place)."""
+    import argparse
+
+    def parse(text: str) -> str:
+        try:
+            Path(text).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise argparse.ArgumentTypeError(
+                f"{name}: cannot make directory {text} ({exc.strerror})"
+            ) from None
+        return text
+
+    parse.__name__ = name
+    return parse
 
 
 def check_cpu(cpu: int | None) -> set[int] | None:
