@@ -330,6 +330,12 @@ def _ref(param_id: str) -> _Ref:
     raise ParamError(param_id, "unknown parameter id")
 
 
+def param_kind(param_id: str) -> str:
+    """How a parameter is typed on the wire: "float", "bool" (0/1) or "controller" (an
+    enum, index into CONTROLLERS); ParamError for an unknown id."""
+    return _ref(param_id).kind
+
+
 def default_path() -> Path:
     return Path(str(resources.files("fcs") / "data" / "fcs.toml"))
 

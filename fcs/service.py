@@ -8,14 +8,15 @@ Links (every endpoint, id and rate from ``link.settings``; wire formats in ``lin
   STATUSTEXT (its docking judgement) is forwarded to the ground station.
 - Drogue telemetry (tanker -> FCS): zenoh ``zenoh.drogue_key`` via
   :class:`link.zenoh_link.DrogueSubscriber`.
-- Ground station (FCS <-> GCS): udpout to ``mavlink.gcs_host:gcs_port``; replies come back to
-  the FCS's source port. HEARTBEAT at ``rates.gcs_heartbeat_hz`` (wall clock: it says the
-  process is alive), SYS_STATUS + ATTITUDE + LOCAL_POSITION_NED + GLOBAL_POSITION_INT +
-  VFR_HUD + the refuelling figures (NAMED_VALUE_FLOAT dock_err, closure, phase) at
-  ``rates.telemetry_hz`` of simulation time (a decimation of the FCS steps), STATUSTEXT on
-  every phase change; the parameter protocol over ``FcsParams`` (bounds enforced), COMMAND_LONG
-  arm (400) and DO_SET_MODE (176, param2 = RefuelPhase APPROACH / BREAKAWAY) with COMMAND_ACK,
-  MAVLink-FTP answered with a NAK, MISSION_REQUEST_LIST with MISSION_COUNT 0.
+- Ground stations (FCS <-> GCS), one :class:`fcs.gcs_link.GcsLink` each, with its own
+  socket, encoder (sequence numbers) and signing stream: the user's, udpout to
+  ``mavlink.gcs_host:gcs_port`` (14550), and the harness's (``aar sil``, ``aar monitor``),
+  udpout to ``mavlink.harness_port``; replies come back to each link's source port.
+  HEARTBEAT at ``rates.gcs_heartbeat_hz`` (wall clock), the telemetry streams at
+  ``rates.telemetry_hz`` of simulation time (decimations of the FCS steps, SET_MESSAGE_INTERVAL
+  per link), STATUSTEXT on every phase change and failure, the parameter protocol, commands
+  and modes with one truthful COMMAND_ACK each, authority (signing or an allow-list):
+  ``fcs.gcs_link`` and docs/ICD.md.
 
 Modes:
 
@@ -60,28 +61,24 @@ from typing import Any, TextIO
 
 from fcs.core import FcsCore, FcsTelemetry
 from fcs.executive import NS_PER_S, Executive, percentile_ms
+from fcs.gcs_link import (
+    MAV_SEVERITY_CRITICAL,
+    MAV_SEVERITY_EMERGENCY,
+    MAV_STATE_CRITICAL,
+    MAV_STATE_EMERGENCY,
+    GcsLink,
+    ModeArbiter,
+    VehicleView,
+    sanitize,
+)
 from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/ICD.md)
-    MAV_CMD_COMPONENT_ARM_DISARM,
-    MAV_CMD_DO_SET_MODE,
-    MAV_RESULT_ACCEPTED,
-    MAV_RESULT_DENIED,
-    MAV_RESULT_TEMPORARILY_REJECTED,
-    MAV_RESULT_UNSUPPORTED,
     MAV_SEVERITY_INFO,
-    MAV_SEVERITY_WARNING,
     MAV_STATE_ACTIVE,
     MAV_STATE_STANDBY,
     RUN_END_TEXT,
-    CommandLong,
-    FtpFrame,
     MavlinkDecoder,
     MavlinkEncoder,
-    MissionRequestList,
-    ParamRequestList,
-    ParamRequestRead,
-    ParamSet,
     StatusText,
-    is_for,
 )
 from link.messages import ActuatorCommand, OwnShipState, RefuelPhase
 from link.params import ParamError
@@ -133,6 +130,7 @@ class FcsService:
         realtime_spin_ms: float | None = None,
         stats_path: str | Path | None = None,
         log: TextIO = sys.stderr,
+        signing_secret: bytes | None = None,
     ) -> None:
         if mode not in MODES:
             raise ParamError("--mode", f"{mode!r} is not one of {', '.join(MODES)}")
@@ -157,11 +155,38 @@ class FcsService:
         self.rt_spin_s = rt_spin * 1e-3 if mode == "realtime" and spin_allowed() else 0.0
 
         self.hil = UdpEndpoint(m.host, m.fcs_port, remote=m.plant_addr)
-        self.gcs = UdpEndpoint(m.host, m.fcs_gcs_bind_port, remote=m.gcs_addr)
-        self.enc = MavlinkEncoder(m.fcs_system_id, m.fcs_component_id)
+        self.enc = MavlinkEncoder(m.fcs_system_id, m.fcs_component_id)  # the HIL link's
         self.hil_dec = MavlinkDecoder(m.ownship.origin_N_m)
-        self.gcs_dec = MavlinkDecoder()
         self.ex = Executive(self.period_us)
+        self._t0_ns = time.monotonic_ns()
+        self.arbiter = ModeArbiter(core)
+        self.links: list[GcsLink] = []
+        ends = [("gcs", m.fcs_gcs_bind_port, m.gcs_addr)]
+        if m.harness_addr is not None:
+            ends.append(("harness", m.fcs_harness_bind_port, m.harness_addr))
+        for link_id, (name, bind, remote) in enumerate(ends, start=1):
+            self.links.append(
+                GcsLink(
+                    name,
+                    UdpEndpoint(m.host, bind, remote=remote),
+                    MavlinkEncoder(m.fcs_system_id, m.fcs_component_id),
+                    params=lambda: self.core.params,
+                    set_param=self.core.set_param,
+                    view=self._view,
+                    arbiter=self.arbiter,
+                    geo=m.geo,
+                    allowed_ids=m.gcs_allowed_ids,
+                    secret=signing_secret,
+                    link_id=link_id,
+                    heartbeat_hz=r.gcs_heartbeat_hz,
+                    telemetry_every=self.telemetry_every,
+                    period_us=self.period_us,
+                    log=self._say,
+                )
+            )
+        self.gcs = self.links[0].ep  # the user's ground-station socket
+        self._home_N_m: tuple[float, float, float] | None = None
+        self._failsafe = ""
         self._drogue_sub: Any = None
 
         self._stop = False
@@ -189,14 +214,61 @@ class FcsService:
         self._misaligned = 0
         self._missed_run = False
         self.plant_texts: list[str] = []
+        self.foreign_texts = 0  # STATUSTEXT on the HIL port not from the plant's socket
         self.exit_reason = ""
 
     # ------------------------------------------------------------------ I/O helpers
     def _say(self, text: str) -> None:
         print(f"aar fcs: {text}", file=self.log, flush=True)
 
-    def _send_gcs(self, data: bytes) -> None:
-        self.gcs.send(data)
+    def _text_gcs(self, text: str, severity: int = MAV_SEVERITY_INFO) -> None:
+        """A STATUSTEXT to every ground-station link (sanitised there)."""
+        for link in self.links:
+            link.text(text, severity)
+
+    def _flying(self) -> bool:
+        """The FCS is flying the aircraft: it has answered the plant and the plant is not
+        silent beyond the link-loss time."""
+        if self._steps == 0:
+            return False
+        return time.monotonic_ns() - self._last_rx_ns <= self.link_loss_ns
+
+    def _view(self) -> VehicleView:
+        tel, own, cmd = self._last_tel, self._last_own, self._last_cmd
+        phase = tel.phase if tel is not None else RefuelPhase.STANDBY
+        flying = self._flying()
+        drogue_ok = (
+            tel is not None
+            and tel.drogue_age_s is not None
+            and tel.drogue_age_s <= self.core.params.modes.drogue_timeout_s
+        )
+        if not flying:
+            status = MAV_STATE_STANDBY if self._steps == 0 else MAV_STATE_EMERGENCY
+        elif self._failsafe or (phase != RefuelPhase.STANDBY and not drogue_ok):
+            status = MAV_STATE_CRITICAL
+        else:
+            status = MAV_STATE_ACTIVE
+        ex = self.ex.stats.exec_ns
+        recent = ex[-self.telemetry_every :]
+        load = 100.0 * (sum(recent) / len(recent)) / (self.period_us * 1000) if recent else 0.0
+        err = 0.0
+        if tel is not None:
+            err = tel.contact_error_m if tel.contact_error_m is not None else tel.docking_error_m
+        return VehicleView(
+            time_boot_ms=(time.monotonic_ns() - self._t0_ns) // 1_000_000,
+            flying=flying,
+            phase=phase,
+            system_status=status,
+            own=own,
+            throttle_pct=cmd.throttle_pct if cmd is not None else 0.0,
+            docking_error_m=err,
+            closure_m_s=tel.closure_rate_m_s if tel is not None else 0.0,
+            load_pct=load,
+            errors_comm=self.hil_dec.counts.dropped,
+            plant_ok=flying,
+            drogue_ok=drogue_ok,
+            home_N_m=self._home_N_m,
+        )
 
     def _drain_hil(self) -> None:
         """Decode every queued HIL datagram; own-ship states go to ``_pending``."""
@@ -219,25 +291,34 @@ class FcsService:
                     self._pending.append(rec)
                     self._last_rx_ns = now
                 elif (
-                    isinstance(rec, StatusText) and rec.src_system == self.s.mavlink.plant_system_id
-                ):
-                    if rec.text.startswith(RUN_END_TEXT):
+                    isinstance(rec, StatusText)
+                    and rec.src_system == self.s.mavlink.plant_system_id
+                    and self.hil.last_peer == self.s.mavlink.plant_addr
+                ):  # only the plant's own socket speaks for the plant
+                    text = sanitize(rec.text)
+                    if text.startswith(RUN_END_TEXT):
                         self.run_over = True
-                        self.exit_reason = f"plant: {rec.text}"
+                        self.exit_reason = f"plant: {text}"
                         continue
-                    self.plant_texts.append(rec.text)
-                    self._say(f"plant: {rec.text}")
-                    self._send_gcs(self.enc.statustext(rec.text, rec.severity))
+                    self.plant_texts.append(text)
+                    self._say(f"plant: {text}")
+                    self._text_gcs(text, max(0, min(7, rec.severity)))
+                elif isinstance(rec, StatusText):
+                    self.foreign_texts += 1
 
     def _wait_hil(self, timeout_s: float, spin_s: float | None = None) -> None:
         """Block at most ``timeout_s`` for HIL input (busy-polling for ``spin_s`` of it
         first; default: the lockstep spin), then drain it."""
         spin = self.spin_s if spin_s is None else spin_s
-        ready = wait_readable([self.hil, self.gcs], timeout_s, spin)
+        socks: list[Any] = [self.hil]
+        for link in self.links:
+            socks += link.sockets()
+        ready = wait_readable(socks, timeout_s, spin)
         if self.hil in ready:
             self._drain_hil()
-        if self.gcs in ready:
-            self._service_gcs()
+        for link in self.links:
+            if link.ep in ready:
+                link.poll()
 
     def _take_state(self) -> OwnShipState | None:
         """The oldest pending new state (lockstep) / the newest (realtime)."""
@@ -253,107 +334,34 @@ class FcsService:
 
     # ------------------------------------------------------------------ ground station
     def _heartbeat_due(self) -> None:
-        now = time.monotonic_ns()
-        if now - self._last_hb_ns < self.heartbeat_period_ns:
-            return
-        self._last_hb_ns = now
-        phase = self._last_phase if self._last_phase is not None else RefuelPhase.STANDBY
-        armed = phase != RefuelPhase.STANDBY
-        self._send_gcs(
-            self.enc.heartbeat(
-                custom_mode=int(phase),
-                armed=armed,
-                system_status=MAV_STATE_ACTIVE if armed else MAV_STATE_STANDBY,
-            )
-        )
-
-    def _service_gcs(self) -> None:
-        m = self.s.mavlink
-        while True:
-            data = self.gcs.recv(0.0)
-            if data is None:
-                break
-            for rec in self.gcs_dec.feed_datagram(data):
-                if not is_for(rec, m.fcs_system_id, m.fcs_component_id):
-                    continue
-                if isinstance(rec, ParamRequestList):
-                    plist = self.core.params.param_list()
-                    for i, e in enumerate(plist):
-                        self._send_gcs(self.enc.param_value(e.param_id, e.value, i, len(plist)))
-                elif isinstance(rec, ParamRequestRead):
-                    self._param_read(rec.param_id, rec.param_index)
-                elif isinstance(rec, ParamSet):
-                    try:
-                        self.core.set_param(rec.param_id, rec.value)
-                        self._say(f"param {rec.param_id} = {self.core.params.get(rec.param_id)}")
-                    except ParamError as exc:
-                        self._send_gcs(
-                            self.enc.statustext(f"PARAM {exc}"[:50], MAV_SEVERITY_WARNING)
-                        )
-                    self._param_read(rec.param_id, -1)  # echo the value now in force
-                elif isinstance(rec, CommandLong):
-                    self._send_gcs(
-                        self.enc.command_ack(
-                            rec.command, self._command(rec), rec.src_system, rec.src_component
-                        )
-                    )
-                elif isinstance(rec, FtpFrame):
-                    self._send_gcs(self.enc.ftp_nak(rec))
-                elif isinstance(rec, MissionRequestList):
-                    self._send_gcs(
-                        self.enc.mission_count(
-                            rec.src_system, rec.src_component, 0, rec.mission_type
-                        )
-                    )
-
-    def _param_read(self, param_id: str, index: int) -> None:
-        plist = self.core.params.param_list()
-        for i, e in enumerate(plist):
-            if (index >= 0 and i == index) or (index < 0 and e.param_id == param_id):
-                self._send_gcs(self.enc.param_value(e.param_id, e.value, i, len(plist)))
-                return
-
-    def _command(self, rec: Any) -> int:
-        if rec.command == MAV_CMD_COMPONENT_ARM_DISARM:
-            if rec.params[0] == 1.0:
-                return MAV_RESULT_ACCEPTED if self.core.arm() else MAV_RESULT_TEMPORARILY_REJECTED
-            return MAV_RESULT_DENIED  # disarming in flight is refused
-        if rec.command == MAV_CMD_DO_SET_MODE:
-            want = int(rec.params[1])
-            if want == RefuelPhase.APPROACH:
-                ok = self.core.approach()
-            elif want == RefuelPhase.BREAKAWAY:
-                ok = self.core.breakaway()
-            elif want == RefuelPhase.STATION_KEEP:
-                ok = self.core.arm()
-            else:
-                return MAV_RESULT_DENIED
-            return MAV_RESULT_ACCEPTED if ok else MAV_RESULT_TEMPORARILY_REJECTED
-        return MAV_RESULT_UNSUPPORTED
+        """Wall-clock duties of the ground-station links (heartbeats, parameter lists) and
+        of mode changes no step has carried."""
+        for link in self.links:
+            link.tick()
+        self.arbiter.expire()
 
     def _telemetry(self, own: OwnShipState, cmd: ActuatorCommand, tel: FcsTelemetry) -> None:
         if tel.phase != self._last_phase:
-            self._send_gcs(self.enc.statustext(f"FCS phase {tel.phase.name}", MAV_SEVERITY_INFO))
+            self._text_gcs(f"FCS phase {tel.phase.name}", MAV_SEVERITY_INFO)
+            stale = tel.drogue_age_s is None or (
+                tel.drogue_age_s > self.core.params.modes.drogue_timeout_s
+            )
+            if tel.phase == RefuelPhase.BREAKAWAY and stale:
+                self._failsafe = "drogue telemetry lost"
+                self._text_gcs("FAILSAFE drogue telemetry lost: BREAKAWAY", MAV_SEVERITY_CRITICAL)
+            elif tel.phase != RefuelPhase.BREAKAWAY:
+                self._failsafe = ""
             if self._last_phase is not None:
                 self._say(
                     f"phase {self._last_phase.name} -> {tel.phase.name} "
                     f"at t={own.time_us * 1e-6:.2f} s"
                 )
             self._last_phase = tel.phase
-        if self._steps % self.telemetry_every:
-            return
-        t_ms = own.time_us // 1000
-        ex = self.ex.stats.exec_ns
-        recent = ex[-self.telemetry_every :]
-        load = 100.0 * (sum(recent) / len(recent)) / (self.period_us * 1000) if recent else 0.0
-        c = self.hil_dec.counts
-        err = tel.contact_error_m if tel.contact_error_m is not None else tel.docking_error_m
-        # one datagram for the whole 10 Hz set: one wake-up of the ground station, not three
-        self._send_gcs(
-            self.enc.sys_status(load_pct=load, errors_comm=c.dropped)
-            + self.enc.gcs_telemetry(t_ms, own, cmd.throttle_pct, self.s.mavlink.geo)
-            + self.enc.refuel_figures(t_ms, err, tel.closure_rate_m_s, tel.phase)
-        )
+        view = None
+        for link in self.links:
+            if link.due(self._steps):
+                view = view or self._view()
+                link.on_step(self._steps, view)
 
     # ------------------------------------------------------------------ one step
     def _step(self, own: OwnShipState, drogue_sample: Any) -> None:
@@ -371,12 +379,15 @@ class FcsService:
             self._drogue_age_ns.append(time.monotonic_ns() - drogue_sample.pub_mono_ns)
             self._drogue_lat_ns.append(drogue_sample.latency_ns)
         cmd, tel = self.core.step(own, drogue, self.dt_s)
+        if self._home_N_m is None:
+            self._home_N_m = own.p_N_m  # where the FCS took over: HOME_POSITION
         self._last_act = self.enc.actuators(cmd, armed=True, lockstep=self.mode == "lockstep")
         self.hil.send(self._last_act)
         self._last_step_end_ns = self.ex.step_end(realtime=self.mode == "realtime")
         self._last_step = own.step
         self._last_own, self._last_cmd, self._last_tel = own, cmd, tel
         self._steps += 1
+        self.arbiter.settle()  # acknowledge the mode change this step carried (or not)
         self._telemetry(own, cmd, tel)
         if self._steps % GC_EVERY == 0:
             gc.collect(1)  # off the latency path: the actuator frame is out
@@ -536,7 +547,13 @@ class FcsService:
                 f"{self.mode}, {self.core.params.outer.controller} controller, "
                 f"{self.s.rates.fcs_hz} Hz; HIL udp "
                 f"{self.s.mavlink.host}:{self.s.mavlink.fcs_port}, "
-                f"GCS {self.s.mavlink.gcs_url}, drogue {self.s.zenoh.fcs_connect} "
+                f"GCS {self.s.mavlink.gcs_url}{', signed' if self.links[0].signer else ''}"
+                + (
+                    f", harness udpout:{self.s.mavlink.gcs_host}:{self.s.mavlink.harness_port}"
+                    if self.s.mavlink.harness_port
+                    else ""
+                )
+                + f", drogue {self.s.zenoh.fcs_connect} "
                 f"{self.s.zenoh.drogue_key}"
             )
             self._heartbeat_due()
@@ -547,6 +564,9 @@ class FcsService:
             self.exit_reason = self.exit_reason or "stopped"
         except LinkLostError as exc:
             self.exit_reason = str(exc)
+            self._text_gcs(f"FCS stopping: {exc}", MAV_SEVERITY_EMERGENCY)
+            for link in self.links:
+                link.send(link.heartbeat(self._view()))
             print(f"aar fcs: error: {exc}", file=self.log, flush=True)
             status = EXIT_LINK_LOST
         finally:
@@ -564,7 +584,8 @@ class FcsService:
             if self._drogue_sub is not None:
                 self._drogue_sub.close()
             self.hil.close()
-            self.gcs.close()
+            for link in self.links:
+                link.ep.close()
         return status
 
     # ------------------------------------------------------------------ statistics
@@ -600,7 +621,9 @@ class FcsService:
             "relocks": self.relocks,
             "drogue_timeouts": self.drogue_timeouts,
             "hil_decoder": asdict(self.hil_dec.counts),
-            "gcs_decoder": asdict(self.gcs_dec.counts),
+            "gcs_decoder": asdict(self.links[0].dec.counts),
+            "gcs_links": {link.name: link.stats() for link in self.links},
+            "foreign_texts": self.foreign_texts,
             "zenoh": asdict(zc) if zc is not None else None,
             "phase": tel.phase.name if tel is not None else None,
             "contact_error_m": tel.contact_error_m if tel is not None else None,

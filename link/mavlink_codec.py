@@ -249,6 +249,43 @@ class MissionRequestList:
     mission_type: int
 
 
+@dataclass(frozen=True, slots=True)
+class CommandInt:
+    """COMMAND_INT; ``params`` = (param1..param4, x, y, z) with x, y as the integers sent
+    (common.xml: lat/lon 1e7 deg or local position 1e4 m, by ``frame``)."""
+
+    src_system: int
+    src_component: int
+    target_system: int
+    target_component: int
+    command: int
+    frame: int
+    params: tuple[float, float, float, float, float, float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class Timesync:
+    """TIMESYNC: a request has ``tc1`` = 0; the answer carries the responder's time in
+    ``tc1`` and the request's ``ts1`` (ns, each side's own clock)."""
+
+    src_system: int
+    src_component: int
+    tc1: int
+    ts1: int
+
+
+@dataclass(frozen=True, slots=True)
+class Ping:
+    """PING: a request has target 0/0; the answer echoes ``seq`` and ``time_usec``."""
+
+    src_system: int
+    src_component: int
+    time_usec: int
+    seq: int
+    target_system: int
+    target_component: int
+
+
 Decoded = (
     OwnShipState
     | ActuatorFrame
@@ -263,6 +300,9 @@ Decoded = (
     | CommandAck
     | FtpFrame
     | MissionRequestList
+    | CommandInt
+    | Timesync
+    | Ping
 )
 
 
@@ -318,6 +358,28 @@ def ned_to_geodetic(p_N_m: Sequence[float], ref: GeoReference) -> tuple[float, f
     lat = ref.lat_deg + math.degrees(p_N_m[0] / r_m)
     lon = ref.lon_deg + math.degrees(p_N_m[1] / (r_n * math.cos(lat0)))
     return lat, lon, ref.alt_m - p_N_m[2]
+
+
+_INT_PARAM_FMT = {
+    mavlink.MAV_PARAM_TYPE_UINT8: "<Bxxx",
+    mavlink.MAV_PARAM_TYPE_INT8: "<bxxx",
+    mavlink.MAV_PARAM_TYPE_UINT16: "<Hxx",
+    mavlink.MAV_PARAM_TYPE_INT16: "<hxx",
+    mavlink.MAV_PARAM_TYPE_UINT32: "<I",
+    mavlink.MAV_PARAM_TYPE_INT32: "<i",
+}
+
+
+def int_param_to_wire(value: int, param_type: int) -> float:
+    """An integer parameter as PARAM_VALUE/PARAM_SET carry it, bytewise: its little-endian
+    bytes (zero-padded to 4) read as the float32 field (MAVLink parameter protocol)."""
+    raw = struct.pack(_INT_PARAM_FMT[param_type], value)
+    return float(_F32.unpack(raw)[0])
+
+
+def int_param_from_wire(wire: float, param_type: int) -> int:
+    """The inverse of :func:`int_param_to_wire`."""
+    return int(struct.unpack(_INT_PARAM_FMT[param_type], _F32.pack(wire))[0])
 
 
 _F32_MAX = 3.4028234663852886e38
@@ -516,10 +578,19 @@ class MavlinkEncoder:
         return self.pack(msg)
 
     def sys_status(
-        self, *, load_pct: float, errors_comm: int = 0, drop_rate_pct: float = 0.0
+        self,
+        *,
+        load_pct: float,
+        errors_comm: int = 0,
+        drop_rate_pct: float = 0.0,
+        present: int | None = None,
+        enabled: int | None = None,
+        health: int | None = None,
     ) -> bytes:
-        """SYS_STATUS: gyro, accel, attitude and position control present/enabled/healthy;
-        load in percent of the loop period (wire: d%); no battery (-1 / UINT16_MAX)."""
+        """SYS_STATUS: by default gyro, accel, attitude and position control present,
+        enabled and healthy (``present``/``enabled``/``health``: MAV_SYS_STATUS_* bit sets
+        instead); load in percent of the loop period (wire: d%); no battery (-1 /
+        UINT16_MAX)."""
         sensors = (
             mavlink.MAV_SYS_STATUS_SENSOR_3D_GYRO
             | mavlink.MAV_SYS_STATUS_SENSOR_3D_ACCEL
@@ -530,9 +601,9 @@ class MavlinkEncoder:
             | mavlink.MAV_SYS_STATUS_AHRS
         )
         msg = mavlink.MAVLink_sys_status_message(
-            sensors,
-            sensors,
-            sensors,
+            sensors if present is None else present,
+            sensors if enabled is None else enabled,
+            sensors if health is None else health,
             _clamp_int(load_pct * 10.0, 0, 1000),
             0xFFFF,
             -1,
@@ -681,6 +752,133 @@ class MavlinkEncoder:
         )
         return self.pack(msg)
 
+    # -- ground-station services (gcs_link) ---------------------------------------------
+
+    def command_ack_full(
+        self,
+        command: int,
+        result: int,
+        target_system: int,
+        target_component: int,
+        result_param2: int = 0,
+    ) -> bytes:
+        """COMMAND_ACK with ``result_param2`` (common.xml: command-specific detail)."""
+        msg = mavlink.MAVLink_command_ack_message(
+            command, result, 0, _clamp_int(result_param2, -(2**31), 2**31 - 1),
+            target_system, target_component,
+        )  # fmt: skip
+        return self.pack(msg)
+
+    def param_value_typed(
+        self, param_id: str, value: float, param_type: int, param_index: int, param_count: int
+    ) -> bytes:
+        """PARAM_VALUE of any type: REAL32 as a float, integer types encoded bytewise (the
+        integer's little-endian bytes in the float field, MAVLink parameter protocol,
+        MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE: PX4 and MAVSDK's convention)."""
+        wire = (
+            value
+            if param_type == mavlink.MAV_PARAM_TYPE_REAL32
+            else int_param_to_wire(int(value), param_type)
+        )
+        return self.param_value(param_id, wire, param_index, param_count, param_type)
+
+    def param_error(
+        self, target_system: int, target_component: int, param_id: str, index: int, error: int
+    ) -> bytes:
+        """PARAM_ERROR (common.xml 345; error: MAV_PARAM_ERROR_*)."""
+        msg = mavlink.MAVLink_param_error_message(
+            target_system, target_component, param_id.encode()[:16], index, error
+        )
+        return self.pack(msg)
+
+    def autopilot_version(
+        self, capabilities: int, flight_sw_version: int, uid: int, custom: bytes = b""
+    ) -> bytes:
+        """AUTOPILOT_VERSION: capability bits (MAV_PROTOCOL_CAPABILITY_*), version as
+        major<<24 | minor<<16 | patch<<8 | type (common.xml FIRMWARE_VERSION_TYPE), a uid,
+        ``custom`` = up to 8 bytes (e.g. a git hash prefix) in flight_custom_version."""
+        cv = list(custom[:8]) + [0] * (8 - len(custom[:8]))
+        msg = mavlink.MAVLink_autopilot_version_message(
+            capabilities, flight_sw_version, 0, 0, 0, cv, [0] * 8, [0] * 8, 0, 0,
+            uid & 0xFFFFFFFFFFFFFFFF, [0] * 18,
+        )  # fmt: skip
+        return self.pack(msg)
+
+    def extended_sys_state(self, landed_state: int) -> bytes:
+        """EXTENDED_SYS_STATE: not a VTOL (MAV_VTOL_STATE_UNDEFINED), MAV_LANDED_STATE_*."""
+        msg = mavlink.MAVLink_extended_sys_state_message(
+            mavlink.MAV_VTOL_STATE_UNDEFINED, landed_state
+        )
+        return self.pack(msg)
+
+    def home_position(self, time_usec: int, p_N_m: Sequence[float], ref: GeoReference) -> bytes:
+        """HOME_POSITION at NED ``p_N_m`` about ``ref``: lat/lon 1e-7 deg, alt MSL mm, the
+        local x/y/z (m) of the same point, identity attitude, approach vector 0."""
+        lat, lon, alt = ned_to_geodetic(p_N_m, ref)
+        msg = mavlink.MAVLink_home_position_message(
+            _clamp_int(lat * 1e7, -(2**31), 2**31 - 1),
+            _clamp_int(lon * 1e7, -(2**31), 2**31 - 1),
+            _clamp_int(alt * 1000.0, -(2**31), 2**31 - 1),
+            p_N_m[0], p_N_m[1], p_N_m[2], [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0,
+            time_usec,
+        )  # fmt: skip
+        return self.pack(msg)
+
+    def gps_raw_int(
+        self, time_usec: int, p_N_m: Sequence[float], v_N_m_s: Sequence[float], ref: GeoReference
+    ) -> bytes:
+        """GPS_RAW_INT from the simulation's truth (no GPS is modelled: documented as such
+        in docs/ICD.md): 3D fix, lat/lon 1e-7 deg, alt MSL mm, ground speed cm/s, course
+        over ground cdeg, eph/epv 1 (0.01, the best dilution), 0 accuracies = unknown."""
+        lat, lon, alt = ned_to_geodetic(p_N_m, ref)
+        vn, ve = v_N_m_s[0], v_N_m_s[1]
+        cog = math.degrees(math.atan2(ve, vn)) % 360.0
+        msg = mavlink.MAVLink_gps_raw_int_message(
+            time_usec,
+            mavlink.GPS_FIX_TYPE_3D_FIX,
+            _clamp_int(lat * 1e7, -(2**31), 2**31 - 1),
+            _clamp_int(lon * 1e7, -(2**31), 2**31 - 1),
+            _clamp_int(alt * 1000.0, -(2**31), 2**31 - 1),
+            1, 1,
+            _clamp_int(math.hypot(vn, ve) * 100.0, 0, 65534),
+            _clamp_int(cog * 100.0, 0, 35999),
+            255,  # satellites unknown (common.xml)
+        )  # fmt: skip
+        return self.pack(msg)
+
+    def timesync(self, tc1: int, ts1: int) -> bytes:
+        """TIMESYNC (ns); a request has tc1 = 0, an answer our time in tc1."""
+        return self.pack(mavlink.MAVLink_timesync_message(tc1, ts1))
+
+    def ping(self, time_usec: int, seq: int, target_system: int, target_component: int) -> bytes:
+        """PING (a request to everyone has target 0/0; an answer targets the requester)."""
+        msg = mavlink.MAVLink_ping_message(
+            time_usec, seq & 0xFFFFFFFF, target_system, target_component
+        )
+        return self.pack(msg)
+
+    def message_interval(self, message_id: int, interval_us: int) -> bytes:
+        """MESSAGE_INTERVAL (-1 = off, 0 = not available, else us)."""
+        return self.pack(mavlink.MAVLink_message_interval_message(message_id, interval_us))
+
+    def command_int(
+        self,
+        target_system: int,
+        target_component: int,
+        command: int,
+        params: Sequence[float] = (0.0,) * 4,
+        x: int = 0,
+        y: int = 0,
+        z: float = 0.0,
+        frame: int = 0,
+    ) -> bytes:
+        """COMMAND_INT (client side, tests)."""
+        p = list(params) + [0.0] * (4 - len(params))
+        msg = mavlink.MAVLink_command_int_message(
+            target_system, target_component, frame, command, 0, 0, *p[:4], x, y, z
+        )
+        return self.pack(msg)
+
     # -- ground-station side (test clients, the harness) ---------------------------------
 
     def param_request_list(self, target_system: int, target_component: int) -> bytes:
@@ -808,6 +1006,9 @@ class MavlinkDecoder:
             mavlink.MAVLINK_MSG_ID_COMMAND_ACK: _command_ack,
             mavlink.MAVLINK_MSG_ID_FILE_TRANSFER_PROTOCOL: _ftp,
             mavlink.MAVLINK_MSG_ID_MISSION_REQUEST_LIST: _mission_request_list,
+            mavlink.MAVLINK_MSG_ID_COMMAND_INT: _command_int,
+            mavlink.MAVLINK_MSG_ID_TIMESYNC: _timesync,
+            mavlink.MAVLINK_MSG_ID_PING: _ping,
         }
 
     @property
@@ -1104,3 +1305,16 @@ def _mission_request_list(
     m: mavlink.MAVLink_mission_request_list_message, sys: int, comp: int
 ) -> MissionRequestList:
     return MissionRequestList(sys, comp, m.target_system, m.target_component, m.mission_type)
+
+
+def _command_int(m: mavlink.MAVLink_command_int_message, sys: int, comp: int) -> CommandInt:
+    p = (m.param1, m.param2, m.param3, m.param4, float(m.x), float(m.y), m.z)
+    return CommandInt(sys, comp, m.target_system, m.target_component, m.command, m.frame, p)
+
+
+def _timesync(m: mavlink.MAVLink_timesync_message, sys: int, comp: int) -> Timesync:
+    return Timesync(sys, comp, int(m.tc1), int(m.ts1))
+
+
+def _ping(m: mavlink.MAVLink_ping_message, sys: int, comp: int) -> Ping:
+    return Ping(sys, comp, int(m.time_usec), int(m.seq), m.target_system, m.target_component)

@@ -72,6 +72,24 @@ class MavlinkSettings:
     plant_system_id: int = field(default=2, metadata=spec("", 1, 255, "plant MAVLink system id"))
     plant_component_id: int = field(default=1, metadata=spec("", 1, 255, "plant component id"))
     gcs_system_id: int = field(default=255, metadata=spec("", 1, 255, "expected GCS system id"))
+    harness_port: int = field(
+        default=14602,
+        metadata=spec(
+            "", **_PORT, doc="UDP port of the harness link (aar sil, aar monitor); 0 = none"
+        ),
+    )
+    fcs_harness_bind_port: int = field(
+        default=0,
+        metadata=spec("", **_PORT, doc="FCS local port for the harness link, 0 = ephemeral"),
+    )
+    gcs_allowed_ids: tuple[int, ...] = field(
+        default=(255, 245),
+        metadata=spec("", 1, 255, "system ids whose commands and parameter writes are taken"),
+    )
+    signing_key: str = field(
+        default="",
+        metadata=spec("", doc="key file (passphrase) for MAVLink 2 signing of the GCS links"),
+    )
     link_loss_timeout_s: float = field(
         default=0.5, metadata=spec("s", 0.01, 1.0, "silence after which a link is lost")
     )
@@ -94,6 +112,11 @@ class MavlinkSettings:
     @property
     def gcs_addr(self) -> tuple[str, int]:
         return (self.gcs_host, self.gcs_port)
+
+    @property
+    def harness_addr(self) -> tuple[str, int] | None:
+        """Where the harness listens (None: no harness link)."""
+        return (self.gcs_host, self.harness_port) if self.harness_port else None
 
 
 @dataclass(frozen=True)
@@ -208,6 +231,12 @@ def validate(s: LinkSettings) -> LinkSettings:
         raise ParamError("mavlink.fcs_port", "must differ from mavlink.plant_port")
     if m.fcs_system_id in (m.plant_system_id, m.gcs_system_id):
         raise ParamError("mavlink.fcs_system_id", "must differ from the plant and GCS ids")
+    if not m.gcs_allowed_ids:
+        raise ParamError("mavlink.gcs_allowed_ids", "must name at least one system id")
+    if m.fcs_system_id in m.gcs_allowed_ids or m.plant_system_id in m.gcs_allowed_ids:
+        raise ParamError("mavlink.gcs_allowed_ids", "must not hold the FCS's or the plant's id")
+    if m.harness_port and m.harness_port in (m.gcs_port, m.plant_port, m.fcs_port):
+        raise ParamError("mavlink.harness_port", "must differ from the GCS, plant and FCS ports")
     return s
 
 

@@ -32,6 +32,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "plant": ("tools.plant_cmd", "run the plant process (MAVLink + zenoh)"),
     "fcs": ("tools.fcs_cmd", "run the flight-control process (MAVLink + zenoh)"),
     "monitor": ("tools.monitor_cmd", "watch a running FCS over its ground-station link"),
+    "keygen": ("tools.keygen_cmd", "write a new MAVLink 2 signing key file (mode 0600)"),
 }
 
 

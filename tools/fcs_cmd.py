@@ -11,8 +11,11 @@ import sys
 from tools.sil_launch import (
     add_rt_priority_arg,
     add_settings_args,
+    add_signing_arg,
     load_link_settings,
+    load_signing_secret,
     set_rt_priority,
+    signing_key_path,
 )
 
 HELP = "run the flight-control process (MAVLink + zenoh)"
@@ -34,17 +37,26 @@ def register(p: argparse.ArgumentParser) -> None:
         default=300.0,
         help="wait this long for the first own-ship frame",
     )
+    p.add_argument(
+        "--hold",
+        action="store_true",
+        help="station-keep once armed until a ground station commands the approach "
+        "(parameter MD_AUTO_APPR = 0)",
+    )
+    add_signing_arg(p)
     add_rt_priority_arg(p)
     add_settings_args(p)
 
 
-def build_core(params_path: str | None, controller: str | None):  # noqa: ANN201
+def build_core(params_path: str | None, controller: str | None, hold: bool = False):  # noqa: ANN201
     from fcs.core import FcsCore
     from fcs.params import CONTROLLERS, load_params
 
     params = load_params(params_path)
     if controller is not None:
         params = params.set("OL_CTRL", float(CONTROLLERS.index(controller)))
+    if hold:
+        params = params.set("MD_AUTO_APPR", 0.0)
     return FcsCore(params)
 
 
@@ -52,9 +64,10 @@ def run(args: argparse.Namespace) -> int:
     from fcs.service import FcsService
 
     settings = load_link_settings(args)
+    secret = load_signing_secret(signing_key_path(args, settings), "fcs")
     if args.mode == "realtime":
         set_rt_priority(args.rt_priority, "fcs")
-    core = build_core(args.params, args.controller)
+    core = build_core(args.params, args.controller, args.hold)
     try:
         svc = FcsService(
             settings,
@@ -62,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
             args.mode,
             startup_timeout_s=args.startup_timeout_s,
             stats_path=args.stats,
+            signing_secret=secret,
         )
     except OSError as exc:  # a port in use: one line, no traceback
         m = settings.mavlink

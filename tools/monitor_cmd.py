@@ -1,11 +1,12 @@
 """``aar monitor``: a small live view of a running FCS from its ground-station link.
 
-Listens where the FCS sends its telemetry (``mavlink.gcs_host:gcs_port``, or ``--port``) and
-prints, about once a second: simulation time, refuelling phase, docking error, closure rate
-and the FCS step rate (simulation time advanced per wall second times the FCS rate), plus
-every STATUSTEXT as it arrives. Ends after ``--seconds``. Only one program can listen on a
-UDP port: to watch an ``aar sil`` run, give the launcher ``--gcs-forward 127.0.0.1:PORT`` and
-the monitor ``--port PORT``.
+Listens on the FCS's harness link (``mavlink.gcs_host:harness_port``, or ``--port``; the
+ground-station port 14550 stays the user's) and prints, about once a second: simulation time,
+refuelling phase, docking error, closure rate and the FCS step rate (simulation time advanced
+per wall second times the FCS rate), plus every STATUSTEXT as it arrives. Ends after
+``--seconds``. Only one program can listen on a UDP port: to watch an ``aar sil`` run (which
+holds the harness port), give the launcher ``--gcs-forward 127.0.0.1:PORT`` and the monitor
+``--port PORT``. ``--signing-key FILE``: only frames with a good signature are shown.
 """
 
 from __future__ import annotations
@@ -14,14 +15,23 @@ import argparse
 import time
 
 from tools.common import float_in
-from tools.sil_launch import add_settings_args, load_link_settings
+from tools.sil_launch import (
+    add_settings_args,
+    add_signing_arg,
+    load_link_settings,
+    load_signing_secret,
+    signing_key_path,
+)
 
 HELP = "watch a running FCS over its ground-station link"
 
 
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seconds", type=float_in("--seconds", 0.1, 86400.0), default=30.0)
-    p.add_argument("--port", type=int, default=None, help="UDP port (default: mavlink.gcs_port)")
+    p.add_argument(
+        "--port", type=int, default=None, help="UDP port (default: mavlink.harness_port)"
+    )
+    add_signing_arg(p)
     add_settings_args(p)
 
 
@@ -29,10 +39,14 @@ def run(args: argparse.Namespace) -> int:
     from link.mavlink_codec import Heartbeat, MavlinkDecoder, NamedValueFloat, StatusText
     from link.messages import RefuelPhase
     from link.params import ParamError
+    from link.signing import Verdict, Verifier, split_frames
     from link.udp import UdpEndpoint
 
     s = load_link_settings(args)
-    port = s.mavlink.gcs_port if args.port is None else args.port
+    secret = load_signing_secret(signing_key_path(args, s), "monitor")
+    verifier = Verifier(secret) if secret is not None else None
+    bad = 0
+    port = s.mavlink.harness_port if args.port is None else args.port
     if not 1 <= port <= 65535:
         raise ParamError("--port", f"{port} is not a UDP port")
     dec = MavlinkDecoder()
@@ -51,10 +65,16 @@ def run(args: argparse.Namespace) -> int:
     with ep:
         while time.monotonic() < t_end:
             data = ep.recv(min(0.1, max(t_end - time.monotonic(), 0.0)))
+            if data and verifier is not None:
+                frames = split_frames(data)
+                good = [f for f in frames if verifier.check(f) is Verdict.OK]
+                bad += len(frames) - len(good)
+                data = b"".join(good)
             for rec in dec.feed_datagram(data) if data else []:
                 if isinstance(rec, NamedValueFloat):
                     fig[rec.name] = rec.value
-                    sim_ms = max(sim_ms, rec.time_boot_ms)
+                    if rec.name == "sim_s":
+                        sim_ms = max(sim_ms, int(rec.value * 1000.0))
                 elif isinstance(rec, StatusText):
                     print(f"  [{rec.src_system}:{rec.src_component}] {rec.text}")
                 elif isinstance(rec, Heartbeat):
@@ -74,5 +94,6 @@ def run(args: argparse.Namespace) -> int:
                 t_print = last_t = now
                 last_sim_ms = sim_ms
     c = dec.counts
-    print(f"aar monitor: {c.frames} frames, {c.dropped} dropped")
+    signed = f", {bad} without a good signature" if verifier is not None else ""
+    print(f"aar monitor: {c.frames} frames, {c.dropped} dropped{signed}")
     return 0

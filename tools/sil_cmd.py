@@ -1,11 +1,13 @@
 """``aar sil``: launch the FCS and plant processes, fly one docking, stop both, print figures.
 
-Sequence: the FCS starts first; the launcher listens on the ground-station port (as a
-ground station would) and calls the FCS ready when its HEARTBEAT arrives (not a log line);
+Sequence: the FCS starts first; the launcher listens on the harness port
+(``mavlink.harness_port``, a MAVLink link of its own: the ground-station port 14550 stays the
+user's, whose ground station gets parameters, commands and modes during the run) and calls
+the FCS ready when its HEARTBEAT arrives (not a log line);
 then the plant starts and flies run 0 of ``--seed`` (the scenario of run 0 of
 ``aar campaign --seed S``). When the plant has judged the docking (or hit its time limit)
 and exited, the FCS is stopped: SIGTERM, then SIGKILL after a timeout, only the PIDs this
-command started. Every MAVLink frame seen on the ground-station port is written to a
+command started. Every MAVLink frame seen on the harness link is written to a
 ``.tlog`` (8-byte big-endian UNIX time in us + the raw frame, the format pymavlink's
 ``mavlogfile`` and MAVProxy's tools read).
 
@@ -17,6 +19,11 @@ end of a run that never reached the plane), ``sim_s``, ``wall_s``,
 frame received by the plant), ``drogue_age_ms`` {``p50``, ``p99``} (tanker publish -> use in
 an FCS step), and what else the processes reported. In lockstep ``fcs.rate_hz`` is the
 step rate the machine achieved and the jitter is about the mean period.
+
+``--hold``: the FCS arms and station-keeps until a ground station commands the approach
+(DO_SET_MODE, docs/ICD.md); the run still ends at ``--max-sim-s`` or ``--timeout-s``.
+``--signing-key FILE``: both ground-station links signed (the launcher checks the FCS's
+signatures on its link and counts bad ones).
 """
 
 from __future__ import annotations
@@ -34,11 +41,14 @@ from tools.sil_launch import (
     Child,
     aar_argv,
     add_settings_args,
+    add_signing_arg,
     check_cpu,
     free_ports_overrides,
     load_link_settings,
+    load_signing_secret,
     parse_overrides,
     read_json,
+    signing_key_path,
 )
 
 HELP = "launch plant and FCS processes and fly one docking"
@@ -99,22 +109,38 @@ def register(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="put every link on free loopback ports instead of the settings'",
     )
+    p.add_argument(
+        "--hold",
+        action="store_true",
+        help="arm and station-keep until a ground station commands the approach",
+    )
+    add_signing_arg(p)
     add_settings_args(p)
 
 
 class GcsTap:
-    """The launcher's ground-station socket: sees the FCS HEARTBEAT, tracks the phase and
-    sim time it reports, and writes every frame to a tlog."""
+    """The launcher's harness-link socket: sees the FCS HEARTBEAT, tracks the phase and
+    sim time it reports, and writes every frame to a tlog. With a signing ``secret`` only
+    frames with a good signature count (the others are counted in ``bad_frames``)."""
 
     def __init__(
-        self, settings: Any, tlog_path: Path, forward: tuple[str, int] | None = None
+        self,
+        settings: Any,
+        tlog_path: Path,
+        forward: tuple[str, int] | None = None,
+        secret: bytes | None = None,
     ) -> None:
         from link.mavlink_codec import MavlinkDecoder
+        from link.signing import Verifier
         from link.udp import UdpEndpoint
 
         m = settings.mavlink
         self.fcs_id = (m.fcs_system_id, m.fcs_component_id)
-        self.ep = UdpEndpoint(m.gcs_host, m.gcs_port)
+        if m.harness_addr is None:
+            raise OSError("no harness link (mavlink.harness_port = 0)")
+        self.ep = UdpEndpoint(*m.harness_addr)
+        self.verifier = Verifier(secret) if secret is not None else None
+        self.bad_frames = 0
         tlog_path.parent.mkdir(parents=True, exist_ok=True)
         self.tlog = open(tlog_path, "wb")  # noqa: SIM115 (closed in close())
         self.dec = MavlinkDecoder(on_frame=self._log)
@@ -130,19 +156,25 @@ class GcsTap:
 
     def poll(self, timeout_s: float) -> None:
         from link.mavlink_codec import Heartbeat, NamedValueFloat, StatusText
+        from link.signing import Verdict, split_frames
 
         data = self.ep.recv(timeout_s)
         while data is not None:
             if self.forward is not None:
                 self.ep.send_to(data, self.forward)
+            if self.verifier is not None:
+                frames = split_frames(data)
+                good = [f for f in frames if self.verifier.check(f) is Verdict.OK]
+                self.bad_frames += len(frames) - len(good)
+                data = b"".join(good)
             for rec in self.dec.feed_datagram(data):
                 if isinstance(rec, Heartbeat):
                     if (rec.src_system, rec.src_component) == self.fcs_id:
                         self.heartbeats += 1
                 elif isinstance(rec, StatusText):
                     self.texts.append(rec.text)
-                elif isinstance(rec, NamedValueFloat):
-                    self.sim_ms = max(self.sim_ms, rec.time_boot_ms)
+                elif isinstance(rec, NamedValueFloat) and rec.name == "sim_s":
+                    self.sim_ms = max(self.sim_ms, int(rec.value * 1000.0))
             data = self.ep.recv(0.0)
 
     def close(self) -> None:
@@ -169,6 +201,8 @@ def fly(
     gcs_forward: tuple[str, int] | None = None,
     rt_priority: int = RT_PRIORITY,
     cpu: int | None = None,
+    hold: bool = False,
+    signing_key: str | None = None,
 ) -> dict[str, Any]:
     """Fly one SIL docking (see module doc) and return the figures; ``cpu``: run both
     processes on that CPU only. Raises SilError (ParamError for a CPU not allowed here)."""
@@ -179,6 +213,8 @@ def fly(
     if free_ports:
         sets = free_ports_overrides() + sets
     settings = load_settings(settings_path, overrides=parse_overrides(sets))
+    key = signing_key or settings.mavlink.signing_key or None
+    secret = load_signing_secret(key, "sil")
     ldir = Path(log_dir) if log_dir else Path(tempfile.mkdtemp(prefix="aar-sil-"))
     tlog_path = Path(tlog) if tlog else ldir / "sil.tlog"
     common = [a for s in sets for a in ("--set", s)]
@@ -186,6 +222,7 @@ def fly(
         common += ["--rt-priority", str(rt_priority)]
     if settings_path:
         common += ["--settings", settings_path]
+    fcs_own = (["--hold"] if hold else []) + (["--signing-key", str(key)] if key else [])
     fcs_stats, plant_stats = ldir / "fcs.json", ldir / "plant.json"
     for f in (fcs_stats, plant_stats):
         f.unlink(missing_ok=True)
@@ -199,6 +236,7 @@ def fly(
             controller,
             "--stats",
             str(fcs_stats),
+            *fcs_own,
             *common,
             *(fcs_extra or []),
         ),
@@ -222,11 +260,11 @@ def fly(
         ldir,
     )
     try:
-        tap = GcsTap(settings, tlog_path, gcs_forward)
+        tap = GcsTap(settings, tlog_path, gcs_forward, secret)
     except OSError as exc:
         raise SilError(
-            f"cannot listen on the ground-station port udp {settings.mavlink.gcs_host}:"
-            f"{settings.mavlink.gcs_port} ({exc}); another ground station? try --free-ports"
+            f"cannot listen on the harness port udp {settings.mavlink.gcs_host}:"
+            f"{settings.mavlink.harness_port} ({exc}); another aar sil? try --free-ports"
         ) from None
     bar = None
     t_start = time.monotonic()
@@ -240,7 +278,7 @@ def fly(
                 )
             if time.monotonic() > t_end:
                 raise SilError(
-                    f"no FCS HEARTBEAT on udp port {settings.mavlink.gcs_port} "
+                    f"no FCS HEARTBEAT on the harness port {settings.mavlink.harness_port} "
                     f"within {ready_timeout_s:g} s"
                 )
             tap.poll(0.05)
@@ -305,6 +343,9 @@ def fly(
         "steps": ps["steps"],
         "tlog": str(tlog_path),
         "tlog_frames": tap.frames,
+        "tlog_bad_signatures": tap.bad_frames,
+        "gcs_port": settings.mavlink.gcs_port,
+        "harness_port": settings.mavlink.harness_port,
         "gcs_texts": tap.texts[-10:],
         "log_dir": str(ldir),
         "launcher_wall_s": total_wall,
@@ -315,7 +356,8 @@ def fly(
 
 
 def run(args: argparse.Namespace) -> int:
-    load_link_settings(args)  # bad settings: one line, exit 2, before anything starts
+    settings = load_link_settings(args)  # bad settings: one line, exit 2, before anything starts
+    load_signing_secret(signing_key_path(args, settings), "sil")  # a bad key file: the same
     if not 0 <= args.rt_priority <= 99:
         from link.params import ParamError
 
@@ -345,6 +387,8 @@ def run(args: argparse.Namespace) -> int:
             gcs_forward=forward,
             rt_priority=args.rt_priority,
             cpu=args.cpu,
+            hold=args.hold,
+            signing_key=args.signing_key,
         )
     except SilError as exc:
         print(f"aar sil: error: {exc}", file=sys.stderr)

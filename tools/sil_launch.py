@@ -36,6 +36,7 @@ def free_ports_overrides() -> list[str]:
         f"mavlink.plant_port={free_port()}",
         f"mavlink.fcs_port={free_port()}",
         f"mavlink.gcs_port={free_port()}",
+        f"mavlink.harness_port={free_port()}",
         f'zenoh.tanker_listen="tcp/127.0.0.1:{zport}"',
         f'zenoh.fcs_connect="tcp/127.0.0.1:{zport}"',
     ]
@@ -188,6 +189,39 @@ def add_settings_args(p: Any) -> None:
         help="override a link setting (link.toml), e.g. --set mavlink.gcs_port=14560",
     )
     p.add_argument("--settings", default=None, metavar="TOML", help="link settings file")
+
+
+def add_signing_arg(p: Any) -> None:
+    p.add_argument(
+        "--signing-key",
+        default=None,
+        metavar="FILE",
+        help="MAVLink 2 signing of the ground-station links with this key file "
+        "(aar keygen; default: the setting mavlink.signing_key)",
+    )
+
+
+def signing_key_path(args: Any, settings: Any) -> str | None:
+    """The key file in force: ``--signing-key``, else the setting; None = signing off."""
+    path = getattr(args, "signing_key", None) or settings.mavlink.signing_key
+    return path or None
+
+
+def load_signing_secret(path: str | None, who: str) -> bytes | None:
+    """The secret of a key file (None for none): a missing, unreadable or empty file is a
+    ParamError naming it; a file others may read gives a warning on stderr."""
+    from link.params import ParamError
+    from link.signing import SigningKeyError, read_key_file
+
+    if not path:
+        return None
+    try:
+        kf = read_key_file(path)
+    except SigningKeyError as exc:
+        raise ParamError("--signing-key", str(exc)) from None
+    if kf.warning:
+        print(f"aar {who}: warning: {kf.warning}", file=sys.stderr)
+    return kf.secret
 
 
 def load_link_settings(args: Any) -> Any:

@@ -18,6 +18,7 @@ MAV_CMD_DO_SET_MODE = 176  # common.xml
 MAV_CMD_COMPONENT_ARM_DISARM = 400
 MAV_CMD_NAV_LAND = 21  # not supported by the FCS
 MAV_RESULT_ACCEPTED = 0
+MAV_RESULT_TEMPORARILY_REJECTED = 1
 MAV_RESULT_UNSUPPORTED = 3
 FTP_OP_NAK = 129  # MAVLink FTP
 FTP_OP_LIST_DIRECTORY = 3
@@ -84,12 +85,19 @@ def test_parameters_commands_and_ftp(tmp_path, ports) -> None:
         pump(lambda: len(values("OL_KP_X")) > n_before + 1)
         assert values("OL_KP_X")[-1] == 0.5
 
+        # no plant: nothing to arm (refused with a reason), disarmed already (accepted)
         send(enc.command_long(1, 1, MAV_CMD_COMPONENT_ARM_DISARM, (1.0,)))
+        pump(lambda: len([r for r in got if isinstance(r, CommandAck)]) >= 1)
+        send(enc.command_long(1, 1, MAV_CMD_COMPONENT_ARM_DISARM, (0.0,)))
         send(enc.command_long(1, 1, MAV_CMD_NAV_LAND))
-        pump(lambda: len([r for r in got if isinstance(r, CommandAck)]) >= 2)
-        acks = {r.command: r.result for r in got if isinstance(r, CommandAck)}
-        assert acks[MAV_CMD_COMPONENT_ARM_DISARM] == MAV_RESULT_ACCEPTED
-        assert acks[MAV_CMD_NAV_LAND] == MAV_RESULT_UNSUPPORTED
+        pump(lambda: len([r for r in got if isinstance(r, CommandAck)]) >= 3)
+        acks = [(r.command, r.result) for r in got if isinstance(r, CommandAck)]
+        assert acks == [
+            (MAV_CMD_COMPONENT_ARM_DISARM, MAV_RESULT_TEMPORARILY_REJECTED),
+            (MAV_CMD_COMPONENT_ARM_DISARM, MAV_RESULT_ACCEPTED),
+            (MAV_CMD_NAV_LAND, MAV_RESULT_UNSUPPORTED),
+        ]
+        pump(lambda: any(isinstance(r, StatusText) and "not flying" in r.text for r in got))
 
         send(enc.ftp_request(1, 1, seq=7, opcode=FTP_OP_LIST_DIRECTORY))
         pump(lambda: any(isinstance(r, FtpFrame) for r in got))
