@@ -84,9 +84,10 @@ MAX_RX_PER_S = 1000
 MAX_RX_PER_POLL = 32
 PARAM_BURST = 10
 PARAM_LIST_MIN_S = 0.5
-#: rate limit of rejection / reason STATUSTEXTs (per link): burst, then one per this many s
-TEXT_BURST = 5
-TEXT_EVERY_S = 0.5
+#: rate limits of STATUSTEXTs per link (burst, then one per this many s): the reasons of
+#: refused commands and parameter writes; the summaries of frames refused for authority
+TEXT_BURST, TEXT_EVERY_S = 10, 0.2
+REJECT_BURST, REJECT_EVERY_S = 2, 2.0
 #: a mode change not settled by a step within this time is withdrawn and rejected
 MODE_SETTLE_S = 0.5
 #: SET_MESSAGE_INTERVAL bounds (simulation time; the streams are decimations of FCS steps)
@@ -336,6 +337,7 @@ class GcsLink:
         self.c = LinkCounts()
         self._rx = _Bucket(MAX_RX_PER_S, MAX_RX_PER_S / 10, clock)
         self._texts = _Bucket(1.0 / TEXT_EVERY_S, TEXT_BURST, clock)
+        self._reject_texts = _Bucket(1.0 / REJECT_EVERY_S, REJECT_BURST, clock)
         self._hb_period_ns = 1_000_000_000 // heartbeat_hz
         self._last_hb_ns = -(10**18)
         self._plist_next: int | None = None
@@ -411,11 +413,13 @@ class GcsLink:
     def _rejected(self, why: str, rec: Any) -> None:
         self._rejected_since_text[why] = self._rejected_since_text.get(why, 0) + 1
         self._last_reject_ns = self._clock()
-        if self._texts.refill() >= 1.0:
+        if self._reject_texts.take():
             parts = ", ".join(f"{n} {k}" for k, n in sorted(self._rejected_since_text.items()))
             src = getattr(rec, "src_system", "?")
-            self.text(f"REJECTED {parts} (last from {src})", R.MAV_SEVERITY_WARNING, limited=True)
+            self.text(f"REJECTED {parts} (last from {src})", R.MAV_SEVERITY_WARNING)
             self._rejected_since_text.clear()
+        else:
+            self.c.texts_suppressed += 1
 
     def _permitted(self, rec: Any, signed_ok: bool) -> bool:
         """May this sender command or write? (Reads pass: signing already filtered.)"""
