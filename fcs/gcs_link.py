@@ -361,6 +361,7 @@ class GcsLink:
         self._rejected_since_text: dict[str, int] = {}
         self._last_reject_ns = -(10**18)
         self._peer_sysids: set[int] = set()
+        self.unsupported: set[int] = set()  # command ids answered UNSUPPORTED
 
     # ------------------------------------------------------------------ sending
     def send(self, data: bytes) -> None:
@@ -602,6 +603,7 @@ class GcsLink:
             every = self.every[mid]
             self.send(self.enc.message_interval(mid, every * self._period_us if every else -1))
             return None
+        self.unsupported.add(int(cmd))
         return R.MAV_RESULT_UNSUPPORTED, ""
 
     def _set_interval(self, mid_f: float, interval_f: float) -> tuple[int, str]:
@@ -759,6 +761,7 @@ class GcsLink:
             "texts_suppressed": c.texts_suppressed,
             "rx_deferred_polls": c.rx_deferred_polls,
             "peers": sorted(self._peer_sysids),
+            "unsupported_commands": sorted(self.unsupported),
             "decoder": {k: getattr(self.dec.counts, k) for k in self.dec.counts.__slots__},
         }
         if self.verifier is not None:

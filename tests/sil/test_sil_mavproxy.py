@@ -90,3 +90,79 @@ def test_mavproxy_detects_the_helicopter_and_lists_its_parameters(tmp_path, port
     m = re.search(r"Received (\d+) parameters", text)
     assert m, text[-2000:]
     assert int(m.group(1)) == n_params
+
+
+def test_mavproxy_sets_a_parameter_and_commands_the_approach_by_name(tmp_path, ports) -> None:
+    """MAVProxy (its console on a pipe) as the ground station of a held run, while the
+    launcher keeps its harness link: ``param set`` takes, ``mode APPROACH`` (names from
+    tools/mavproxy_aar.py) is acknowledged ACCEPTED and flown to a docking, and MAVProxy's
+    ``link`` reports no loss on the FCS's own sequence numbers."""
+    import threading
+
+    from tools.sil_cmd import fly
+
+    assert MAVPROXY is not None, "MAVProxy missing: make install (pip install --no-deps mavproxy)"
+    gcs_port = int(override_value(ports, "mavlink.gcs_port"))
+    out_path = tmp_path / "mavproxy.out"
+    result: dict = {}
+
+    def run() -> None:
+        try:
+            result["res"] = fly(
+                "lockstep", "probe", 0, overrides=ports, log_dir=tmp_path / "sil",
+                max_sim_s=120.0, hold=True, timeout_s=300.0,
+            )  # fmt: skip
+        except Exception as exc:  # noqa: BLE001 - reported by the assertion below
+            result["error"] = exc
+
+    out = open(out_path, "w")  # noqa: SIM115
+    mp = subprocess.Popen(
+        [str(MAVPROXY), f"--master=udpin:127.0.0.1:{gcs_port}", "--no-state"],
+        stdin=subprocess.PIPE,
+        stdout=out,
+        stderr=subprocess.STDOUT,
+        cwd=tmp_path,
+        text=True,
+    )
+
+    def say(cmd: str) -> None:
+        assert mp.stdin is not None
+        mp.stdin.write(cmd + "\n")
+        mp.stdin.flush()
+
+    def wait_text(pattern: str, timeout_s: float = 120.0) -> str:
+        t_end = time.monotonic() + timeout_s
+        while time.monotonic() < t_end:
+            text = out_path.read_text()
+            if re.search(pattern, text):
+                return text
+            time.sleep(0.05)
+        raise AssertionError(f"no {pattern!r} from MAVProxy: {out_path.read_text()[-2000:]}")
+
+    t = threading.Thread(target=run, daemon=True)
+    try:
+        say("module load tools.mavproxy_aar")
+        t.start()
+        wait_text(r"Mode STATION_KEEP")
+        time.sleep(0.5)  # lockstep, held: several seconds of simulation, thousands of frames
+        say("link")
+        text = wait_text(r"link 1 OK \(\d+ packets", 30.0)
+        say("param set MD_APPR_DELAY 3")
+        say("mode APPROACH")
+        wait_text(r"DO_SET_MODE: ACCEPTED", 60.0)
+        wait_text(r"APPROACH> ", 60.0)
+        t.join(240.0)
+    finally:
+        mp.terminate()
+        try:
+            mp.wait(5.0)
+        except subprocess.TimeoutExpired:
+            mp.kill()
+            mp.wait(5.0)
+        out.close()
+    assert "error" not in result, result.get("error")
+    assert result["res"]["docked"] is True
+    fcs_log = (tmp_path / "sil" / "fcs.err").read_text()
+    assert "param MD_APPR_DELAY = 3 (gcs link, sysid 255)" in fcs_log
+    loss = re.findall(r"link 1 OK \((\d+) packets.*?(\d+) lost, ([\d.]+)% loss", text)
+    assert loss and int(loss[-1][0]) > 100 and int(loss[-1][1]) == 0, loss
