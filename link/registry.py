@@ -156,10 +156,17 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
                 "uint8",
                 "-",
                 "-",
-                "CUSTOM_MODE_ENABLED (1) | SAFETY_ARMED (128) if armed",
+                "CUSTOM_MODE_ENABLED (1) | SAFETY_ARMED (128) while the FCS flies the aircraft",
             ),
-            ("custom_mode", "uint32", "-", "-", "RefuelPhase value"),
-            ("system_status", "uint8", "-", "-", "MAV_STATE_STANDBY (3) / ACTIVE (4)"),
+            ("custom_mode", "uint32", "-", "-", "0xAA0000 + RefuelPhase value"),
+            (
+                "system_status",
+                "uint8",
+                "-",
+                "-",
+                "STANDBY (3) before flying, ACTIVE (4), CRITICAL (5) drogue lost, "
+                "EMERGENCY (6) plant lost",
+            ),
         ],
     )
     add(
@@ -167,8 +174,62 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
         tel,
         "SYS_STATUS",
         [
+            (
+                "onboard_control_sensors_present",
+                "uint32",
+                "-",
+                "-",
+                "gyro, accel, AHRS, GPS (plant link); rate/attitude/altitude/position control; "
+                "VISION_POSITION (drogue telemetry); PREARM_CHECK (signing on)",
+            ),
+            ("onboard_control_sensors_enabled", "uint32", "-", "-", "controls while flying"),
+            (
+                "onboard_control_sensors_health",
+                "uint32",
+                "-",
+                "-",
+                "plant link fresh, drogue age <= MD_DRG_TMO, no signature rejected for 1 s; "
+                "absent fence/terrain/logging/mag/airspeed reported healthy",
+            ),
             ("load", "uint16", "d%", "-", "FCS execution time / period"),
-            ("errors_comm", "uint16", "-", "-", "frames dropped by the decoders"),
+            ("errors_comm", "uint16", "-", "-", "frames dropped by the HIL decoder"),
+        ],
+    )
+    add(
+        *dn,
+        tel,
+        "GPS_RAW_INT",
+        [
+            ("time_usec", "uint64", "us", "-", "sim time"),
+            (
+                "fix_type",
+                "uint8",
+                "-",
+                "-",
+                "GPS_FIX_TYPE_3D_FIX (3): simulation truth, no GPS model",
+            ),
+            ("lat", "int32", "1e-7 deg", "geodetic", "as GLOBAL_POSITION_INT"),
+            ("lon", "int32", "1e-7 deg", "geodetic", "as GLOBAL_POSITION_INT"),
+            ("alt", "int32", "mm", "MSL", "geo.alt_m - p_N_m[2]"),
+            ("vel", "uint16", "cm/s", "-", "|v_N_m_s[0:2]|"),
+            ("cog", "uint16", "cdeg", "-", "course over ground 0..35999"),
+        ],
+    )
+    add(
+        *dn,
+        tel,
+        "EXTENDED_SYS_STATE",
+        [("landed_state", "uint8", "-", "-", "MAV_LANDED_STATE_IN_AIR (2) once flying")],
+    )
+    add(
+        *dn,
+        f"{r.telemetry_hz / 10:g} Hz",
+        "HOME_POSITION",
+        [
+            ("latitude", "int32", "1e-7 deg", "geodetic", "own-ship position at the first step"),
+            ("longitude", "int32", "1e-7 deg", "geodetic", "own-ship position at the first step"),
+            ("altitude", "int32", "mm", "MSL", "own-ship position at the first step"),
+            ("x", "float32", "m", "NED", "the same point, local"),
         ],
     )
     add(
@@ -237,9 +298,15 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
                 "char[10]",
                 "-",
                 "-",
-                '"dock_err" (m) | "closure" (m/s) | "phase" (RefuelPhase)',
+                '"dock_err" (m) | "closure" (m/s) | "phase" (RefuelPhase) | "sim_s" (s)',
             ),
-            ("value", "float32", "m, m/s, -", "-", "docking error, closure rate, phase"),
+            (
+                "value",
+                "float32",
+                "m, m/s, -, s",
+                "-",
+                "docking error, closure rate, phase, simulation time",
+            ),
         ],
     )
     add(
@@ -257,7 +324,29 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
         "STATUSTEXT",
         [
             ("severity", "uint8", "-", "-", "as received from the plant"),
-            ("text", "char[50]", "-", "-", "the plant's docking judgement, forwarded"),
+            (
+                "text",
+                "char[50]",
+                "-",
+                "-",
+                "the plant's docking judgement, forwarded (plant socket only, printable ASCII)",
+            ),
+        ],
+    )
+    add(
+        *dn,
+        "on failure or refusal",
+        "STATUSTEXT",
+        [
+            ("severity", "uint8", "-", "-", "WARNING (4) refusals, CRITICAL (2), EMERGENCY (0)"),
+            (
+                "text",
+                "char[50]",
+                "-",
+                "-",
+                '"CMD <id>: <reason>", "PARAM <id> refused: <reason>", "REJECTED <counts>", '
+                '"FAILSAFE ...", "FCS stopping: ..." (rate-limited)',
+            ),
         ],
     )
     add(
@@ -266,8 +355,14 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
         "PARAM_VALUE",
         [
             ("param_id", "char[16]", "-", "-", "gain name (<= 16 chars)"),
-            ("param_value", "float32", "param unit", "-", "gain value"),
-            ("param_type", "uint8", "-", "-", "MAV_PARAM_TYPE_REAL32 (9)"),
+            ("param_value", "float32", "param unit", "-", "value; INT32 ones bytewise"),
+            (
+                "param_type",
+                "uint8",
+                "-",
+                "-",
+                "REAL32 (9); INT32 (6) for booleans and OL_CTRL (an enum)",
+            ),
             ("param_count", "uint16", "-", "-", "number of parameters"),
             ("param_index", "uint16", "-", "-", "0..count-1"),
         ],
@@ -277,8 +372,71 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
         "on request",
         "COMMAND_ACK",
         [
-            ("command", "uint16", "-", "-", "the COMMAND_LONG.command answered"),
-            ("result", "uint8", "-", "-", "MAV_RESULT_*"),
+            ("command", "uint16", "-", "-", "the COMMAND_LONG / COMMAND_INT command answered"),
+            (
+                "result",
+                "uint8",
+                "-",
+                "-",
+                "MAV_RESULT_*: exactly one per command; ACCEPTED only for what happened",
+            ),
+            ("target_system", "uint8", "-", "-", "the sender"),
+        ],
+    )
+    add(
+        *dn,
+        "on request",
+        "PARAM_ERROR",
+        [
+            ("param_id", "char[16]", "-", "-", "the parameter refused"),
+            (
+                "error",
+                "uint8",
+                "-",
+                "-",
+                "DOES_NOT_EXIST, VALUE_OUT_OF_RANGE, PERMISSION_DENIED (locked)",
+            ),
+        ],
+    )
+    add(
+        *dn,
+        "on request",
+        "AUTOPILOT_VERSION",
+        [
+            (
+                "capabilities",
+                "uint64",
+                "-",
+                "-",
+                "MAVLINK2 | COMMAND_INT | PARAM_ENCODE_BYTEWISE",
+            ),
+            (
+                "flight_sw_version",
+                "uint32",
+                "-",
+                "-",
+                "package version major<<24|minor<<16|patch<<8",
+            ),
+            ("uid", "uint64", "-", "-", "0xAA5200000000 | sysid<<8 | compid"),
+        ],
+    )
+    add(
+        *dn,
+        "on request",
+        "TIMESYNC",
+        [
+            ("tc1", "int64", "ns", "-", "FCS time since start"),
+            ("ts1", "int64", "ns", "-", "the request's ts1"),
+        ],
+    )
+    add(*dn, "on request", "PING", [("seq", "uint32", "-", "-", "the request's seq and time")])
+    add(
+        *dn,
+        "on request",
+        "MESSAGE_INTERVAL",
+        [
+            ("message_id", "uint16", "-", "-", "a streamed message"),
+            ("interval_us", "int32", "us", "-", "sim-time interval now (-1 off)"),
         ],
     )
     add(
@@ -327,7 +485,14 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
         "PARAM_SET",
         [
             ("param_id", "char[16]", "-", "-", "gain name"),
-            ("param_value", "float32", "param unit", "-", "new value (bounds enforced, echoed)"),
+            (
+                "param_value",
+                "float32",
+                "param unit",
+                "-",
+                "new value (bounds enforced, locked in APPROACH/CONTACT, echoed)",
+            ),
+            ("param_type", "uint8", "-", "-", "REAL32 as a float; integer types bytewise"),
         ],
     )
     add(
@@ -335,10 +500,40 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
         "on demand",
         "COMMAND_LONG",
         [
-            ("command", "uint16", "-", "-", "400 arm (param1 1/0); 176 DO_SET_MODE"),
-            ("param2", "float32", "-", "-", "DO_SET_MODE: RefuelPhase (APPROACH 2, BREAKAWAY 4)"),
+            (
+                "command",
+                "uint16",
+                "-",
+                "-",
+                "176 DO_SET_MODE, 400 ARM_DISARM, 512 REQUEST_MESSAGE, 511/510 SET/GET_MESSAGE_"
+                "INTERVAL, 520 REQUEST_AUTOPILOT_CAPABILITIES; others UNSUPPORTED",
+            ),
+            (
+                "param1",
+                "float32",
+                "-",
+                "-",
+                "DO_SET_MODE: MAV_MODE_FLAG_CUSTOM_MODE_ENABLED (1) set",
+            ),
+            (
+                "param2",
+                "float32",
+                "-",
+                "-",
+                "DO_SET_MODE: custom mode 0xAA0001 STATION_KEEP, 0xAA0002 APPROACH, "
+                "0xAA0004 BREAKAWAY",
+            ),
+            ("param3", "float32", "-", "-", "DO_SET_MODE: custom submode, must be 0"),
         ],
     )
+    add(
+        *up,
+        "on demand",
+        "COMMAND_INT",
+        [("command", "uint16", "-", "-", "as COMMAND_LONG (param1..4; x, y, z unused)")],
+    )
+    add(*up, "on demand", "TIMESYNC", [("tc1", "int64", "ns", "-", "0: a request")])
+    add(*up, "on demand", "PING", [("target_system", "uint8", "-", "-", "0: a request")])
     add(
         *up,
         "on demand",
