@@ -1,7 +1,8 @@
 """``aar bench TARGET``: benchmarks that print figures (ratios, rates) measured in one run.
 
 Targets: ``plant`` (UH-60 open loop; ``--full`` for the whole plant), ``hose`` (hose-drogue
-alone), ``sil`` (lockstep and realtime SIL timing), ``link`` (codec and zenoh latency).
+alone), ``sil`` (lockstep and realtime SIL timing), ``link`` (codec and zenoh latency),
+``gcs`` (the ground-station link with real clients, floods and rogue senders).
 Each lives in a module with ``register(p)`` and ``run(args)`` like any subcommand.
 """
 
@@ -10,13 +11,14 @@ from __future__ import annotations
 import argparse
 import importlib
 
-HELP = "benchmarks: plant, hose, sil, link, loop"
+HELP = "benchmarks: plant, hose, sil, link, loop, gcs"
 TARGETS = {
     "plant": ("tools.bench_plant", "UH-60 open loop at 110 kt (--full: whole plant)"),
     "hose": ("tools.bench_hose", "hose-drogue alone"),
     "sil": ("tools.bench_sil", "lockstep and realtime SIL timing"),
     "link": ("link.bench", "MAVLink codec and zenoh latency"),
     "loop": ("tools.bench_loop", "in-process closed loop of one docking, timed by part"),
+    "gcs": ("tools.bench_gcs", "ground-station link: MAVProxy loss, MAVSDK, flood, rejection"),
 }
 
 
