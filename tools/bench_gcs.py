@@ -170,12 +170,13 @@ def bench_flood(seed: int, flood_hz: int) -> dict[str, Any]:
     gcs = UdpEndpoint("127.0.0.1", _port(sets, "mavlink.gcs_port"), rcvbuf_bytes=1 << 22)
     stop = threading.Event()
     sent = [0, 0]  # requests sent, datagrams received
+    window = [0.0, 0.0]  # flood start and end (monotonic s)
 
     def flood() -> None:
         enc = MavlinkEncoder(255, 190)
         while not stop.is_set() and gcs.last_peer is None:
             gcs.recv(0.05)
-        t0 = time.monotonic()
+        t0 = window[0] = time.monotonic()
         while not stop.is_set():
             due = int((time.monotonic() - t0) * flood_hz)
             while sent[0] < due and gcs.last_peer is not None:
@@ -184,22 +185,21 @@ def bench_flood(seed: int, flood_hz: int) -> dict[str, Any]:
             while gcs.recv(0.0) is not None:
                 sent[1] += 1
             time.sleep(0.001)
+        window[1] = time.monotonic()
 
     t = threading.Thread(target=flood, daemon=True)
     t.start()
-    t_start = time.monotonic()
     try:
         res = fly("realtime", "probe", seed, overrides=sets)
     finally:
         stop.set()
         t.join(5.0)
         gcs.close()
-    wall = time.monotonic() - t_start
     flooded = _fig(res)
     gl = res["fcs_stats"]["gcs_links"]["gcs"]
     flooded.update(
         requests_sent=sent[0],
-        request_rate_hz=sent[0] / wall,
+        request_rate_hz=sent[0] / max(window[1] - window[0], 1e-9),
         datagrams_back=sent[1],
         param_lists_answered=gl["param_lists"],
         param_lists_ignored=gl["param_lists_ignored"],
