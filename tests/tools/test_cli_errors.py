@@ -30,6 +30,13 @@ CASES = [
     ("bench loop --controller x", "--controller"),
     ("bench sil --seed q", "seed"),
     ("bench link codec --n 0", "--n"),
+    ("bench gcs --n 0", "--n"),
+    ("fcs --signing-key /nonexistent/aar.key", "--signing-key"),
+    ("fcs --set mavlink.gcs_allowed_ids=[300]", "gcs_allowed_ids"),
+    ("sil --set mavlink.gcs_allowed_ids=[]", "gcs_allowed_ids"),
+    ("monitor --signing-key /nonexistent/aar.key", "--signing-key"),
+    ("keygen", "FILE"),
+    ("keygen /nonexistent-dir/aar.key", "FILE"),
 ]
 
 
