@@ -61,6 +61,7 @@ from link.mavlink_codec import (
     ParamRequestRead,
     ParamSet,
     Ping,
+    SetMode,
     Timesync,
     int_param_from_wire,
     is_for,
@@ -443,6 +444,9 @@ class GcsLink:
         if isinstance(rec, CommandLong | CommandInt):
             if self._permitted(rec, signed_ok):
                 self._command(rec)
+        elif isinstance(rec, SetMode):
+            if self._permitted(rec, signed_ok):
+                self._set_mode_message(rec)
         elif isinstance(rec, ParamSet):
             if self._permitted(rec, signed_ok):
                 self._param_set(rec)
@@ -560,19 +564,42 @@ class GcsLink:
         if out is not None:
             self._ack(rec, *out)
 
+    def _set_mode_message(self, rec: SetMode) -> None:
+        """SET_MODE under DO_SET_MODE's rules; answered, as ArduPilot does, by a COMMAND_ACK
+        whose ``command`` is the message id (11)."""
+        self.c.commands += 1
+        as_cmd = CommandLong(
+            rec.src_system, rec.src_component, rec.target_system, 0, MAV_CMD_DO_SET_MODE, 0,
+            (float(rec.base_mode), float(rec.custom_mode), 0.0, 0.0, 0.0, 0.0, 0.0),
+        )  # fmt: skip
+        ack_as = CommandLong(
+            rec.src_system, rec.src_component, rec.target_system, 0,
+            R.MAVLINK_MSG_ID_SET_MODE, 0, as_cmd.params,
+        )  # fmt: skip
+        out = self._mode_command(as_cmd, ack_as)
+        if out is not None:
+            self._ack(ack_as, *out)
+
+    def _mode_command(self, rec: CommandLong | CommandInt, ack_as: Any) -> tuple[int, str] | None:
+        """DO_SET_MODE's rules (module doc); None when the ACK comes after the step."""
+        p = rec.params
+        base = int(p[0]) if math.isfinite(p[0]) else 0
+        target = phase_of(p[1])
+        if not base & R.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
+            return R.MAV_RESULT_DENIED, "DO_SET_MODE needs MAV_MODE_FLAG_CUSTOM_MODE_ENABLED"
+        if target is None:
+            return R.MAV_RESULT_DENIED, f"unknown custom mode {p[1]:g}"
+        if p[2] != 0.0:
+            return R.MAV_RESULT_DENIED, f"custom submode must be 0, got {p[2]:g}"
+        return self.arbiter.request(
+            target, self._view().flying, lambda r, why: self._ack(ack_as, r, why)
+        )
+
     def _dispatch(self, rec: CommandLong | CommandInt) -> tuple[int, str] | None:
         cmd, p = rec.command, rec.params
         view = self._view()
         if cmd == MAV_CMD_DO_SET_MODE:
-            base = int(p[0]) if math.isfinite(p[0]) else 0
-            target = phase_of(p[1])
-            if not base & R.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
-                return R.MAV_RESULT_DENIED, "DO_SET_MODE needs MAV_MODE_FLAG_CUSTOM_MODE_ENABLED"
-            if target is None:
-                return R.MAV_RESULT_DENIED, f"unknown custom mode {p[1]:g}"
-            if p[2] != 0.0:
-                return R.MAV_RESULT_DENIED, f"custom submode must be 0, got {p[2]:g}"
-            return self.arbiter.request(target, view.flying, lambda r, why: self._ack(rec, r, why))
+            return self._mode_command(rec, rec)
         if cmd == MAV_CMD_COMPONENT_ARM_DISARM:
             if p[0] == 1.0:
                 if view.phase != RefuelPhase.STANDBY and view.flying:

@@ -264,6 +264,19 @@ class CommandInt:
 
 
 @dataclass(frozen=True, slots=True)
+class SetMode:
+    """SET_MODE (deprecated in common.xml for MAV_CMD_DO_SET_MODE, still sent by some
+    ground stations); no target component, so ``target_component`` is 0."""
+
+    src_system: int
+    src_component: int
+    target_system: int
+    base_mode: int
+    custom_mode: int
+    target_component: int = 0
+
+
+@dataclass(frozen=True, slots=True)
 class Timesync:
     """TIMESYNC: a request has ``tc1`` = 0; the answer carries the responder's time in
     ``tc1`` and the request's ``ts1`` (ns, each side's own clock)."""
@@ -301,6 +314,7 @@ Decoded = (
     | FtpFrame
     | MissionRequestList
     | CommandInt
+    | SetMode
     | Timesync
     | Ping
 )
@@ -857,6 +871,10 @@ class MavlinkEncoder:
         )
         return self.pack(msg)
 
+    def set_mode(self, target_system: int, base_mode: int, custom_mode: int) -> bytes:
+        """SET_MODE (client side, tests)."""
+        return self.pack(mavlink.MAVLink_set_mode_message(target_system, base_mode, custom_mode))
+
     def message_interval(self, message_id: int, interval_us: int) -> bytes:
         """MESSAGE_INTERVAL (-1 = off, 0 = not available, else us)."""
         return self.pack(mavlink.MAVLink_message_interval_message(message_id, interval_us))
@@ -1007,6 +1025,7 @@ class MavlinkDecoder:
             mavlink.MAVLINK_MSG_ID_FILE_TRANSFER_PROTOCOL: _ftp,
             mavlink.MAVLINK_MSG_ID_MISSION_REQUEST_LIST: _mission_request_list,
             mavlink.MAVLINK_MSG_ID_COMMAND_INT: _command_int,
+            mavlink.MAVLINK_MSG_ID_SET_MODE: _set_mode,
             mavlink.MAVLINK_MSG_ID_TIMESYNC: _timesync,
             mavlink.MAVLINK_MSG_ID_PING: _ping,
         }
@@ -1310,6 +1329,10 @@ def _mission_request_list(
 def _command_int(m: mavlink.MAVLink_command_int_message, sys: int, comp: int) -> CommandInt:
     p = (m.param1, m.param2, m.param3, m.param4, float(m.x), float(m.y), m.z)
     return CommandInt(sys, comp, m.target_system, m.target_component, m.command, m.frame, p)
+
+
+def _set_mode(m: mavlink.MAVLink_set_mode_message, sys: int, comp: int) -> SetMode:
+    return SetMode(sys, comp, m.target_system, m.base_mode, int(m.custom_mode))
 
 
 def _timesync(m: mavlink.MAVLink_timesync_message, sys: int, comp: int) -> Timesync:

@@ -532,6 +532,20 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
         "COMMAND_INT",
         [("command", "uint16", "-", "-", "as COMMAND_LONG (param1..4; x, y, z unused)")],
     )
+    add(
+        *up,
+        "on demand",
+        "SET_MODE",
+        [
+            (
+                "custom_mode",
+                "uint32",
+                "-",
+                "-",
+                "as DO_SET_MODE param2 (base_mode as param1); COMMAND_ACK command = 11",
+            )
+        ],
+    )
     add(*up, "on demand", "TIMESYNC", [("tc1", "int64", "ns", "-", "0: a request")])
     add(*up, "on demand", "PING", [("target_system", "uint8", "-", "-", "0: a request")])
     add(

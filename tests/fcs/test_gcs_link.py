@@ -148,6 +148,20 @@ def test_mode_change_that_does_not_take_is_not_accepted(rig):
     assert any("did not take" in t.text for t in rig.of(mc.StatusText))
 
 
+def test_set_mode_message_follows_do_set_mode_rules(rig):
+    rig.core.state = replace(rig.core.state, phase=RefuelPhase.STATION_KEEP)
+    rig.send(QGC.set_mode(1, 1, 2), ROGUE.set_mode(1, 1, custom_mode(RefuelPhase.APPROACH)))
+    assert [(a.command, a.result) for a in rig.of(mc.CommandAck)] == [(11, R.MAV_RESULT_DENIED)]
+    rig.send(QGC.set_mode(1, 1, custom_mode(RefuelPhase.APPROACH)))
+    assert rig.core.state.pending == ("approach",)
+    rig.core.state = replace(rig.core.state, phase=RefuelPhase.APPROACH, pending=())
+    rig.link.arbiter.settle()
+    rig.pump()
+    assert [(a.command, a.result) for a in rig.of(mc.CommandAck)][1:] == [
+        (11, R.MAV_RESULT_ACCEPTED)
+    ]
+
+
 def test_not_flying_arm_refused_disarm_accepted():
     r = Rig(flying=False)
     try:
