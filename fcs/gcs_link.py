@@ -29,7 +29,9 @@ Authority. With a signing secret, a frame counts only if its signature is good a
 replayed (``link.signing.Verifier``); every other frame is dropped and counted by verdict,
 and a rate-limited STATUSTEXT says so. Without a secret, commands and parameter writes are
 taken only from the allow-listed system ids (reads from anyone). While APPROACH or CONTACT
-is under way every parameter is locked (each one changes what the approach flies).
+is under way every parameter is locked (each one changes what the approach flies), and the
+safety-relevant ones (outer-loop gains, probe-tip estimate, drogue timeout) may be written
+only within :func:`write_envelope` of the values the FCS started with.
 
 Load. A link decodes at most ``MAX_RX_PER_S`` frames a second and ``MAX_RX_PER_POLL`` at a
 time (the rest wait in, or overflow, the socket's buffer), a PARAM_REQUEST_LIST being
@@ -80,6 +82,18 @@ SELECTABLE: dict[RefuelPhase, str] = {
 }
 #: the phases in which parameters are locked
 LOCKED_PHASES = (RefuelPhase.APPROACH, RefuelPhase.CONTACT)
+#: what a ground station may write, about the values the FCS started with (narrower than the
+#: parameter file's bounds): outer-loop gains within GAIN_RATIO of their start values, the
+#: probe-tip estimate within PROBE_DELTA_M, the drogue timeout at most the link-loss limit.
+#: Measured in-process (tools.closed_loop, seed 0 runs 0-2, both controllers, every corner
+#: of KP and KD x0.7 / x1.4 with PRB_Y and PRB_Z +-0.15 m together: 48 dockings): all
+#: docked, error 0.08-0.37 m, against 0.43-0.5 m at KP x2 with KD x0.5 alone and 0.5 m for a
+#: 0.5 m probe error (the issue's in-bounds writes missed by 0.99 m to 17.5 m).
+GAIN_RATIO = (0.7, 1.4)
+GAIN_IDS = ("OL_KP_X", "OL_KP_Y", "OL_KP_Z", "OL_KD_X", "OL_KD_Y", "OL_KD_Z")
+PROBE_DELTA_M = 0.15
+PROBE_IDS = ("PRB_X", "PRB_Y", "PRB_Z")
+DROGUE_TIMEOUT_MAX_S = 1.0  # link.settings: a link is lost after at most 1 s
 
 MAX_RX_PER_S = 1000
 MAX_RX_PER_POLL = 32
@@ -151,6 +165,19 @@ def phase_of(mode: float) -> RefuelPhase | None:
         return None
     k = int(mode) - CUSTOM_MODE_BASE
     return RefuelPhase(k) if 0 <= k <= max(RefuelPhase) else None
+
+
+def write_envelope(params: Any) -> dict[str, tuple[float, float]]:
+    """The ground-station write bounds about ``params`` (an ``FcsParams``): see GAIN_RATIO."""
+    env: dict[str, tuple[float, float]] = {}
+    for pid in GAIN_IDS:
+        v = params.get(pid)
+        env[pid] = (v * GAIN_RATIO[0], v * GAIN_RATIO[1])
+    for pid in PROBE_IDS:
+        v = params.get(pid)
+        env[pid] = (v - PROBE_DELTA_M, v + PROBE_DELTA_M)
+    env["MD_DRG_TMO"] = (0.0, DROGUE_TIMEOUT_MAX_S)
+    return env
 
 
 def sanitize(text: str, limit: int = 200) -> str:
@@ -359,6 +386,7 @@ class GcsLink:
             R.MAVLINK_MSG_ID_HOME_POSITION: 10 * telemetry_every,
         }
         self.every = dict(self._default_every)
+        self.envelope = write_envelope(params())
         self._rejected_since_text: dict[str, int] = {}
         self._last_reject_ns = -(10**18)
         self._peer_sysids: set[int] = set()
@@ -528,8 +556,12 @@ class GcsLink:
             value = float(int_param_from_wire(rec.value, rec.param_type))
         phase = self._view().phase
         error, reason = 0, ""
+        lo, hi = self.envelope.get(pid, (-math.inf, math.inf))
         if phase in LOCKED_PHASES:
             error, reason = R.MAV_PARAM_ERROR_PERMISSION_DENIED, f"locked during {phase.name}"
+        elif not lo - 1e-9 <= value <= hi + 1e-9:
+            error = R.MAV_PARAM_ERROR_VALUE_OUT_OF_RANGE
+            reason = f"{value:g} outside the GCS range {lo:.4g}..{hi:.4g}"
         else:
             try:
                 new = self._set_param(pid, value)

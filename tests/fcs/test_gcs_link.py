@@ -233,6 +233,20 @@ def test_integer_parameters_and_locks(rig):
     assert any("locked during APPROACH" in t.text for t in rig.of(mc.StatusText))
 
 
+def test_write_envelope(rig):
+    rig.send(
+        QGC.param_set(1, 1, "PRB_Y", 2.8),  # in the file's bounds, 2 m off the estimate
+        QGC.param_set(1, 1, "OL_KP_Y", 400.0),
+        QGC.param_set(1, 1, "MD_DRG_TMO", 10.0),  # would remove the telemetry failsafe
+        QGC.param_set(1, 1, "PRB_Y", 0.9),  # within 0.15 m: taken
+        QGC.param_set(1, 1, "OL_KD_Y", 0.75 * 1.3),  # within x1.4: taken
+    )
+    p = rig.core.params
+    assert (p.get("OL_KP_Y"), p.get("MD_DRG_TMO")) == (0.37, 0.5)
+    assert p.get("PRB_Y") == pytest.approx(0.9) and p.get("OL_KD_Y") == pytest.approx(0.975)
+    assert sum("outside the GCS range" in t.text for t in rig.of(mc.StatusText)) == 3
+
+
 def test_param_list_not_restarted_while_answered(rig):
     n = len(rig.core.params.param_list())
     rig.send(*[QGC.param_request_list(1, 1)] * 20)
