@@ -13,7 +13,10 @@ command (every link on free loopback ports):
 - ``reject``: a running FCS, N commands and parameter writes from a system id outside the
   allow-list (target: 100 % ignored), then with signing on N unsigned, N replayed and N
   wrongly signed ones (target: 100 % rejected), counted by the client (ACKs and accepted
-  writes that came back) and by the FCS's statistics.
+  writes that came back) and by the FCS's statistics;
+- ``envelope``: in-process dockings (``tools.closed_loop``) at every corner of the ground
+  station's write envelope (``fcs.gcs_link.write_envelope``: gains x0.7 / x1.4, probe
+  estimate +-0.15 m), seed ``--seed`` runs 0-2, both controllers: docked, worst error.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ from typing import Any
 from tools.common import int_at_least, print_json
 
 HELP = "ground-station link: MAVProxy loss, MAVSDK discovery, flood, rejection"
-PARTS = ("mavproxy", "mavsdk", "flood", "reject")
+PARTS = ("mavproxy", "mavsdk", "flood", "reject", "envelope")
 
 
 def register(p: argparse.ArgumentParser) -> None:
@@ -298,6 +301,34 @@ def bench_reject(n: int) -> dict[str, Any]:
     return {"allow_list": _reject_run(n, signed=False), "signing": _reject_run(n, signed=True)}
 
 
+# --------------------------------------------------------------------------- envelope
+def bench_envelope(seed: int) -> dict[str, Any]:
+    import itertools
+
+    from fcs.gcs_link import GAIN_IDS, write_envelope
+    from fcs.params import load_params
+    from plant_sim.runs import draw_run
+    from tools.closed_loop import fly_docking
+
+    env = write_envelope(load_params())
+    kp = [p for p in GAIN_IDS if "_KP_" in p]
+    kd = [p for p in GAIN_IDS if "_KD_" in p]
+    runs = []
+    for idx, ctrl in itertools.product(range(3), ("probe", "standard")):
+        draw = draw_run(seed, idx)
+        for ikp, ikd, iprb in itertools.product((0, 1), (0, 1), (0, 1)):
+            ov = {p: env[p][ikp] for p in kp} | {p: env[p][ikd] for p in kd}
+            ov |= {p: env[p][iprb] for p in ("PRB_Y", "PRB_Z")}
+            r = fly_docking(draw, ctrl, record=False, **ov)
+            runs.append({"run": idx, "controller": ctrl, "docked": r.docked, "error_m": r.error_m})
+    return {
+        "dockings": len(runs),
+        "all_docked": all(r["docked"] for r in runs),
+        "worst_error_m": max(r["error_m"] for r in runs),
+        "runs": runs,
+    }
+
+
 # --------------------------------------------------------------------------- main
 def run(args: argparse.Namespace) -> int:
     from tools.sil_cmd import SilError
@@ -313,7 +344,9 @@ def run(args: argparse.Namespace) -> int:
                 out[part] = bench_mavsdk()
             elif part == "flood":
                 out[part] = bench_flood(args.seed, args.flood_hz)
-            else:
+            elif part == "envelope":
+                out[part] = bench_envelope(args.seed)
+            elif part == "reject":
                 out[part] = bench_reject(args.n)
     except (SilError, RuntimeError) as exc:
         print(f"aar bench gcs: error: {exc}", file=sys.stderr)
@@ -342,6 +375,10 @@ def run(args: argparse.Namespace) -> int:
               f"{q['period_jitter_p99_ms']:.3f} -> {fl['period_jitter_p99_ms']:.3f} ms, "
               f"exit {fl['exit_status']}, docked {fl['docked']}; lists answered "
               f"{fl['param_lists_answered']}, ignored {fl['param_lists_ignored']}")  # fmt: skip
+    if "envelope" in out:
+        f = out["envelope"]
+        print(f"envelope: {f['dockings']} corner dockings, all docked {f['all_docked']}, "
+              f"worst error {f['worst_error_m']:.3f} m")  # fmt: skip
     if "reject" in out:
         for name, f in out["reject"].items():
             print(f"reject ({name}): {f['rejected_pct']:.1f} % of {f['sent']} refused "
