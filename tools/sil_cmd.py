@@ -79,7 +79,7 @@ def register(p: argparse.ArgumentParser) -> None:
         "--tlog",
         default=None,
         metavar="PATH",
-        help="telemetry log of the ground-station link (default: in the log dir)",
+        help="telemetry log of the harness link (default: in the log dir)",
     )
     p.add_argument("--log-dir", default=None, help="where the processes' logs go (default: temp)")
     p.add_argument("--max-sim-s", type=float, default=120.0, help="plant's time limit (sim s)")
@@ -102,7 +102,7 @@ def register(p: argparse.ArgumentParser) -> None:
         "--gcs-forward",
         default=None,
         metavar="HOST:PORT",
-        help="also forward every ground-station datagram there (e.g. to aar monitor)",
+        help="also forward every harness-link datagram there (e.g. to aar monitor)",
     )
     p.add_argument(
         "--free-ports",
