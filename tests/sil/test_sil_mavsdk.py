@@ -18,7 +18,12 @@ from tests.sil.conftest import SEED, override_value
 
 pytestmark = pytest.mark.sil
 
-mavsdk = pytest.importorskip("mavsdk", reason="MAVSDK-Python: pip install -e '.[test]'")
+
+def test_mavsdk_is_installed() -> None:
+    # a real client is part of the harness: missing it is a failure, not a skip
+    import importlib.util
+
+    assert importlib.util.find_spec("mavsdk"), "MAVSDK-Python missing: pip install -e '.[test]'"
 
 
 def _mode_command(custom: int) -> object:
