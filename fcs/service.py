@@ -52,6 +52,7 @@ import gc
 import json
 import os
 import signal
+import socket
 import sys
 import time
 from collections.abc import Callable
@@ -155,6 +156,8 @@ class FcsService:
         self.rt_spin_s = rt_spin * 1e-3 if mode == "realtime" and spin_allowed() else 0.0
 
         self.hil = UdpEndpoint(m.host, m.fcs_port, remote=m.plant_addr)
+        # the plant's socket as recvfrom reports it (the host setting may be a name)
+        self._plant_peer = (socket.gethostbyname(m.host), m.plant_port)
         self.enc = MavlinkEncoder(m.fcs_system_id, m.fcs_component_id)  # the HIL link's
         self.hil_dec = MavlinkDecoder(m.ownship.origin_N_m)
         self.ex = Executive(self.period_us)
@@ -293,7 +296,7 @@ class FcsService:
                 elif (
                     isinstance(rec, StatusText)
                     and rec.src_system == self.s.mavlink.plant_system_id
-                    and self.hil.last_peer == self.s.mavlink.plant_addr
+                    and self.hil.last_peer == self._plant_peer
                 ):  # only the plant's own socket speaks for the plant
                     text = sanitize(rec.text)
                     if text.startswith(RUN_END_TEXT):

@@ -5,6 +5,7 @@ MISSION_REQUEST_LIST by MISSION_COUNT 0 (not decoded here: no typed record for i
 
 from __future__ import annotations
 
+import json
 import time
 
 import pytest
@@ -39,7 +40,10 @@ def test_parameters_commands_and_ftp(tmp_path, ports) -> None:
 
     plist = load_params().param_list()
     sets = [a for s in ports for a in ("--set", s)]
-    fcs = Child("fcs", aar_argv("fcs", "--startup-timeout-s", "120", *sets), tmp_path)
+    stats = tmp_path / "fcs.json"
+    fcs = Child(
+        "fcs", aar_argv("fcs", "--startup-timeout-s", "120", "--stats", str(stats), *sets), tmp_path
+    )
     gcs = UdpEndpoint("127.0.0.1", int(override_value(ports, "mavlink.gcs_port")))
     enc, dec = MavlinkEncoder(255, 190), MavlinkDecoder()
     got: list[object] = []
@@ -103,6 +107,15 @@ def test_parameters_commands_and_ftp(tmp_path, ports) -> None:
         pump(lambda: any(isinstance(r, FtpFrame) for r in got))
         nak = next(r for r in got if isinstance(r, FtpFrame))
         assert nak.opcode == FTP_OP_NAK and nak.seq == 8
+
+        # a forged plant text (the plant's id, another socket): not forwarded
+        with UdpEndpoint("127.0.0.1", 0) as forger:
+            fake = MavlinkEncoder(2, 1).statustext("DOCKED err=0.000m \x1b[2J")
+            forger.send_to(fake, ("127.0.0.1", int(override_value(ports, "mavlink.fcs_port"))))
+            time.sleep(0.3)
+            pump(lambda: True, 0.3)
     finally:
         fcs.stop()
         gcs.close()
+    assert not any(isinstance(r, StatusText) and "DOCKED" in r.text for r in got)
+    assert json.loads(stats.read_text())["foreign_texts"] == 1
