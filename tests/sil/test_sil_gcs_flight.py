@@ -29,6 +29,7 @@ def test_gcs_commands_a_held_run(tmp_path, ports) -> None:
         Heartbeat,
         MavlinkDecoder,
         MavlinkEncoder,
+        NamedValueFloat,
         ParamValue,
         StatusText,
         decode_one,
@@ -101,16 +102,19 @@ def test_gcs_commands_a_held_run(tmp_path, ports) -> None:
         set_mode(qgc, CUSTOM, custom_mode(RefuelPhase.APPROACH))
         set_mode(qgc, CUSTOM, custom_mode(RefuelPhase.BREAKAWAY))
         pump(lambda: len(acks()) >= 5)
-        assert sorted(acks()[3:]) == [MAV_RESULT_ACCEPTED, MAV_RESULT_TEMPORARILY_REJECTED]
-        pump(lambda: phase() == custom_mode(RefuelPhase.APPROACH), 10.0)
-        assert any(isinstance(r, StatusText) and "in progress" in r.text for r in got)
-
-        # mid-approach a gain write is refused and the value in force echoed
+        # mid-approach (the ACCEPTED came after the step that entered APPROACH; lockstep
+        # flies the approach in about a second of wall time) a gain write is refused
         send(qgc.param_set(1, 1, "OL_KP_Z", 400.0))
+        assert sorted(acks()[3:]) == [MAV_RESULT_ACCEPTED, MAV_RESULT_TEMPORARILY_REJECTED]
+        assert any(isinstance(r, StatusText) and "in progress" in r.text for r in got)
         pump(lambda: any(isinstance(r, StatusText) and "locked" in r.text for r in got))
         pump(lambda: any(isinstance(r, ParamValue) and r.param_id == "OL_KP_Z" for r in got))
         kpz = [r.value for r in got if isinstance(r, ParamValue) and r.param_id == "OL_KP_Z"]
         assert kpz[-1] == pytest.approx(35.0)
+        pump(lambda: any(
+            isinstance(r, NamedValueFloat) and r.name == "phase"
+            and int(r.value) == int(RefuelPhase.APPROACH) for r in got
+        ), 30.0)  # fmt: skip
         t.join(240.0)
     finally:
         gcs.close()

@@ -150,7 +150,7 @@ def test_mavproxy_sets_a_parameter_and_commands_the_approach_by_name(tmp_path, p
         say("param set MD_APPR_DELAY 3")
         say("mode APPROACH")
         wait_text(r"DO_SET_MODE: ACCEPTED", 60.0)
-        wait_text(r"APPROACH> ", 60.0)
+        wait_text(r"FCS phase APPROACH|APPROACH> ", 60.0)  # the text comes at once
         t.join(240.0)
     finally:
         mp.terminate()
