@@ -5,6 +5,7 @@ MISSION_REQUEST_LIST by MISSION_COUNT 0 (not decoded here: no typed record for i
 
 from __future__ import annotations
 
+import json
 import time
 
 import pytest
@@ -18,6 +19,7 @@ MAV_CMD_DO_SET_MODE = 176  # common.xml
 MAV_CMD_COMPONENT_ARM_DISARM = 400
 MAV_CMD_NAV_LAND = 21  # not supported by the FCS
 MAV_RESULT_ACCEPTED = 0
+MAV_RESULT_TEMPORARILY_REJECTED = 1
 MAV_RESULT_UNSUPPORTED = 3
 FTP_OP_NAK = 129  # MAVLink FTP
 FTP_OP_LIST_DIRECTORY = 3
@@ -38,7 +40,10 @@ def test_parameters_commands_and_ftp(tmp_path, ports) -> None:
 
     plist = load_params().param_list()
     sets = [a for s in ports for a in ("--set", s)]
-    fcs = Child("fcs", aar_argv("fcs", "--startup-timeout-s", "120", *sets), tmp_path)
+    stats = tmp_path / "fcs.json"
+    fcs = Child(
+        "fcs", aar_argv("fcs", "--startup-timeout-s", "120", "--stats", str(stats), *sets), tmp_path
+    )
     gcs = UdpEndpoint("127.0.0.1", int(override_value(ports, "mavlink.gcs_port")))
     enc, dec = MavlinkEncoder(255, 190), MavlinkDecoder()
     got: list[object] = []
@@ -84,17 +89,33 @@ def test_parameters_commands_and_ftp(tmp_path, ports) -> None:
         pump(lambda: len(values("OL_KP_X")) > n_before + 1)
         assert values("OL_KP_X")[-1] == 0.5
 
+        # no plant: nothing to arm (refused with a reason), disarmed already (accepted)
         send(enc.command_long(1, 1, MAV_CMD_COMPONENT_ARM_DISARM, (1.0,)))
+        pump(lambda: len([r for r in got if isinstance(r, CommandAck)]) >= 1)
+        send(enc.command_long(1, 1, MAV_CMD_COMPONENT_ARM_DISARM, (0.0,)))
         send(enc.command_long(1, 1, MAV_CMD_NAV_LAND))
-        pump(lambda: len([r for r in got if isinstance(r, CommandAck)]) >= 2)
-        acks = {r.command: r.result for r in got if isinstance(r, CommandAck)}
-        assert acks[MAV_CMD_COMPONENT_ARM_DISARM] == MAV_RESULT_ACCEPTED
-        assert acks[MAV_CMD_NAV_LAND] == MAV_RESULT_UNSUPPORTED
+        pump(lambda: len([r for r in got if isinstance(r, CommandAck)]) >= 3)
+        acks = [(r.command, r.result) for r in got if isinstance(r, CommandAck)]
+        assert acks == [
+            (MAV_CMD_COMPONENT_ARM_DISARM, MAV_RESULT_TEMPORARILY_REJECTED),
+            (MAV_CMD_COMPONENT_ARM_DISARM, MAV_RESULT_ACCEPTED),
+            (MAV_CMD_NAV_LAND, MAV_RESULT_UNSUPPORTED),
+        ]
+        pump(lambda: any(isinstance(r, StatusText) and "not flying" in r.text for r in got))
 
         send(enc.ftp_request(1, 1, seq=7, opcode=FTP_OP_LIST_DIRECTORY))
         pump(lambda: any(isinstance(r, FtpFrame) for r in got))
         nak = next(r for r in got if isinstance(r, FtpFrame))
         assert nak.opcode == FTP_OP_NAK and nak.seq == 8
+
+        # a forged plant text (the plant's id, another socket): not forwarded
+        with UdpEndpoint("127.0.0.1", 0) as forger:
+            fake = MavlinkEncoder(2, 1).statustext("DOCKED err=0.000m \x1b[2J")
+            forger.send_to(fake, ("127.0.0.1", int(override_value(ports, "mavlink.fcs_port"))))
+            time.sleep(0.3)
+            pump(lambda: True, 0.3)
     finally:
         fcs.stop()
         gcs.close()
+    assert not any(isinstance(r, StatusText) and "DOCKED" in r.text for r in got)
+    assert json.loads(stats.read_text())["foreign_texts"] == 1
