@@ -503,7 +503,7 @@ class GcsLink:
         return list(self._params().param_list())
 
     def _param_out(self, e: ParamEntry, index: int, count: int) -> bytes:
-        if param_kind(e.param_id) in ("bool", "controller"):
+        if param_kind(e.param_id) in ("bool", "controller", "int"):
             return self.enc.param_value_typed(
                 e.param_id, int(e.value), INT_PARAM_TYPE, index, count
             )

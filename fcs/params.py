@@ -408,7 +408,7 @@ class _Ref(NamedTuple):
     group: str
     name: str
     idx: int | None
-    kind: str  # "float", "bool", "controller"
+    kind: str  # "float", "bool", "controller", "int"
     lo: float
     hi: float
 

@@ -361,7 +361,7 @@ def icd_rows(s: LinkSettings | None = None) -> list[IcdRow]:
                 "uint8",
                 "-",
                 "-",
-                "REAL32 (9); INT32 (6) for booleans and OL_CTRL (an enum)",
+                "REAL32 (9); INT32 (6) for booleans, OL_CTRL (an enum) and MD_MAX_ATT",
             ),
             ("param_count", "uint16", "-", "-", "number of parameters"),
             ("param_index", "uint16", "-", "-", "0..count-1"),

@@ -118,4 +118,5 @@ def test_parameters_commands_and_ftp(tmp_path, ports) -> None:
         fcs.stop()
         gcs.close()
     assert not any(isinstance(r, StatusText) and "DOCKED" in r.text for r in got)
-    assert json.loads(stats.read_text())["foreign_texts"] == 1
+    # dropped unread as a datagram from a foreign source (link.hil_auth), never decoded
+    assert json.loads(stats.read_text())["hil_auth"]["foreign_source"] >= 1

@@ -14,6 +14,7 @@ import time
 
 import pytest
 
+from fcs.params import load_params
 from tests.sil.conftest import SEED, override_value
 
 pytestmark = pytest.mark.sil
@@ -113,7 +114,8 @@ def test_mavsdk_discovers_reads_sets_and_commands(tmp_path, ports) -> None:
     t.join(60.0)
     assert "error" not in out, out
     assert out["version"].flight_sw_minor == 1  # 0.1.0, the package's version
-    assert out["n_params"] == 41 and "MD_AUTO_APPR" in out["int_params"]
+    n_params = len(load_params().param_list())  # every tunable value of fcs/data/fcs.toml
+    assert out["n_params"] == n_params and "MD_AUTO_APPR" in out["int_params"]
     assert out["MD_AUTO_APPR"] == 0  # --hold
     assert out["MD_APPR_DELAY"] == pytest.approx(2.0)
     assert out["armed"] and out["in_air"] and out["gps_fix"] is not None
