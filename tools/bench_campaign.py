@@ -6,15 +6,18 @@ Flies the same campaign (``--runs`` per controller, both controllers: 2N runs of
 in-process closed loop, seed ``--seed``) once per worker count of ``--workers`` on the
 local Dask cluster (``tools.engine``), each into a fresh temporary directory, and prints
 per count: wall time (cluster start, worker warm-up and the files included: what a user
-waits for), throughput in runs/s, and the ratio of each wall to the first count's. It also
-checks that every count gave the same per-run results bit for bit (all fields but the
-run's own wall time, and the history files) and prints it as ``identical``.
+waits for), throughput in runs/s, the ratio of each wall to the first count's, and the
+median of the runs' own wall times (a median that grows with the worker count means the
+workers did not get a core each: other load on the machine). It also checks that every
+count gave the same per-run results bit for bit (all fields but the run's own wall time,
+and the history files) and prints it as ``identical``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -44,13 +47,15 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def _results(out: Path) -> dict[str, object]:
+def _results(out: Path) -> tuple[dict[str, object], list[float]]:
     recs: dict[str, object] = {}
+    walls = []
     for p in sorted((out / "runs").glob("*.json")):
         doc = json.loads(p.read_text())
         rec = {k: v for k, v in doc["result"].items() if k != "wall_s"}
         recs[p.stem] = (rec, doc["history"]["sha256"])
-    return recs
+        walls.append(float(doc["result"]["wall_s"]))
+    return recs, walls
 
 
 def run(args: argparse.Namespace) -> int:
@@ -74,11 +79,12 @@ def run(args: argparse.Namespace) -> int:
             t0 = time.perf_counter()
             run_campaign(cfg, progress=False)
             wall = time.perf_counter() - t0
-            res = _results(out)
+            res, walls = _results(out)
             if first is None:
                 first = res
             identical = identical and res == first and len(res) == n_runs
-            rows.append({"workers": k, "wall_s": wall, "runs_per_s": n_runs / wall})
+            rows.append({"workers": k, "wall_s": wall, "runs_per_s": n_runs / wall,
+                         "median_run_s": statistics.median(walls)})  # fmt: skip
     for r in rows:
         r["wall_ratio"] = r["wall_s"] / rows[0]["wall_s"]
     out_doc = {"runs": n_runs, "seed": args.seed, "scenario": args.scenario or "paper",
@@ -90,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
             print(
                 f"{n_runs} runs on {r['workers']} worker(s): wall {r['wall_s']:.1f} s, "
                 f"{r['runs_per_s']:.2f} runs/s, {r['wall_ratio']:.2f}x the wall of "
-                f"{rows[0]['workers']}"
+                f"{rows[0]['workers']}; median run {r['median_run_s']:.3f} s"
             )
         print(f"per-run results identical across worker counts: {identical}")
     return 0 if identical else 1
