@@ -4,9 +4,11 @@ UH-60 + KC-130J tanker + 20-link hose-drogue + the air (crosswind 0, Dryden ligh
 turbulence, tanker wake, bow wave: scenario ``kc130j-110kt``), the helicopter trimmed at
 110 kt in the pre-contact position with its sticks held (open loop), integrated by the
 plant's joint RK4 at 200 Hz in chunks of one simulated second per numba call
-(``plant_sim.plant.full_rk4_steps``). The start (trim, hose equilibrium, the turbulence
-field, numba compilation) is done before the clock starts. Prints the same keys as the
-UH-60-alone benchmark: sim_s, wall_s, real_time_factor, step_hz.
+(``plant_sim.plant.full_rk4_steps``), the wake and bow wave held for the plant's default
+10 ms (``--wind-hold-s 0``: evaluated at every stage, as before the hold). The start
+(trim, hose equilibrium, the turbulence field, numba compilation) is done before the clock
+starts. Prints the same keys as the UH-60-alone benchmark: sim_s, wall_s,
+real_time_factor, step_hz, and the hold.
 """
 
 from __future__ import annotations
@@ -16,12 +18,19 @@ import time
 import numpy as np
 
 
-def bench_full(seconds: float, scenario: str = "kc130j-110kt", seed: int = 0) -> dict:
+def bench_full(
+    seconds: float, scenario: str = "kc130j-110kt", seed: int = 0, wind_hold_s: float | None = None
+) -> dict:
+    """``wind_hold_s``: the hold of the wake and bow wave (``wind.field.wind_at_held``;
+    None: the plant's default, 0: evaluated at every stage)."""
     from plant_sim.plant import PlantConfig, PlantCore, full_rk4_steps
     from plant_sim.runs import RunDraw
+    from plant_sim.wind.field import W_HOLD
 
     core = PlantCore(PlantConfig(scenario=scenario, max_time_s=seconds + 10.0))
     core.reset(RunDraw(seed, 0, (0.0, 0.0, 0.0), 0.0, seed))
+    if wind_hold_s is not None:
+        core.wind_packed[0][W_HOLD] = wind_hold_s
     dt = core.config.dt_s
     chunk = int(round(1.0 / dt))
     rec = np.zeros((chunk, 16))
@@ -67,5 +76,6 @@ def bench_full(seconds: float, scenario: str = "kc130j-110kt", seed: int = 0) ->
         "step_hz": n_total / wall,
         "dt_s": dt,
         "scenario": scenario,
+        "wind_hold_s": float(core.wind_packed[0][W_HOLD]),
         "final_finite": bool(np.all(np.isfinite(core.x)) and np.all(np.isfinite(core.xh))),
     }

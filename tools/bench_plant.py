@@ -30,6 +30,9 @@ def register(p: argparse.ArgumentParser) -> None:
                    help="integration step, s (default 0.005)")  # fmt: skip
     p.add_argument("--full", action="store_true",
                    help="the whole plant: UH-60 + tanker + hose-drogue + wind")  # fmt: skip
+    p.add_argument("--wind-hold-s", type=float_in("wind_hold_s", 0.0, 0.1), default=None,
+                   help="--full: hold of the wake and bow wave, s (0: every stage; "
+                   "default the plant's 0.01)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -89,13 +92,13 @@ def _run_full(args: argparse.Namespace) -> int:
     if abs(float(args.dt) - 0.005) > 1e-12:
         print("aar bench plant: --full runs at the plant's 200 Hz step (drop --dt)")
         return 2
-    out = bench_full(float(args.seconds))
+    out = bench_full(float(args.seconds), wind_hold_s=args.wind_hold_s)
     if args.json:
         print_json(out)
     else:
         print(
             f"whole plant ({out['scenario']}): {out['sim_s']:g} s simulated in "
             f"{out['wall_s']:.3f} s wall, {out['real_time_factor']:.1f}x real time, "
-            f"{out['step_hz']:.0f} steps/s"
+            f"{out['step_hz']:.0f} steps/s (wind hold {1e3 * out['wind_hold_s']:g} ms)"
         )
     return 0 if out["final_finite"] else 1
