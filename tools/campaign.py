@@ -63,7 +63,7 @@ from link.params import ParamError
 from plant_sim.runs import RunDraw, draw_run
 from tools.closed_loop import CONTROLLERS, RunResult
 from tools.common import atomic_write_bytes, atomic_write_text, to_jsonable
-from tools.engine import Engine, TaskFailure, check_address
+from tools.engine import Engine, EngineLostError, TaskFailure, check_address
 
 DEFAULT_RUNNER = "tools.closed_loop:fly_docking"
 SUCCESS_ERROR_M = 0.2  # DESIGN.md: success when the docking error is <= 0.2 m
@@ -612,6 +612,8 @@ def _fly(
                 write_runs_csv(out, collect(out, cfg))
                 last_csv = time.monotonic()
         clean = True
+    except EngineLostError as exc:
+        raise CampaignError(f"{exc}; finished runs are kept, --resume flies the rest") from None
     finally:
         if not clean:
             write_runs_csv(out, collect(out, cfg))

@@ -37,7 +37,7 @@ once; the workers write nothing, so they need no shared file system. Per-task be
   ``KilledWorker``);
 * Ctrl-C in the caller (KeyboardInterrupt), or the caller leaving the loop early, cancels
   every outstanding task; what was yielded before stays the caller's;
-* a lost scheduler raises :class:`EngineError`.
+* a lost scheduler raises :class:`EngineLostError`.
 
 One engine can serve many campaigns (a sweep): ``tools.campaign.run_campaign(cfg,
 engine=eng)`` flies on ``eng`` and leaves it open, so the cluster starts once. A script
@@ -78,6 +78,10 @@ WORKERS_TIMEOUT_S = 10.0  # a scheduler without any worker is reported after thi
 class EngineError(ParamError):
     """The engine cannot be used (unreachable scheduler, a worker without the package or
     with another version, no worker): one line naming ``scheduler`` or ``workers``."""
+
+
+class EngineLostError(RuntimeError):
+    """The scheduler went away while tasks were outstanding (what was yielded stays)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -181,9 +185,12 @@ class Engine:
             return
         from distributed import Client, LocalCluster
 
-        # Dask's own log lines (a worker restarted, a result fetched again) are not ours to
-        # print: what they mean for a task reaches the caller through map().
-        logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        # Dask's own log lines (a worker restarted, a result fetched again, a reconnection
+        # attempt) are not ours to print: what they mean reaches the caller through map().
+        # Dask's configuration sets some of its loggers' levels itself: set them all.
+        for name in ["distributed", *logging.root.manager.loggerDict]:
+            if name == "distributed" or name.startswith("distributed."):
+                logging.getLogger(name).setLevel(logging.CRITICAL)
         if self.scheduler is None:
             n = self.workers or _cores()
             self._cluster = LocalCluster(
@@ -296,7 +303,7 @@ class Engine:
                         msg = msg.split(". ")[0]
                     out = TaskFailure(type(exc).__name__, msg, tb_text)
                 else:  # cancelled, and not by us: the scheduler went away
-                    raise EngineError("scheduler", f"lost the scheduler ({fut.status} task)")
+                    raise EngineLostError(f"lost the scheduler ({fut.status} task)")
                 del left[fut]
                 fut.release()  # the workers may drop the result now
                 bar.update(1)

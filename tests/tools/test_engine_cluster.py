@@ -4,7 +4,8 @@ scheduler file), started and stopped by PID here. A small campaign of the real c
 flown there equals the local engine's run for run (every result field but the run's own
 wall time, and the history files byte for byte); one worker killed (SIGKILL) mid-campaign
 costs nothing: every run comes back exactly once, with the same numbers. A worker whose
-package differs is refused, naming both versions, and so is one without the package."""
+package differs is refused, naming both versions, and so is one without the package. A
+scheduler killed mid-campaign ends it with one line, its finished runs resumable."""
 
 from __future__ import annotations
 
@@ -214,3 +215,36 @@ def test_a_worker_without_the_package_is_refused(tmp_path: Path) -> None:
         assert not out.exists()
     finally:
         _stop([*workers, sched])
+
+
+def test_a_lost_scheduler_ends_the_campaign_resumably(tmp_path: Path) -> None:
+    """kill -9 of the scheduler mid-campaign: the campaign stops within seconds with one
+    line and exit 1, its finished runs on disk; --resume on the local engine flies the rest."""
+    here = str(Path(__file__).parent)
+    env = dict(os.environ, AAR_TEST_RUN_SLEEP_S="0.3", PYTHONPATH=here)
+    address, sched, workers = _start_cluster(tmp_path, 1, env=env)
+    out = tmp_path / "c"
+    argv = [sys.executable, "-m", "tools.cli", "campaign", "--runs", "10", "--seed", "11",
+            "--out", str(out), "--runner", "test_campaign:fake_runner"]  # fmt: skip
+    try:
+        proc = subprocess.Popen([*argv, "--scheduler", address], env=env, text=True,
+                                stderr=subprocess.PIPE, stdout=subprocess.DEVNULL)  # fmt: skip
+        deadline = time.monotonic() + 60.0
+        while len(list((out / "runs").glob("*.json"))) < 2 and time.monotonic() < deadline:
+            assert proc.poll() is None, proc.communicate()[1]
+            time.sleep(0.05)
+        sched.kill()
+        t_kill = time.monotonic()
+        _, err = proc.communicate(timeout=60)
+        took = time.monotonic() - t_kill
+    finally:
+        _stop([*workers, sched])
+    assert proc.returncode == 1, err
+    assert err.strip().splitlines()[-1].startswith("aar campaign: error: lost the scheduler")
+    assert took < 10.0  # measured 0.3 s
+    done = len(list((out / "runs").glob("*.json")))
+    assert 2 <= done < 20
+    res = subprocess.run([*argv, "--workers", "1", "--resume"], env=env, capture_output=True,
+                         text=True, timeout=120)  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    assert len(list((out / "runs").glob("*.json"))) == 20
