@@ -148,10 +148,11 @@ def _call(fn: Callable[..., Any], args: tuple[Any, ...]) -> Any:
 
 
 def check_address(address: str) -> str:
-    """``address`` if it reads ``tcp://HOST:PORT`` (or ``tls://``), else EngineError."""
+    """``address`` if it reads ``tcp://HOST:PORT``, else EngineError (TLS would need
+    certificates this engine does not take)."""
     proto, sep, rest = address.partition("://")
     host, _, port = rest.rpartition(":")
-    if not sep or proto not in ("tcp", "tls") or not host or not port.isdigit():
+    if not sep or proto != "tcp" or not host or not port.isdigit():
         raise EngineError("scheduler", f"expected tcp://HOST:PORT, got {address!r}")
     return address
 
