@@ -8,7 +8,9 @@ plant's joint RK4 at 200 Hz in chunks of one simulated second per numba call
 10 ms (``--wind-hold-s 0``: evaluated at every stage, as before the hold). The start
 (trim, hose equilibrium, the turbulence field, numba compilation) is done before the clock
 starts. Prints the same keys as the UH-60-alone benchmark: sim_s, wall_s,
-real_time_factor, step_hz, and the hold.
+real_time_factor, step_hz, and the hold; also the stepping thread's CPU time (cpu_s,
+real_time_factor_cpu: the figure on a machine shared with other jobs, where the wall
+counts the time the thread waited for a core).
 """
 
 from __future__ import annotations
@@ -63,16 +65,20 @@ def bench_full(
     n_total = max(1, int(round(seconds / dt)))
     done = 0
     t_wall = time.perf_counter()
+    t_cpu = time.thread_time()
     while done < n_total:
         n = min(chunk, n_total - done)
         steps(dt * (1 + done), n)
         done += n
     wall = time.perf_counter() - t_wall
+    cpu = time.thread_time() - t_cpu
     sim = n_total * dt
     return {
         "sim_s": sim,
         "wall_s": wall,
         "real_time_factor": sim / wall,
+        "cpu_s": cpu,
+        "real_time_factor_cpu": sim / cpu,
         "step_hz": n_total / wall,
         "dt_s": dt,
         "scenario": scenario,

@@ -99,6 +99,7 @@ def _run_full(args: argparse.Namespace) -> int:
         print(
             f"whole plant ({out['scenario']}): {out['sim_s']:g} s simulated in "
             f"{out['wall_s']:.3f} s wall, {out['real_time_factor']:.1f}x real time, "
-            f"{out['step_hz']:.0f} steps/s (wind hold {1e3 * out['wind_hold_s']:g} ms)"
+            f"{out['step_hz']:.0f} steps/s (wind hold {1e3 * out['wind_hold_s']:g} ms); "
+            f"CPU {out['cpu_s']:.3f} s, {out['real_time_factor_cpu']:.1f}x"
         )
     return 0 if out["final_finite"] else 1
