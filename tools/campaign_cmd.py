@@ -54,6 +54,18 @@ def _positive_float(name: str) -> Callable[[str], float]:
     return parse
 
 
+def _scheduler(text: str) -> str:
+    from tools.engine import check_address
+
+    try:
+        return check_address(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+_scheduler.__name__ = "scheduler"
+
+
 def _f(x: float | None, fmt: str = ".3f") -> str:
     return "n/a" if x is None else format(x, fmt)
 
@@ -89,6 +101,7 @@ def register(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--scheduler",
+        type=_scheduler,
         default=None,
         metavar="tcp://HOST:PORT",
         help="fly on a running Dask cluster (dask scheduler + dask worker) instead",

@@ -30,6 +30,10 @@ CASES = [
     ("bench loop --controller x", "--controller"),
     ("bench sil --seed q", "seed"),
     ("bench link codec --n 0", "--n"),
+    ("bench plant --full --wind-hold-s -1", "wind_hold_s"),
+    ("bench campaign --workers 0,2", "workers"),
+    ("bench campaign --runs 0", "runs"),
+    ("campaign --scheduler localhost:8786", "scheduler"),
 ]
 
 
