@@ -46,6 +46,10 @@ CASES = [
     ("monitor --signing-key /nonexistent/aar.key", "--signing-key"),
     ("keygen", "FILE"),
     ("keygen /nonexistent-dir/aar.key", "FILE"),
+    ("bench plant --full --wind-hold-s -1", "wind_hold_s"),
+    ("bench campaign --workers 0,2", "workers"),
+    ("bench campaign --runs 0", "runs"),
+    ("campaign --scheduler localhost:8786", "scheduler"),
 ]
 
 
