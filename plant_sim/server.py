@@ -76,6 +76,11 @@ EXIT_DIVERGED = 4
 EXIT_LINK_OPEN = 1
 #: STATUSTEXT prefix the plant sends to the FCS when a run ends normally.
 
+#: realtime: a round trip (running mean, gain RTT_EWMA_GAIN) longer than this fraction of
+#: a period is a delayed link, whose late answers are used as soon as they come; on a quick
+#: link a late answer waits for the deadline in case the state's own answer still comes
+RTT_LATE_FRACTION = 0.8
+RTT_EWMA_GAIN = 0.1
 #: the longest the zenoh session may take to close at exit (then the process ends anyway)
 CLOSE_TIMEOUT_S = 1.0
 #: the end of a run is repeated this often until the FCS acknowledges it
@@ -178,6 +183,7 @@ class PlantServer:
             else 1 + -(-int(2 * m.hil_delay_budget_ms * 1e6) // self.period_ns)
         )
         self.late_answers = 0
+        self._rtt_ns = 0.0  # running mean of the round trip (state sent -> its answer)
         self._unanswered_since_ns: int | None = None
         self._latency_ns: list[int] = []
         self._core_ns: list[int] = []
@@ -256,14 +262,14 @@ class PlantServer:
         ):
             self.stale_frames += 1
             return False
-        if late:
-            # realtime: the answer to an earlier state, delayed on the link; it is the
-            # freshest command there is, so it is used (and counted)
-            self.late_answers += 1
         self._last_answered_step = cmd.step
         sent = self._sent_ns.pop(cmd.step, None)
         if sent is not None:
             self._latency_ns.append(rx_ns - sent)
+            rtt = rx_ns - sent  # the round trip's running mean (RTT_EWMA_GAIN per answer)
+            self._rtt_ns = (
+                rtt if self._rtt_ns == 0 else self._rtt_ns + RTT_EWMA_GAIN * (rtt - self._rtt_ns)
+            )
         for k in [k for k in self._sent_time_us if k <= cmd.step]:
             self._sent_time_us.pop(k)
             self._sent_ns.pop(k, None)
@@ -355,13 +361,18 @@ class PlantServer:
             return
         next_ns = time.monotonic_ns()
         last_cmd = cmd
+        late_cmd: ActuatorCommand | None = None  # this period's freshest late answer
         ready = True  # the state for the next deadline has been computed
         published = False  # its drogue state (if due) has been published
         while not self._stop:
             # 1. the deadline: send the state that is ready
             now = time.monotonic_ns()
-            if not ready:  # the answer to the previous step never came: hold the command
-                self.late_frames += 1
+            if not ready:  # the answer to the previous step never came by its deadline:
+                if late_cmd is not None:  # step on the freshest earlier answer that came late
+                    last_cmd = late_cmd
+                    self.late_answers += 1
+                else:  # none at all: hold the command
+                    self.late_frames += 1
                 own, drogue, ev = self.core.step(last_cmd)
                 self.steps += 1
                 self.own = own
@@ -371,6 +382,7 @@ class PlantServer:
             self._expected_time_us = own.time_us
             self._send_state(own, None if published else drogue)
             ready = published = False
+            late_cmd = None
             late = now - next_ns
             if late >= self.period_ns:  # catch up (mean rate holds), or resync when far behind
                 self.late_ticks += 1
@@ -399,7 +411,20 @@ class PlantServer:
                     continue
                 got = self._frames(left / NS_PER_S, self.rt_spin_s)
                 for c, rx in sorted(got, key=lambda f: -f[0].step):  # the freshest first
-                    if self._accept(c, rx, own.step, taken=ready):
+                    if not self._accept(c, rx, own.step, taken=ready):
+                        continue
+                    if c.step != own.step and self._rtt_ns < RTT_LATE_FRACTION * self.period_ns:
+                        # an earlier state's answer after a hiccup (answers normally come
+                        # within the period): kept for the deadline in case this state's own
+                        # answer does not come. Taken at once, it would leave this one to
+                        # wait a period, and every one after it (one hiccup had locked the
+                        # loop a period late)
+                        late_cmd = c
+                    else:
+                        # this state's answer, or on a link whose round trip is longer
+                        # than a period (a delay): the freshest answer there is, at once
+                        if c.step != own.step:
+                            self.late_answers += 1
                         last_cmd = c
                         own, drogue, ev = self.core.step(c)
                         self.steps += 1
