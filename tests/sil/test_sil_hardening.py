@@ -139,9 +139,9 @@ def _fly_through_proxy(tmp_path, ports, **proxy_kw):  # noqa: ANN001, ANN003, AN
 @pytest.mark.parametrize(
     ("proxy_kw", "max_error_m"),
     [
-        # measured (this VM, loaded): 0.0114 m at 5 ms, 0.094 m at 20 ms (40 ms more
-        # round trip: the closure runs on older commands), 0.025 m at 20 % loss, against
-        # 0.012 m on a direct link; the bounds are the paper's success radius (0.2 m)
+        # measured (this VM, loaded): 0.009-0.038 m at 5 ms, 0.084-0.094 m at 20 ms (40 ms
+        # more round trip: the closure runs on older commands), 0.025-0.036 m at 20 % loss,
+        # against 0.012 m on a direct link; the bound is the paper's success radius (0.2 m)
         ({"delay_s": 0.005, "jitter_s": 0.001}, 0.2),
         ({"delay_s": 0.020, "jitter_s": 0.002}, 0.2),
         ({"drop": 0.2}, 0.2),
