@@ -170,7 +170,7 @@ class HilEndpoint:
         if n > MAX_DATAGRAM_BYTES:
             return "oversize"
         sysid, compid = self.peer_ids
-        frames = []
+        frames: list[tuple[int, int]] = []
         i = 0
         while i < n:
             if n - i < 12 or data[i] != _V2:
