@@ -145,6 +145,15 @@ class HilEndpoint:
     def fileno(self) -> int:
         return self.udp.fileno()
 
+    @property
+    def last_peer(self) -> tuple[str, int] | None:
+        """Source of the last datagram received (taken or not), as UdpEndpoint's."""
+        return self.udp.last_peer
+
+    @property
+    def local_addr(self) -> tuple[str, int]:
+        return self.udp.local_addr
+
     # ------------------------------------------------------------------ out
     def sign_datagram(self, data: bytes) -> bytes:
         """Every MAVLink 2 frame of ``data`` (as our encoder framed it) signed."""
