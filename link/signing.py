@@ -164,6 +164,42 @@ class Signer:
         body += struct.pack("<H", _x25(body[1:], extra))
         return bytes(body) + self.signature(body)
 
+    def sign_all(self, data: bytes) -> bytes:
+        """Sign every MAVLink 2 frame of a concatenation of frames (one datagram of
+        several messages); MAVLink 1 frames, which cannot carry a signature, and anything
+        that is not a frame pass unchanged."""
+        return b"".join(
+            self.sign(f) if f[:1] == b"\xfd" and len(f) > _HDR_LEN else f
+            for f in split_frames(data)
+        )
+
+
+def split_frames(data: bytes | bytearray) -> list[bytes]:
+    """Cut a datagram into its MAVLink frames by their headers (magic, length, signed
+    flag), without checking CRCs; bytes that are not a frame, and a truncated last frame,
+    come out as chunks of their own (a decoder then counts them)."""
+    out: list[bytes] = []
+    i, n, junk = 0, len(data), 0
+    while i < n:
+        b = data[i]
+        if b == _V2 and n - i >= 3:
+            total = _HDR_LEN + data[i + 1] + 2 + (SIGNATURE_LEN if data[i + 2] & 1 else 0)
+        elif b == 0xFE and n - i >= 2:
+            total = 8 + data[i + 1]
+        else:
+            i += 1
+            continue
+        if n - i < total:
+            break
+        if junk < i:
+            out.append(bytes(data[junk:i]))
+        out.append(bytes(data[i : i + total]))
+        i += total
+        junk = i
+    if junk < n:
+        out.append(bytes(data[junk:n]))
+    return out
+
 
 class Verdict(enum.IntEnum):
     """What :meth:`Verifier.check` found."""

@@ -188,3 +188,15 @@ def test_key_file_round_trip_mode_and_errors(tmp_path):
     binary.write_bytes(b"\xff\xfe")
     with pytest.raises(sg.SigningKeyError, match="ASCII"):
         sg.read_key_file(binary)
+
+
+def test_split_frames_and_sign_all():
+    mav = _pymav(None)
+    a, b = _cmd(mav, p1=1.0), _cmd(mav, p1=2.0)
+    assert sg.split_frames(a + b) == [a, b]
+    assert sg.split_frames(b"\x00\x01" + a + b[:-3]) == [b"\x00\x01", a, b[:-3]]
+    signed = sg.Signer(SECRET, clock=lambda: NOW).sign_all(a + b)
+    parts = sg.split_frames(signed)
+    assert len(parts) == 2 and all(sg.is_signed(f) for f in parts)
+    v = sg.Verifier(SECRET, clock=lambda: NOW)
+    assert [v.check(f) for f in parts] == [sg.Verdict.OK, sg.Verdict.OK]
