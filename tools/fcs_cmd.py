@@ -13,6 +13,7 @@ from tools.common import float_in
 from tools.sil_launch import (
     add_rt_priority_arg,
     add_settings_args,
+    exit_with_parent,
     load_link_settings,
     out_file_arg,
     set_rt_priority,
@@ -59,6 +60,8 @@ def build_core(params_path: str | None, controller: str | None):  # noqa: ANN201
 
 def run(args: argparse.Namespace) -> int:
     from fcs.service import FcsService
+
+    exit_with_parent()  # started by a launcher: never outlive it
 
     settings = load_link_settings(args)
     if args.mode == "realtime":

@@ -13,6 +13,7 @@ from tools.common import float_in, int_at_least
 from tools.sil_launch import (
     add_rt_priority_arg,
     add_settings_args,
+    exit_with_parent,
     load_link_settings,
     out_file_arg,
     set_rt_priority,
@@ -62,6 +63,8 @@ def build_core(max_sim_s: float, config_path: str | None = None):  # noqa: ANN20
 def run(args: argparse.Namespace) -> int:
     from plant_sim.runs import draw_run
     from plant_sim.server import PlantServer
+
+    exit_with_parent()  # started by a launcher: never outlive it
 
     if args.run < 0:
         from link.params import ParamError

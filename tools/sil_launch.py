@@ -44,6 +44,33 @@ def free_ports_overrides() -> list[str]:
     ]
 
 
+#: environment variable with the launcher's PID: a child started by :class:`Child` ends
+#: (SIGTERM to itself, its shell's clean stop) when that process is gone
+PARENT_ENV = "AAR_PARENT_PID"
+#: how often a child looks for its launcher
+PARENT_POLL_S = 0.5
+
+
+def exit_with_parent() -> None:
+    """In a child started by :class:`Child` (``$AAR_PARENT_PID`` set): a daemon thread that
+    sends SIGTERM to this process once its parent is no longer that PID (killed, even by
+    SIGKILL: the child is re-parented), so no plant or FCS outlives a dead launcher by more
+    than ``PARENT_POLL_S`` plus its clean stop. Without the variable: nothing."""
+    import threading
+
+    want = os.environ.get(PARENT_ENV, "")
+    if not want.isdigit():
+        return
+    ppid = int(want)
+
+    def watch() -> None:
+        while os.getppid() == ppid:
+            time.sleep(PARENT_POLL_S)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
 #: environment variable naming the HIL signing key file (link.hil_auth.KEY_FILE_ENV; not
 #: imported here so that this module needs no link import)
 HIL_KEY_ENV = "AAR_HIL_KEY_FILE"
@@ -111,6 +138,7 @@ class Child:
             full_env.update(env)
         if not full_env.get(HIL_KEY_ENV):  # a plant and an FCS started here share a key
             full_env[HIL_KEY_ENV] = session_hil_key()
+        full_env[PARENT_ENV] = str(os.getpid())  # the child ends when we do (exit_with_parent)
         old_cpus = None
         if cpus is not None:
             old_cpus = os.sched_getaffinity(0)
