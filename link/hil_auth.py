@@ -145,6 +145,15 @@ class HilEndpoint:
     def fileno(self) -> int:
         return self.udp.fileno()
 
+    @property
+    def last_peer(self) -> tuple[str, int] | None:
+        """Source of the last datagram received (taken or not), as UdpEndpoint's."""
+        return self.udp.last_peer
+
+    @property
+    def local_addr(self) -> tuple[str, int]:
+        return self.udp.local_addr
+
     # ------------------------------------------------------------------ out
     def sign_datagram(self, data: bytes) -> bytes:
         """Every MAVLink 2 frame of ``data`` (as our encoder framed it) signed."""
@@ -170,7 +179,7 @@ class HilEndpoint:
         if n > MAX_DATAGRAM_BYTES:
             return "oversize"
         sysid, compid = self.peer_ids
-        frames = []
+        frames: list[tuple[int, int]] = []
         i = 0
         while i < n:
             if n - i < 12 or data[i] != _V2:

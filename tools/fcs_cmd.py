@@ -14,6 +14,7 @@ from tools.sil_launch import (
     add_rt_priority_arg,
     add_settings_args,
     add_signing_arg,
+    exit_with_parent,
     load_link_settings,
     load_signing_secret,
     out_file_arg,
@@ -71,6 +72,8 @@ def build_core(params_path: str | None, controller: str | None, hold: bool = Fal
 
 def run(args: argparse.Namespace) -> int:
     from fcs.service import FcsService
+
+    exit_with_parent()  # started by a launcher: never outlive it
 
     settings = load_link_settings(args)
     secret = load_signing_secret(signing_key_path(args, settings), "fcs")
