@@ -702,8 +702,10 @@ class FcsCore:
                 predictive=prm.outer.controller == "predictive",
                 terminal=prm.outer.controller == "predictive" or prm.modes.max_attempts > 1,
                 kf_K=kf_gain(
-                    prm.predictive.kf_jerk, prm.predictive.kf_pos_noise_m,
-                    prm.predictive.kf_vel_noise_m_s, prm.predictive.kf_acc_noise_m_s2,
+                    prm.predictive.kf_jerk,
+                    prm.predictive.kf_pos_noise_m,
+                    prm.predictive.kf_vel_noise_m_s,
+                    prm.predictive.kf_acc_noise_m_s2,
                 ),  # fmt: skip
                 pkp=_t3(prm.predictive.kp),
                 pff=_t3(prm.predictive.ff),
@@ -864,9 +866,7 @@ class FcsCore:
                     c, cd, cdd = seg.at_tuple(t_s)
                     r = st.retreat_N_m
                     T = backoff_duration_s(float(c[0]), r[0], prm.planner.closure_rate_m_s)
-                    st = replace(
-                        st, segment=BackoffSegment(t_s, c, cd, cdd, r, T), abort_stage=2
-                    )
+                    st = replace(st, segment=BackoffSegment(t_s, c, cd, cdd, r, T), abort_stage=2)
                 elif dr is None:  # retreated without a drogue: hold there on own state
                     st = replace(st, segment=HoldSegment(st.retreat_N_m), abort_stage=3)
                 else:
@@ -884,9 +884,7 @@ class FcsCore:
     def _precontact(self) -> Vec3:
         return (-self.params.predictive.precontact_m, 0.0, 0.0)
 
-    def _terminal(
-        self, st: FcsState, t_s: float, c: Vec3, c_dot: Vec3, a_D: Vec3
-    ) -> FcsState:
+    def _terminal(self, st: FcsState, t_s: float, c: Vec3, c_dot: Vec3, a_D: Vec3) -> FcsState:
         """Pre-contact hold, commit, abort and re-attempt (fcs.predictive module doc)."""
         prm = self.params
         pp = prm.predictive
@@ -968,9 +966,7 @@ class FcsCore:
             seg = BackoffSegment(t_s, c0, _ZERO3, _ZERO3, c_pre, T)
         else:
             rate = pp.final_rate_m_s if self._consts().predictive else pl.closure_rate_m_s
-            seg = ApproachSegment(
-                t_s, c0, rate, pl.closure_ramp_s, pl.align_s, pl.seat_depth_m
-            )
+            seg = ApproachSegment(t_s, c0, rate, pl.closure_ramp_s, pl.align_s, pl.seat_depth_m)
         return replace(
             st,
             phase=RefuelPhase.APPROACH,

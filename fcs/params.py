@@ -284,7 +284,8 @@ class PredictiveParams:
         default=0.2, metadata=_p("PR_KF_RA", "m/s^2", 0.0, 20.0, "drogue accel noise (rms)")
     )
     precontact_m: float = field(
-        default=2.0, metadata=_p("PR_PRE_M", "m", 0.5, 10.0, "retreat point behind the drogue after an abort")
+        default=2.0,
+        metadata=_p("PR_PRE_M", "m", 0.5, 10.0, "retreat point behind the drogue after an abort"),
     )
     final_rate_m_s: float = field(
         default=1.5,

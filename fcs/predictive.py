@@ -68,7 +68,8 @@ def kf_gain(
     R = np.diag(np.square(sig))
     P = sla.solve_discrete_are(F.T, np.eye(3), Q, R)  # prior covariance
     K = P @ np.linalg.inv(P + R)
-    return tuple(tuple(float(v) for v in row) for row in K)
+    r0, r1, r2 = ((float(row[0]), float(row[1]), float(row[2])) for row in K)
+    return r0, r1, r2
 
 
 def kf_predict(x: tuple[float, ...], h: float) -> tuple[float, ...]:

@@ -221,9 +221,7 @@ class TelemetryParams:
     time, ``latency_s`` before it is sent)."""
 
     pos_noise_m: float = field(default=0.0, metadata=spec("m", 0.0, 5.0, "position error rms"))
-    vel_noise_m_s: float = field(
-        default=0.0, metadata=spec("m/s", 0.0, 5.0, "velocity error rms")
-    )
+    vel_noise_m_s: float = field(default=0.0, metadata=spec("m/s", 0.0, 5.0, "velocity error rms"))
     acc_noise_m_s2: float = field(
         default=0.0, metadata=spec("m/s^2", 0.0, 20.0, "acceleration error rms")
     )

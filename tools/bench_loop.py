@@ -29,7 +29,10 @@ def register(p: argparse.ArgumentParser) -> None:
         "--index", type=int_at_least("index", 0), default=0, help="run index (default 0)"
     )
     p.add_argument(
-        "--controller", choices=("standard", "probe", "predictive"), default="probe", help="default probe"
+        "--controller",
+        choices=("standard", "probe", "predictive"),
+        default="probe",
+        help="default probe",
     )
     p.add_argument(
         "--repeat",

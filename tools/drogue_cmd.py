@@ -18,7 +18,6 @@ its nominal straight path (zeros for a kinematic tanker).
 from __future__ import annotations
 
 import argparse
-
 import math
 
 import numpy as np
@@ -101,8 +100,10 @@ def motion_stats(rel_N: np.ndarray, dt: float, track_rad: float) -> dict[str, ob
     tot = pxx + pzz
     k = int(np.argmax(tot[1:])) + 1 if len(tot) > 1 else 0
     return {
-        "rms_m": {n: round(float(np.sqrt(np.mean(d[:, i] ** 2))), 4)
-                  for i, n in enumerate(("aft", "right", "down"))},  # fmt: skip
+        "rms_m": {
+            n: round(float(np.sqrt(np.mean(d[:, i] ** 2))), 4)
+            for i, n in enumerate(("aft", "right", "down"))
+        },  # fmt: skip
         "peak_m": round(float(np.max(np.linalg.norm(d, axis=1))), 4),
         "accel_rms_m_s2": round(float(np.sqrt(np.mean(np.sum(acc**2, axis=1)))), 4),
         "dominant_hz": round(float(f[k]), 4),

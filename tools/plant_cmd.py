@@ -57,9 +57,7 @@ def register(p: argparse.ArgumentParser) -> None:
     add_settings_args(p)
 
 
-def build_core(
-    max_sim_s: float, config_path: str | None = None, scenario: str | None = None
-):  # noqa: ANN201
+def build_core(max_sim_s: float, config_path: str | None = None, scenario: str | None = None):  # noqa: ANN201
     from plant_sim.plant import PlantCore, load_plant_config
 
     if scenario is not None:

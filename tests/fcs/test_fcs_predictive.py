@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from fcs.params import load_params
 from fcs.predictive import (
     brake_distance_m,
     brake_time_s,
@@ -15,7 +16,6 @@ from fcs.predictive import (
     kf_update,
     predicted_miss,
 )
-from fcs.params import load_params
 from link.params import ParamError
 
 
