@@ -391,6 +391,9 @@ class GcsLink:
         self._last_reject_ns = -(10**18)
         self._peer_sysids: set[int] = set()
         self.unsupported: set[int] = set()  # command ids answered UNSUPPORTED
+        #: when a ground station this link takes commands from was last heard (HEARTBEAT;
+        #: None: never), for the ground-station-lost failsafe (fcs.service)
+        self.gcs_heard_ns: int | None = None
 
     # ------------------------------------------------------------------ sending
     def send(self, data: bytes) -> None:
@@ -465,6 +468,8 @@ class GcsLink:
         view_ids = (self.enc.system_id, self.enc.component_id)
         if isinstance(rec, Heartbeat):
             self._peer_sysids.add(rec.src_system)
+            if (signed_ok if self.verifier is not None else rec.src_system in self.allowed):
+                self.gcs_heard_ns = self._clock()
             return
         if not is_for(rec, *view_ids):
             self.c.not_for_us += 1

@@ -218,6 +218,14 @@ class ModeParams:
         default=0.5,
         metadata=_p("MD_DRG_TMO", "s", 0.02, 10.0, "drogue telemetry age that forces breakaway"),
     )
+    gcs_loss_s: float = field(
+        default=5.0,
+        metadata=_p("MD_GCS_TMO", "s", 1.0, 120.0, "silence of a ground station heard before"),
+    )
+    gcs_loss_breakaway: bool = field(
+        default=True,
+        metadata=_p("MD_GCS_BRK", "", 0, 1, "ground station lost in APPROACH: 1 break away"),
+    )
     max_attempts: int = field(
         default=1,
         metadata=_p("MD_MAX_ATT", "", 1, 20, "approach attempts (1: the paper's single pass)"),

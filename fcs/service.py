@@ -255,6 +255,8 @@ class FcsService:
         self.exit_reason = ""
         #: the HIL link is lost: HEARTBEAT says MAV_STATE_CRITICAL until the process ends
         self.critical = False
+        self._gcs_lost = False  # the current ground-station silence has been acted on
+        self.gcs_losses = 0
         #: a zenoh close did not return within CLOSE_TIMEOUT_S: end with os._exit
         self.close_timed_out = False
 
@@ -402,6 +404,31 @@ class FcsService:
         for link in self.links:
             link.tick()
         self.arbiter.expire()
+        self._watch_gcs()
+
+    def _watch_gcs(self) -> None:
+        """Ground station lost during APPROACH (failsafe table, docs/FAILSAFE.md): a ground
+        station that was heard and has been silent for ``modes.gcs_loss_s`` -> BREAKAWAY (or
+        continue, ``modes.gcs_loss_breakaway = false``); said once per loss."""
+        md = self.core.params.modes
+        heard = [link.gcs_heard_ns for link in self.links if link.gcs_heard_ns is not None]
+        if not heard:
+            return
+        silent = (time.monotonic_ns() - max(heard)) * 1e-9 > md.gcs_loss_s
+        if not silent:
+            self._gcs_lost = False
+            return
+        if self._gcs_lost or self.core.state.phase != RefuelPhase.APPROACH:
+            return
+        self._gcs_lost = True
+        self.gcs_losses += 1
+        if md.gcs_loss_breakaway:
+            self._say(f"ground station silent for {md.gcs_loss_s:g} s in APPROACH: BREAKAWAY")
+            self._text_gcs("FAILSAFE ground station lost: BREAKAWAY", MAV_SEVERITY_CRITICAL)
+            self.core.breakaway()
+        else:
+            self._say(f"ground station silent for {md.gcs_loss_s:g} s in APPROACH: continuing")
+            self._text_gcs("ground station lost: continuing the approach", MAV_SEVERITY_WARNING)
 
     def _telemetry(self, own: OwnShipState, cmd: ActuatorCommand, tel: FcsTelemetry) -> None:
         if tel.phase != self._last_phase:
@@ -749,6 +776,7 @@ class FcsService:
             "gcs_decoder": asdict(self.links[0].dec.counts),
             "gcs_links": {link.name: link.stats() for link in self.links},
             "foreign_texts": self.foreign_texts,
+            "gcs_losses": self.gcs_losses,
             "zenoh": asdict(zc) if zc is not None else None,
             "phase": tel.phase.name if tel is not None else None,
             "contact_error_m": tel.contact_error_m if tel is not None else None,
