@@ -468,7 +468,7 @@ class GcsLink:
         view_ids = (self.enc.system_id, self.enc.component_id)
         if isinstance(rec, Heartbeat):
             self._peer_sysids.add(rec.src_system)
-            if (signed_ok if self.verifier is not None else rec.src_system in self.allowed):
+            if signed_ok if self.verifier is not None else rec.src_system in self.allowed:
                 self.gcs_heard_ns = self._clock()
             return
         if not is_for(rec, *view_ids):
