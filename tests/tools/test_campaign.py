@@ -219,6 +219,10 @@ def test_a_run_that_kills_its_workers_fails_alone_and_resumes(
     assert len(json.loads((out / "manifest.json").read_text())["resumed_utc"]) == 1
 
 
+def _sigint_default() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_cancels_and_leaves_finished_runs_resumable(
     reference: tuple[Path, dict], tmp_path: Path
 ) -> None:
@@ -230,8 +234,11 @@ def test_ctrl_c_cancels_and_leaves_finished_runs_resumable(
             "--workers", "1", "--out", str(out), "--runner", f"{HERE}:fake_runner"]  # fmt: skip
     env = dict(os.environ, **{SLOW_ENV: "0.5"})
     env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).parent), *sys.path])
+    # SIGINT as a terminal's foreground job has it: a test runner started in the background
+    # of a non-interactive shell ignores SIGINT, and an ignored signal is inherited
     proc = subprocess.Popen(argv, env=env, start_new_session=True, stderr=subprocess.PIPE,
-                            stdout=subprocess.DEVNULL, text=True)  # fmt: skip
+                            stdout=subprocess.DEVNULL, text=True,
+                            preexec_fn=_sigint_default)  # fmt: skip
     try:
         deadline = time.monotonic() + 60.0
         while len(list((out / "runs").glob("*.json"))) < 3 and time.monotonic() < deadline:
