@@ -97,6 +97,9 @@ DROGUE_TIMEOUT_MAX_S = 1.0  # link.settings: a link is lost after at most 1 s
 
 MAX_RX_PER_S = 1000
 MAX_RX_PER_POLL = 32
+#: and at most this many bytes per poll: the frame split of a 4 KB datagram of junk costs
+#: ~0.25 ms (measured), so a poll stays near 1 ms whatever arrives
+MAX_RX_BYTES_PER_POLL = 16384
 PARAM_BURST = 10
 PARAM_LIST_MIN_S = 0.5
 #: rate limits of STATUSTEXTs per link (burst, then one per this many s): the reasons of
@@ -420,7 +423,8 @@ class GcsLink:
     def poll(self) -> None:
         """Decode and answer what has arrived (within the budget)."""
         n = 0
-        while n < MAX_RX_PER_POLL:
+        nbytes = 0
+        while n < MAX_RX_PER_POLL and nbytes < MAX_RX_BYTES_PER_POLL:
             if not self._rx.take():
                 break
             data = self.ep.recv(0.0)
@@ -428,10 +432,16 @@ class GcsLink:
                 self._rx.tokens += 1.0
                 return
             n += 1
+            nbytes += min(len(data), self.dec.max_datagram_bytes + 1)
             self._datagram(data)
         self.c.rx_deferred_polls += 1
 
     def _datagram(self, data: bytes) -> None:
+        if len(data) > self.dec.max_datagram_bytes:
+            # bounded work per datagram: too big to be ours, dropped unread before the split
+            # (the decoder counts it ``oversize``, as every other endpoint's does)
+            self.dec.feed_datagram(data)
+            return
         for frame in signing.split_frames(data):
             verdict = self.verifier.check(frame) if self.verifier is not None else None
             recs = self.dec.feed_datagram(frame)
