@@ -50,6 +50,7 @@ def bench_full(
             core.cfg_arr,
             core.tp,
             core.wind_steady,
+            core.traj,
             core.r_pts_B,
             core.probe_B,
             rec,

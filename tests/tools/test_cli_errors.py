@@ -64,3 +64,13 @@ def test_bad_argument_is_one_line_naming_it(argv: str, field: str, capsys) -> No
     assert len(err) >= 1 and "Traceback" not in "\n".join(err)
     last = err[-1]  # argparse prints its usage first, then the one error line
     assert "error:" in last and field in last, last
+
+
+def test_whole_plant_bench_runs(capsys) -> None:
+    """``aar bench plant --full`` flies the whole plant (a kernel-signature change broke it
+    once without any test noticing)."""
+    import json
+
+    assert main(["bench", "plant", "--full", "--seconds", "0.5", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["real_time_factor"] > 0
