@@ -88,7 +88,8 @@ def run_hose(
                     xs[i] = x[i] + dt * k3[i]
                 kout = k4
             tk.tow_point_into(ts, tp, wind_steady, traj, pt, vt, at)
-            tk.tanker_ref_deviation_into(ts, tp, traj, wp[W_TDEV : W_TDEV + 3])
+            if tp[tk.TP_DYN] > 0.5:  # the wake follows a dynamic tanker
+                tk.tanker_ref_deviation_into(ts, tp, traj, wp[W_TDEV : W_TDEV + 3])
             hm.hose_nodes(xs, pt, vt, P, V, lengths, hp, work3, work1)
             for i in range(n):
                 for k in range(3):
