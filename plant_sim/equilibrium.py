@@ -383,7 +383,7 @@ def solve_scenario(scenario, wake: bool | None = None, n_modes: int = 4) -> Scen
         scenario,
         wind=dataclasses.replace(
             w,
-            turbulence=dataclasses.replace(w.turbulence, enabled=False),
+            turbulence=dataclasses.replace(w.turbulence, enabled=False, sigma_m_s=None),
             wake=dataclasses.replace(w.wake, enabled=use_wake),
             bow_wave=dataclasses.replace(w.bow_wave, enabled=False),
         ),

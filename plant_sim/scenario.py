@@ -167,6 +167,11 @@ class TurbulenceParams:
     )
 
     def __post_init__(self) -> None:
+        if self.sigma_m_s is not None and not self.enabled:
+            raise ParamError(
+                "wind.turbulence.sigma_m_s",
+                "set while wind.turbulence.enabled is false (it would have no effect)",
+            )
         if self.severity not in ("light", "moderate", "severe"):
             raise ParamError(
                 "wind.turbulence.severity", f"{self.severity!r}: light, moderate or severe"

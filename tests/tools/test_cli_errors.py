@@ -20,6 +20,7 @@ CASES = [
     ("campaign --controllers foo", "controllers"),
     ("campaign --max-attempts 0 --out x", "max_attempts"),
     ("sweep --scenario light --param wind.turbulence.sigma_m_s=-1 --out x", "sigma_m_s"),
+    ("sweep --scenario calm --param wind.turbulence.sigma_m_s=1 --out x", "sigma_m_s"),
     ("sweep --scenario light --param telemetry.pos_noise_m=-0.1 --out x", "pos_noise_m"),
     ("drogue --stats --duration-s 1", "duration_s"),
     ("drogue --stats --seed -1", "seed"),
