@@ -701,12 +701,16 @@ class FcsCore:
                 probe_law=prm.outer.controller in ("probe", "predictive"),
                 predictive=prm.outer.controller == "predictive",
                 terminal=prm.outer.controller == "predictive" or prm.modes.max_attempts > 1,
-                kf_K=kf_gain(
-                    prm.predictive.kf_jerk,
-                    prm.predictive.kf_pos_noise_m,
-                    prm.predictive.kf_vel_noise_m_s,
-                    prm.predictive.kf_acc_noise_m_s2,
-                ),  # fmt: skip
+                kf_K=(  # the drogue filter's gain (a Riccati solve): the predictive law only
+                    kf_gain(
+                        prm.predictive.kf_jerk,
+                        prm.predictive.kf_pos_noise_m,
+                        prm.predictive.kf_vel_noise_m_s,
+                        prm.predictive.kf_acc_noise_m_s2,
+                    )
+                    if prm.outer.controller == "predictive"
+                    else (_ZERO3, _ZERO3, _ZERO3)
+                ),
                 pkp=_t3(prm.predictive.kp),
                 pff=_t3(prm.predictive.ff),
                 turn_coord=prm.predictive.turn_coord,

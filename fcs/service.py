@@ -50,7 +50,6 @@ from __future__ import annotations
 
 import gc
 import json
-import math
 import signal
 import sys
 import time
@@ -72,7 +71,7 @@ from fcs.gcs_link import (
     VehicleView,
     sanitize,
 )
-from link.files import atomic_write_text
+from link.files import atomic_write_text, json_safe
 from link.hil_auth import HilEndpoint, load_hil_secret
 from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/ICD.md)
     MAV_SEVERITY_INFO,
@@ -736,7 +735,7 @@ class FcsService:
         NaN had made the dump raise: exit 1, a traceback and no statistics)."""
         stats = self.stats()
         stats["exit_status"] = status
-        return json.dumps(_json_safe(stats), allow_nan=False)
+        return json.dumps(json_safe(stats), allow_nan=False)
 
     def stats(self) -> dict[str, Any]:
         ages = self._drogue_age_ns
@@ -783,14 +782,3 @@ class FcsService:
             "plant_texts": self.plant_texts[-5:],
             "exit_reason": self.exit_reason,
         }
-
-
-def _json_safe(x: Any) -> Any:
-    """``x`` with every non-finite float replaced by None (dicts and lists walked)."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_json_safe(v) for v in x]
-    return x

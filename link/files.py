@@ -11,9 +11,11 @@ results and the plant's and FCS's ``--stats`` files.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -40,3 +42,15 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
 def atomic_write_text(path: str | Path, text: str) -> None:
     """:func:`atomic_write_bytes` of ``text`` in UTF-8."""
     atomic_write_bytes(path, text.encode())
+
+
+def json_safe(x: Any) -> Any:
+    """``x`` with every non-finite float replaced by None (dicts, lists and tuples walked):
+    what a statistics file holds, so ``json.dumps(allow_nan=False)`` always succeeds."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [json_safe(v) for v in x]
+    return x

@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import gc
 import json
-import math
 import signal
 import sys
 import time
@@ -54,7 +53,7 @@ from typing import Any, Protocol, TextIO
 
 import numpy as np
 
-from link.files import atomic_write_text
+from link.files import atomic_write_text, json_safe
 from link.hil_auth import HilEndpoint, load_hil_secret
 from link.mavlink_codec import (
     RUN_END_ACK_TEXT,
@@ -554,7 +553,7 @@ class PlantServer:
         NaN had made the dump raise: exit 1, a traceback and no statistics)."""
         stats = self.stats()
         stats["exit_status"] = status
-        return json.dumps(_json_safe(stats), allow_nan=False)
+        return json.dumps(json_safe(stats), allow_nan=False)
 
     def stats(self) -> dict[str, Any]:
         ev = self.event
@@ -615,14 +614,3 @@ class PlantServer:
             "hil_auth": asdict(self.hil.counts),
             "exit_reason": self.exit_reason,
         }
-
-
-def _json_safe(x: Any) -> Any:
-    """``x`` with every non-finite float replaced by None (dicts and lists walked)."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_json_safe(v) for v in x]
-    return x

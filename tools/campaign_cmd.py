@@ -19,25 +19,9 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from tools.common import int_at_least, print_json
+from tools.common import controller_list, int_at_least, print_json
 
 HELP = "Monte-Carlo docking campaign (Table I)"
-
-
-def _controllers(text: str) -> tuple[str, ...]:
-    from tools.closed_loop import CONTROLLERS
-
-    names = tuple(t.strip() for t in text.split(",") if t.strip())
-    if not names:
-        raise argparse.ArgumentTypeError("controllers: no controller named")
-    for n in names:
-        if n not in CONTROLLERS:
-            raise argparse.ArgumentTypeError(
-                f"controllers: unknown controller {n!r} (known: {', '.join(CONTROLLERS)})"
-            )
-    if len(set(names)) != len(names):
-        raise argparse.ArgumentTypeError(f"controllers: repeated name in {text!r}")
-    return names
 
 
 def _positive_float(name: str) -> Callable[[str], float]:
@@ -89,7 +73,7 @@ def register(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--controllers",
-        type=_controllers,
+        type=controller_list,
         default=("standard", "probe"),
         help="comma-separated controller names (default standard,probe)",
     )

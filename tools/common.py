@@ -83,3 +83,21 @@ def float_list(name: str, n: int | None = None):  # noqa: ANN201
 
     parse.__name__ = name
     return parse
+
+
+def controller_list(text: str) -> tuple[str, ...]:
+    """argparse type: comma-separated controller names, each known
+    (``tools.closed_loop.CONTROLLERS``), none repeated."""
+    from tools.closed_loop import CONTROLLERS
+
+    names = tuple(t.strip() for t in text.split(",") if t.strip())
+    if not names:
+        raise argparse.ArgumentTypeError("controllers: no controller named")
+    for n in names:
+        if n not in CONTROLLERS:
+            raise argparse.ArgumentTypeError(
+                f"controllers: unknown controller {n!r} (known: {', '.join(CONTROLLERS)})"
+            )
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"controllers: repeated name in {text!r}")
+    return names
