@@ -74,6 +74,8 @@ from fcs.predictive import (
     pitch_ff_accel,
     pitch_ff_step,
     predicted_miss,
+    roll_ff_accel,
+    roll_ff_step,
 )
 from fcs.probe import rot_body_to_ned
 from fcs.schedule import Schedule
@@ -87,7 +89,22 @@ ABORT_T_GO_S = 0.6
 ABORT_WINDOW_M = 0.5
 # the shortest pre-contact hold before a commit, and the closure ramp of the final run-in (s)
 COMMIT_MIN_HOLD_S = 0.5
+# a re-attempt after an abort starts once the aircraft has held the retreat point across the
+# track within 0.5 m and 0.5 m/s for 2 s (along it the paper's slow loop wanders +-1 m); after
+# 1 s of hold whatever the offset, a re-attempt in light turbulence started 3-6 m off and
+# ended 11 m off the drogue
+RETRY_SETTLE_M = 0.5
+RETRY_SETTLE_M_S = 0.5
+RETRY_SETTLE_S = 2.0
 TURN_COORD_MAX_RAD = math.radians(4.0)
+# the pitch steering of the probe tip at most 3 deg (0.5 m of tip at 9.4 m; more tilts the
+# thrust enough to disturb the closure: 0.05 g along track)
+PITCH_STEER_MAX_RAD = math.radians(3.0)
+# the yaw steering of the probe tip at most 8 deg off the planned heading (unlimited, a gross
+# lateral offset in moderate turbulence swung the nose 20-30 deg and the sideslip cost the
+# power the vertical channel needed: the aircraft sank 20 m and was lost; at 4 deg light
+# turbulence docked 87 % first pass, at 8 deg 91 %, 100 runs)
+STEER_MAX_RAD = math.radians(8.0)
 COMMIT_RAMP_S = 0.5
 
 
@@ -261,6 +278,7 @@ class _Consts:
     turn_coord: float
     k_psi: float
     pitch_ff: float
+    roll_ff: float
     inner: InnerLoopParams  # the inner loop's parameters (the predictive law's faster ones)
 
 
@@ -566,10 +584,14 @@ class FcsCore:
                 f0, f1, f2 = kc.pff
                 ip = kc.inner
                 a_pitch = pitch_ff_accel(st.dob, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta)
+                a_roll = roll_ff_accel(st.dob, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta)
                 a_ref = (
                     c_ddot[0] + f0 * a_D_est[0] - d0,
                     c_ddot[1] + f1 * a_D_est[1] - d1,
-                    c_ddot[2] + f2 * a_D_est[2] + kc.pitch_ff * kc.xbar[0] * a_pitch,
+                    c_ddot[2]
+                    + f2 * a_D_est[2]
+                    + kc.pitch_ff * kc.xbar[0] * a_pitch
+                    - kc.roll_ff * kc.xbar[1] * a_roll,
                 )
                 kp, kd = kc.pkp, kc.pkd
                 fg = prm.predictive.final_gain
@@ -618,20 +640,36 @@ class FcsCore:
                     r_tc *= max(0.0, 1.0 - abs(dpsi) / TURN_COORD_MAX_RAD)
                 r_yaw = r_tc + kc.k_psi * dpsi
                 ky = prm.predictive.yaw_steer_1_s
-                if ky > 0.0 and -(p_P[0] - dp0) < prm.predictive.final_gain_m:
-                    # the last metres: steer the probe tip with the nose (a yaw of e / xbar_x
-                    # moves the tip by e, through the yaw loop's faster response)
+                if ky > 0.0 and -(p_P[0] - dp0) < prm.predictive.steer_m:
+                    # steer the probe tip with the nose: a yaw of e / xbar_x moves the tip by
+                    # e, through the yaw loop's faster response
                     e_lat = -e[0] * sr + e[1] * cr
-                    r_yaw += ky * e_lat / kc.xbar[0]
+                    ed_lat = -e_dot[0] * sr + e_dot[1] * cr
+                    r_st = (ky * e_lat + prm.predictive.yaw_steer_d * ed_lat) / kc.xbar[0]
+                    if r_st * dpsi < 0.0:
+                        # at most STEER_MAX_RAD off the planned heading: the steering is for
+                        # the tip's last decimetres, a gross offset is the lateral loop's
+                        r_st *= max(0.0, 1.0 - abs(dpsi) / STEER_MAX_RAD)
+                    r_yaw += r_st
                 oc = replace(oc, psidot_c_rad_s=r_yaw)
+            theta_ff_c = oc.theta_c_rad
+            ksp = prm.predictive.pitch_steer
+            if kc.predictive and ksp > 0.0 and -(p_P[0] - dp0) < prm.predictive.steer_m:
+                # steer the probe tip vertically with the pitch attitude (a nose-down pitch
+                # of e_z / xbar_x moves the tip down by e_z); the tip's pitch feed-forward to
+                # the vertical channel sees only the along-track loop's pitch
+                d_th = min(max(-ksp * e[2] / kc.xbar[0], -PITCH_STEER_MAX_RAD), PITCH_STEER_MAX_RAD)
+                oc = replace(oc, theta_c_rad=oc.theta_c_rad + d_th)
         else:
             zdd = min(max(-kc.kd_z * float(own.v_N_m_s[2]), -kc.max_zddot), kc.max_zddot)
             oc = OuterCommand(phi_bar, theta_bar, zdd, 0.0, (0.0, 0.0, zdd))
+            theta_ff_c = oc.theta_c_rad
 
         dob = st.dob
         if kc.predictive:
             ip = kc.inner
-            dob = pitch_ff_step(dob, oc.theta_c_rad, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta, dt_s)
+            dob = pitch_ff_step(dob, theta_ff_c, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta, dt_s)
+            dob = roll_ff_step(dob, oc.phi_c_rad, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta, dt_s)
             dob = dob_step(
                 dob, (oc.a_c_N_m_s2[0], oc.a_c_N_m_s2[1]),
                 (float(own.a_N_m_s2[0]), float(own.a_N_m_s2[1])), ip.att_cmd_wn_rad_s,
@@ -715,11 +753,14 @@ class FcsCore:
                 pff=_t3(prm.predictive.ff),
                 turn_coord=prm.predictive.turn_coord,
                 pitch_ff=prm.predictive.pitch_ff,
+                roll_ff=prm.predictive.roll_ff,
                 inner=(
                     replace(
                         prm.inner,
                         att_cmd_wn_rad_s=prm.predictive.att_cmd_wn_rad_s,
                         roll_wn_rad_s=prm.predictive.roll_wn_rad_s,
+                        yaw_cmd_tau_s=prm.predictive.yaw_cmd_tau_s,
+                        yaw_wn_rad_s=prm.predictive.yaw_wn_rad_s,
                     )
                     if prm.outer.controller == "predictive"
                     else prm.inner
@@ -893,8 +934,16 @@ class FcsCore:
         prm = self.params
         pp = prm.predictive
         if st.phase == RefuelPhase.STATION_KEEP and st.attempts > 0 and st.t_hold_s is not None:
-            # after an abort: a new attempt once settled, while attempts remain
-            if st.attempts < prm.modes.max_attempts and t_s - st.t_hold_s >= 1.0:
+            # after an abort: a new attempt once settled at the retreat point (within
+            # RETRY_SETTLE_M and RETRY_SETTLE_M_S of it for RETRY_SETTLE_S), while attempts
+            # remain; the settling clock restarts whenever the aircraft is not
+            seg = st.segment
+            if isinstance(seg, HoldSegment):
+                h = seg.c_N_m
+                off = math.hypot(c[1] - h[1], c[2] - h[2])
+                if off > RETRY_SETTLE_M or math.hypot(c_dot[1], c_dot[2]) > RETRY_SETTLE_M_S:
+                    return replace(st, t_hold_s=t_s)
+            if st.attempts < prm.modes.max_attempts and t_s - st.t_hold_s >= RETRY_SETTLE_S:
                 return self._start_approach(st, t_s)
             return st
         if st.phase != RefuelPhase.APPROACH:

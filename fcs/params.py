@@ -238,11 +238,11 @@ class PredictiveParams:
     the light and moderate scenarios, see docs/turbulence.md]"""
 
     kp: tuple[float, float, float] = field(
-        default=(0.41, 1.0, 35.0),
+        default=(0.41, 2.0, 35.0),
         metadata=_p(("PR_KP_X", "PR_KP_Y", "PR_KP_Z"), "1/s^2", 0.0, 400.0, "K_P (N, E, D)"),
     )
     kd: tuple[float, float, float] = field(
-        default=(0.75, 1.6, 8.8),
+        default=(0.75, 2.8, 8.8),
         metadata=_p(("PR_KD_X", "PR_KD_Y", "PR_KD_Z"), "1/s", 0.0, 100.0, "K_D (N, E, D)"),
     )
     ff: tuple[float, float, float] = field(
@@ -261,6 +261,17 @@ class PredictiveParams:
     pitch_ff: float = field(
         default=1.0,
         metadata=_p("PR_PITCH_FF", "", 0.0, 1.0, "vertical feed-forward of the tip's pitch motion"),
+    )
+    yaw_cmd_tau_s: float = field(
+        default=0.05,
+        metadata=_p("PR_YAW_TAU", "s", 0.01, 5.0, "inner yaw-rate command filter"),
+    )
+    yaw_wn_rad_s: float = field(
+        default=6.0, metadata=_p("PR_YAW_WN", "rad/s", 0.5, 20.0, "inner yaw-rate feedback wn")
+    )
+    roll_ff: float = field(
+        default=1.0,
+        metadata=_p("PR_ROLL_FF", "", 0.0, 1.0, "vertical feed-forward of the tip's roll motion"),
     )
     turn_coord: float = field(
         default=1.0,
@@ -308,8 +319,20 @@ class PredictiveParams:
         metadata=_p("PR_FIN_GAIN_M", "m", 0.0, 10.0, "distance to the plane of the last metres"),
     )
     yaw_steer_1_s: float = field(
-        default=0.0,
+        default=3.0,
         metadata=_p("PR_YAW_STEER", "1/s", 0.0, 10.0, "probe steering by yaw in the last metres"),
+    )
+    yaw_steer_d: float = field(
+        default=1.0,
+        metadata=_p("PR_YAW_STEER_D", "", 0.0, 5.0, "probe steering by yaw: rate share"),
+    )
+    pitch_steer: float = field(
+        default=1.0,
+        metadata=_p("PR_PITCH_STEER", "", 0.0, 3.0, "probe steering by pitch: error share"),
+    )
+    steer_m: float = field(
+        default=10.0,
+        metadata=_p("PR_STEER_M", "m", 0.0, 50.0, "distance to the plane of the tip steering"),
     )
     commit_m: float = field(
         default=0.0,

@@ -122,9 +122,10 @@ def kf_at(kf: KfState, t_us: int) -> tuple[Vec3, Vec3, Vec3]:
 
 # --------------------------------------------------------------------------- DOB
 # model x, xdot (N, E); d (N, E); then the pitch feed-forward's model theta, thetadot and the
-# last pitch command (:func:`pitch_ff_step`)
-DobState = tuple[float, float, float, float, float, float, float, float, float]
-DOB_ZERO: DobState = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.nan)
+# last pitch command (:func:`pitch_ff_step`), and the roll feed-forward's phi, phidot and the
+# last roll command (:func:`roll_ff_step`)
+DobState = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
+DOB_ZERO: DobState = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.nan, 0.0, 0.0, math.nan)
 
 
 def dob_step(
@@ -150,7 +151,25 @@ def dob_step(
     k = 1.0 - math.exp(-dt / tau_s) if tau_s > 0.0 else 0.0
     d0 += k * ((a_meas_N[0] - m0) - d0)
     d1 += k * ((a_meas_N[1] - m1) - d1)
-    return m0, md0, m1, md1, d0, d1, s[6], s[7], s[8]
+    return (m0, md0, m1, md1, d0, d1, *s[6:])
+
+
+def _model_accel(x: float, xd: float, xc: float, wn: float, zeta: float) -> float:
+    """Angular acceleration of a second-order command model at (x, xd) driven by ``xc``."""
+    if xc != xc:  # NaN: no command yet
+        return 0.0
+    return wn * wn * (xc - x) - 2.0 * zeta * wn * xd
+
+
+def _model_step(
+    x: float, xd: float, xc: float, x_c_new: float, wn: float, zeta: float, dt: float
+) -> tuple[float, float, float]:
+    """The command model one step on (explicit Euler, as the inner loop's), then the new
+    command stored."""
+    if xc != xc:
+        return x_c_new, 0.0, x_c_new
+    xd += dt * (wn * wn * (xc - x) - 2.0 * zeta * wn * xd)
+    return x + dt * xd, xd, x_c_new
 
 
 def pitch_ff_accel(s: DobState, wn: float, zeta: float) -> float:
@@ -158,21 +177,25 @@ def pitch_ff_accel(s: DobState, wn: float, zeta: float) -> float:
     command: the probe tip, ``xbar_x`` ahead of the CG, accelerates by -xbar_x times it
     vertically, which the vertical channel feeds forward (the tip stays on its line while the
     along-track loop pitches the aircraft)."""
-    th, thd, th_c = s[6], s[7], s[8]
-    if th_c != th_c:  # NaN: no command yet
-        return 0.0
-    return wn * wn * (th_c - th) - 2.0 * zeta * wn * thd
+    return _model_accel(s[6], s[7], s[8], wn, zeta)
 
 
 def pitch_ff_step(s: DobState, theta_c: float, wn: float, zeta: float, dt: float) -> DobState:
     """Advance the pitch command model one step and store the new command ``theta_c``."""
-    th, thd, th_c = s[6], s[7], s[8]
-    if th_c != th_c:
-        return (*s[:6], theta_c, 0.0, theta_c)
-    thdd = wn * wn * (th_c - th) - 2.0 * zeta * wn * thd
-    thd += dt * thdd
-    th += dt * thd
-    return (*s[:6], th, thd, theta_c)
+    return (*s[:6], *_model_step(s[6], s[7], s[8], theta_c, wn, zeta, dt), *s[9:])
+
+
+def roll_ff_accel(s: DobState, wn: float, zeta: float) -> float:
+    """Roll acceleration (rad/s^2) of the roll command model: the probe tip, ``xbar_y`` right
+    of the CG, accelerates down by xbar_y times it, which the vertical channel feeds forward
+    (measured: 7 deg rms of bank in light turbulence moved the tip 0.08-0.13 m rms
+    vertically)."""
+    return _model_accel(s[9], s[10], s[11], wn, zeta)
+
+
+def roll_ff_step(s: DobState, phi_c: float, wn: float, zeta: float, dt: float) -> DobState:
+    """Advance the roll command model one step and store the new command ``phi_c``."""
+    return (*s[:9], *_model_step(s[9], s[10], s[11], phi_c, wn, zeta, dt))
 
 
 # --------------------------------------------------------------------------- guidance

@@ -1,0 +1,97 @@
+"""The predictive law's tip steering (fcs/core.py, ``[predictive]`` yaw_steer / pitch_steer):
+within ``steer_m`` of the drogue plane the nose is yawed and pitched so that the 9.4 m probe's
+tip moves toward the drogue, at most STEER_MAX_RAD off the planned heading and
+PITCH_STEER_MAX_RAD in pitch; the roll and pitch feed-forwards of the tip to the vertical
+channel. Each command is compared with the same step with the steering off, so only the
+steering's share is asserted."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import pytest
+from fcs_testplant import LinearPlant, constant_schedule, helicopter_like_model
+
+from fcs.core import PITCH_STEER_MAX_RAD, STEER_MAX_RAD, FcsCore
+from fcs.params import load_params
+from fcs.probe import probe_position
+from link.messages import DrogueState, OwnShipState
+
+U0 = 56.58
+
+
+def _core(**pred: float) -> FcsCore:
+    p = load_params()
+    p = dataclasses.replace(p, outer=dataclasses.replace(p.outer, controller="predictive"))
+    p = dataclasses.replace(p, predictive=dataclasses.replace(p.predictive, **pred))
+    # the plan from the fixed initial closure (5 m behind, on the line), not from the
+    # measured offset: the test's lateral and vertical offsets are then the law's errors
+    p = dataclasses.replace(p, planner=dataclasses.replace(p.planner, closure_from_measured=False))
+    return FcsCore(p, constant_schedule())
+
+
+def _steps(core: FcsCore, offset_N_m: tuple[float, float, float], psi2: float) -> Any:
+    """Two steps: the first (heading 0) arms and plans the heading, the second at heading
+    ``psi2``; the drogue at ``offset_N_m`` from the probe tip, both at the tanker's speed."""
+    import numpy as np
+
+    A, B, x, u = helicopter_like_model()
+    xbar = np.array(core.params.probe.xbar_B_m)
+    last = LinearPlant(A, B, x, u, np.array([0.0, 0.0, -1000.0]), psi=psi2)
+    # the drogue where the second step's tip sees it, flying with the aircraft at U0
+    pD0 = probe_position(last.p_N, last.x[9:12], xbar) + np.array(offset_N_m)
+    v_N = (U0, 0.0, 0.0)
+    tel = None
+    for k, psi in enumerate((0.0, psi2)):
+        dx = np.array([U0 * 0.01 * k, 0.0, 0.0])
+        plant = LinearPlant(A, B, x, u, np.array([0.0, 0.0, -1000.0]) + dx, psi=psi)
+        eta = plant.x[9:12]
+        own = OwnShipState(
+            k * 10_000, k, tuple(plant.p_N), v_N, (0.0, 0.0, 0.0), tuple(eta),
+            (0.0, 0.0, 0.0), tuple(plant.x[3:6]), 27.0,
+        )  # fmt: skip
+        pD = tuple(float(c) for c in pD0 + dx)
+        dro = DrogueState(own.time_us, pD, v_N, (0.0, 0.0, 0.0))
+        _cmd, tel = core.step(own, dro, 0.01)
+    assert tel is not None
+    return tel
+
+
+def test_yaw_steering_turns_the_nose_toward_the_drogue() -> None:
+    off = (3.0, 0.3, 0.0)  # 3 m ahead of the tip, 0.3 m to its right
+    on = _steps(_core(), off, 0.0)
+    free = _steps(_core(yaw_steer_1_s=0.0), off, 0.0)
+    p = load_params().predictive
+    # e_lat = +0.3 m (the drogue right of the tip), its rate 0: r = 3 x 0.3 / 9.4 rad/s
+    expected = p.yaw_steer_1_s * 0.3 / 9.4
+    assert on.psidot_c_rad_s - free.psidot_c_rad_s == pytest.approx(expected, rel=0.05)
+    # beyond steer_m from the plane: no steering
+    far = _steps(_core(), (12.0, 0.3, 0.0), 0.0)
+    far_free = _steps(_core(yaw_steer_1_s=0.0), (12.0, 0.3, 0.0), 0.0)
+    assert far.psidot_c_rad_s == pytest.approx(far_free.psidot_c_rad_s, abs=1e-12)
+
+
+def test_yaw_steering_stops_at_its_heading_limit() -> None:
+    # the nose already 1.25 x the limit right of the planned heading: steering further right
+    # is cut to nothing, steering back left is not
+    psi = 1.25 * STEER_MAX_RAD
+    right = _steps(_core(), (3.0, 0.3, 0.0), psi)
+    right_free = _steps(_core(yaw_steer_1_s=0.0), (3.0, 0.3, 0.0), psi)
+    assert right.psidot_c_rad_s == pytest.approx(right_free.psidot_c_rad_s, abs=1e-12)
+    left = _steps(_core(), (3.0, -0.3, 0.0), psi)
+    left_free = _steps(_core(yaw_steer_1_s=0.0), (3.0, -0.3, 0.0), psi)
+    assert left.psidot_c_rad_s < left_free.psidot_c_rad_s - 0.05
+
+
+def test_pitch_steering_points_the_tip_at_the_drogue_within_its_limit() -> None:
+    # the drogue 0.2 m below the tip (NED: +z): nose down by 0.2 / 9.4 rad
+    on = _steps(_core(), (3.0, 0.0, 0.2), 0.0)
+    free = _steps(_core(pitch_steer=0.0), (3.0, 0.0, 0.2), 0.0)
+    assert on.theta_c_rad - free.theta_c_rad == pytest.approx(-0.2 / 9.4, rel=0.05)
+    # 1 m above: capped
+    up = _steps(_core(), (3.0, 0.0, -1.0), 0.0)
+    up_free = _steps(_core(pitch_steer=0.0), (3.0, 0.0, -1.0), 0.0)
+    assert up.theta_c_rad - up_free.theta_c_rad == pytest.approx(PITCH_STEER_MAX_RAD)
+    assert math.degrees(PITCH_STEER_MAX_RAD) == pytest.approx(3.0)
