@@ -96,6 +96,9 @@ COMMIT_MIN_HOLD_S = 0.5
 RETRY_SETTLE_M = 0.5
 RETRY_SETTLE_M_S = 0.5
 RETRY_SETTLE_S = 2.0
+# ... and gives up when it has not within 15 s of the retreat (the paper's laws, 1.5 m rms of
+# lateral station-keeping error in light turbulence, never do)
+RETRY_SETTLE_TMO_S = 15.0
 TURN_COORD_MAX_RAD = math.radians(4.0)
 # the pitch steering of the probe tip at most 3 deg (0.5 m of tip at 9.4 m; more tilts the
 # thrust enough to disturb the closure: 0.05 g along track)
@@ -349,6 +352,7 @@ class FcsState:
     abort_stage: int = 0  # breakaway: 0 none, 1 braking, 2 retreating, 3 holding (no drogue)
     retreat_N_m: Vec3 = _ZERO3  # where a breakaway retreats to (the standoff or pre-contact)
     aborted: bool = False  # the breakaway was the terminal guidance's abort (re-attempt)
+    t_settle_s: float | None = None  # post-abort hold: settled at the retreat point since
     kf: KfState | None = None  # drogue estimate (predictive law)
     dob: DobState = DOB_ZERO  # disturbance observer (predictive law)
 
@@ -393,6 +397,7 @@ def _advance(
         abort_stage=st.abort_stage,
         retreat_N_m=st.retreat_N_m,
         aborted=st.aborted,
+        t_settle_s=st.t_settle_s,
         kf=kf,
         dob=dob,
     )
@@ -423,13 +428,18 @@ class FcsCore:
 
     @property
     def episode_over(self) -> bool:
-        """Every attempt has been aborted: the FCS holds the pre-contact point and will not
-        approach again by itself."""
+        """Every attempt has been aborted, or the aircraft has not settled at the retreat
+        point within RETRY_SETTLE_TMO_S of an abort: the FCS holds there and will not approach
+        again by itself."""
         st = self.state
+        if st.phase != RefuelPhase.STATION_KEEP or st.t_hold_s is None:
+            return False
+        if st.attempts >= self.params.modes.max_attempts:
+            return True
+        # or the aircraft could not settle at the retreat point: no re-attempt from there
+        t_now = None if st.last_time_us is None else st.last_time_us * 1e-6
         return (
-            st.phase == RefuelPhase.STATION_KEEP
-            and st.attempts >= self.params.modes.max_attempts
-            and st.t_hold_s is not None
+            st.t_settle_s is None and t_now is not None and t_now - st.t_hold_s > RETRY_SETTLE_TMO_S
         )
 
     # ------------------------------------------------------------------ commands
@@ -938,14 +948,22 @@ class FcsCore:
             # RETRY_SETTLE_M and RETRY_SETTLE_M_S of it for RETRY_SETTLE_S), while attempts
             # remain; the settling clock restarts whenever the aircraft is not
             seg = st.segment
+            t_settle = st.t_settle_s
             if isinstance(seg, HoldSegment):
                 h = seg.c_N_m
                 off = math.hypot(c[1] - h[1], c[2] - h[2])
                 if off > RETRY_SETTLE_M or math.hypot(c_dot[1], c_dot[2]) > RETRY_SETTLE_M_S:
-                    return replace(st, t_hold_s=t_s)
-            if st.attempts < prm.modes.max_attempts and t_s - st.t_hold_s >= RETRY_SETTLE_S:
+                    t_settle = None
+                elif t_settle is None:
+                    t_settle = t_s
+            if (
+                st.attempts < prm.modes.max_attempts
+                and t_settle is not None
+                and t_s - t_settle >= RETRY_SETTLE_S
+                and t_s - st.t_hold_s <= RETRY_SETTLE_TMO_S
+            ):
                 return self._start_approach(st, t_s)
-            return st
+            return st if t_settle == st.t_settle_s else replace(st, t_settle_s=t_settle)
         if st.phase != RefuelPhase.APPROACH:
             return st
         seg = st.segment
@@ -1027,6 +1045,7 @@ class FcsCore:
             attempts=st.attempts + 1,
             final=not hold,
             t_hold_s=None,
+            t_settle_s=None,
         )
 
     def _start_backoff(
