@@ -108,6 +108,9 @@ PITCH_STEER_MAX_RAD = math.radians(3.0)
 # power the vertical channel needed: the aircraft sank 20 m and was lost; at 4 deg light
 # turbulence docked 87 % first pass, at 8 deg 91 %, 100 runs)
 STEER_MAX_RAD = math.radians(8.0)
+# ... with full authority up to 6 deg, tapered to none at 8 (a taper from 0 deg took half the
+# steering away 4 deg off: moderate turbulence 22/30 -> 24/30 with the late taper)
+STEER_TAPER_RAD = math.radians(2.0)
 COMMIT_RAMP_S = 0.5
 
 
@@ -653,13 +656,16 @@ class FcsCore:
                 if ky > 0.0 and -(p_P[0] - dp0) < prm.predictive.steer_m:
                     # steer the probe tip with the nose: a yaw of e / xbar_x moves the tip by
                     # e, through the yaw loop's faster response
-                    e_lat = -e[0] * sr + e[1] * cr
-                    ed_lat = -e_dot[0] * sr + e_dot[1] * cr
-                    r_st = (ky * e_lat + prm.predictive.yaw_steer_d * ed_lat) / kc.xbar[0]
+                    # across the tanker's track (north, as the drogue plane): across the
+                    # planned heading, the along-track plan error leaked into it at a crab
+                    # angle (12 deg: 0.4 m of a 2 m along-track lag)
+                    r_st = (ky * e[1] + prm.predictive.yaw_steer_d * e_dot[1]) / (
+                        kc.xbar[0] * max(math.cos(psi), 0.5)
+                    )
                     if r_st * dpsi < 0.0:
                         # at most STEER_MAX_RAD off the planned heading: the steering is for
                         # the tip's last decimetres, a gross offset is the lateral loop's
-                        r_st *= max(0.0, 1.0 - abs(dpsi) / STEER_MAX_RAD)
+                        r_st *= min(max((STEER_MAX_RAD - abs(dpsi)) / STEER_TAPER_RAD, 0.0), 1.0)
                     r_yaw += r_st
                 oc = replace(oc, psidot_c_rad_s=r_yaw)
             theta_ff_c = oc.theta_c_rad
