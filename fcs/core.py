@@ -100,9 +100,6 @@ RETRY_SETTLE_S = 2.0
 # lateral station-keeping error in light turbulence, never do)
 RETRY_SETTLE_TMO_S = 15.0
 TURN_COORD_MAX_RAD = math.radians(4.0)
-# the pitch steering of the probe tip at most 3 deg (0.5 m of tip at 9.4 m; more tilts the
-# thrust enough to disturb the closure: 0.05 g along track)
-PITCH_STEER_MAX_RAD = math.radians(3.0)
 # the yaw steering of the probe tip at most 8 deg off the planned heading (unlimited, a gross
 # lateral offset in moderate turbulence swung the nose 20-30 deg and the sideslip cost the
 # power the vertical channel needed: the aircraft sank 20 m and was lost; at 4 deg light
@@ -674,7 +671,9 @@ class FcsCore:
                 # steer the probe tip vertically with the pitch attitude (a nose-down pitch
                 # of e_z / xbar_x moves the tip down by e_z); the tip's pitch feed-forward to
                 # the vertical channel sees only the along-track loop's pitch
-                d_th = min(max(-ksp * e[2] / kc.xbar[0], -PITCH_STEER_MAX_RAD), PITCH_STEER_MAX_RAD)
+                lim = math.radians(prm.predictive.pitch_steer_max_deg)
+                d_th = -(ksp * e[2] + prm.predictive.pitch_steer_d * e_dot[2]) / kc.xbar[0]
+                d_th = min(max(d_th, -lim), lim)
                 oc = replace(oc, theta_c_rad=oc.theta_c_rad + d_th)
         else:
             zdd = min(max(-kc.kd_z * float(own.v_N_m_s[2]), -kc.max_zddot), kc.max_zddot)

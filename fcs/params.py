@@ -330,6 +330,14 @@ class PredictiveParams:
         default=1.0,
         metadata=_p("PR_PITCH_STEER", "", 0.0, 3.0, "probe steering by pitch: error share"),
     )
+    pitch_steer_d: float = field(
+        default=0.0,
+        metadata=_p("PR_PITCH_STEER_D", "s", 0.0, 3.0, "probe steering by pitch: rate share"),
+    )
+    pitch_steer_max_deg: float = field(
+        default=3.0,
+        metadata=_p("PR_PSTEER_MAX", "deg", 0.0, 10.0, "probe steering by pitch: limit"),
+    )
     steer_m: float = field(
         default=10.0,
         metadata=_p("PR_STEER_M", "m", 0.0, 50.0, "distance to the plane of the tip steering"),

@@ -40,6 +40,7 @@ pre-contact point, and a new attempt while attempts remain (``modes.max_attempts
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 import scipy.linalg as sla
@@ -51,11 +52,13 @@ NOMINAL_SAMPLE_S = 0.02  # 50 Hz drogue telemetry (DESIGN.md "Time")
 _R_FLOOR = (1e-4, 1e-3, 1e-2)  # m, m/s, m/s^2: a noise-free stream still gives a regular R
 
 
+@lru_cache(maxsize=64)
 def kf_gain(
     q_jerk: float, sigma_p: float, sigma_v: float, sigma_a: float, h: float = NOMINAL_SAMPLE_S
 ) -> tuple[tuple[float, float, float], ...]:
     """Steady-state Kalman gain K (3 x 3, rows p, v, a; columns the p, v, a innovations) of
-    the per-axis filter (module doc) at sample interval ``h``."""
+    the per-axis filter (module doc) at sample interval ``h``. Cached (a tuple of floats: the
+    Riccati solve was a thirtieth of a light-turbulence run, the same in every run)."""
     F = np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
     Q = q_jerk * np.array(
         [

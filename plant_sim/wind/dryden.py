@@ -29,6 +29,7 @@ At 1000 m (3281 ft): sigma = 2.22 / 3.16 / 6.62 m/s, L = 533.4 m (drogue.md §5.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 import scipy.linalg as sla
@@ -79,9 +80,12 @@ def sigma_and_scale(alt_m: float, severity: str) -> tuple[np.ndarray, np.ndarray
     return s * FT, L * FT
 
 
+@lru_cache(maxsize=64)
 def _lateral_filter(L: float, dx: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Exact discretisation of x' = A x + B n (spatial), y = C x for (1+sqrt3 L s)/(1+L s)^2.
-    Returns Ad, chol(Qd), C (unit output variance), stationary covariance P."""
+    Returns Ad, chol(Qd), C (unit output variance), stationary covariance P. Cached: the same
+    (L, dx) in every run of a campaign (the matrix exponential and the Lyapunov solve were a
+    tenth of a light-turbulence run); the arrays are returned read-only."""
     A = np.array([[0.0, 1.0], [-1.0 / L**2, -2.0 / L]])
     B = np.array([[0.0], [1.0 / L**2]])
     C = np.array([1.0, math.sqrt(3.0) * L])
@@ -96,7 +100,10 @@ def _lateral_filter(L: float, dx: float) -> tuple[np.ndarray, np.ndarray, np.nda
     Ad = F[2:, 2:].T
     Qd = Ad @ F[:2, 2:]
     Qd = 0.5 * (Qd + Qd.T)
-    return Ad, np.linalg.cholesky(Qd + 1e-30 * np.eye(2)), C, P
+    out = (Ad, np.linalg.cholesky(Qd + 1e-30 * np.eye(2)), C, P)
+    for a in out:
+        a.setflags(write=False)
+    return out
 
 
 def frozen_field(
@@ -108,18 +115,26 @@ def frozen_field(
     # u: AR(1), exact
     a = math.exp(-dx / L[0])
     nz = rng.standard_normal(n)
-    u = sigma[0] * nz[0]
-    b = sigma[0] * math.sqrt(1.0 - a * a)
-    out[0, 0] = u
-    for k in range(1, n):
-        u = a * u + b * nz[k]
-        out[k, 0] = u
+    out[:, 0] = _run_ar1(a, sigma[0] * math.sqrt(1.0 - a * a), sigma[0] * nz[0], nz)
     for col in (1, 2):
-        Ad, Lq, C, P = _lateral_filter(L[col], dx)
+        Ad, Lq, C, P = _lateral_filter(float(L[col]), float(dx))
         x = np.linalg.cholesky(P) @ rng.standard_normal(2)
         nz = rng.standard_normal((n, 2))
         out[:, col] = _run_ar2(Ad, Lq, C * sigma[col], x, nz)
     return out
+
+
+@njit(cache=True)
+def _run_ar1(a, b, u0, nz):  # noqa: ANN001, ANN202
+    """u_0 = u0, u_k = a u_(k-1) + b nz_k (the along-track gust's exact AR(1))."""
+    n = nz.shape[0]
+    y = np.empty(n)
+    u = u0
+    y[0] = u
+    for k in range(1, n):
+        u = a * u + b * nz[k]
+        y[k] = u
+    return y
 
 
 @njit(cache=True)

@@ -1,7 +1,7 @@
 """The predictive law's tip steering (fcs/core.py, ``[predictive]`` yaw_steer / pitch_steer):
 within ``steer_m`` of the drogue plane the nose is yawed and pitched so that the 9.4 m probe's
 tip moves toward the drogue, at most STEER_MAX_RAD off the planned heading and
-PITCH_STEER_MAX_RAD in pitch; the roll and pitch feed-forwards of the tip to the vertical
+``pitch_steer_max_deg`` in pitch; the roll and pitch feed-forwards of the tip to the vertical
 channel. Each command is compared with the same step with the steering off, so only the
 steering's share is asserted."""
 
@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 from fcs_testplant import LinearPlant, constant_schedule, helicopter_like_model
 
-from fcs.core import PITCH_STEER_MAX_RAD, STEER_MAX_RAD, FcsCore
+from fcs.core import STEER_MAX_RAD, FcsCore
 from fcs.params import load_params
 from fcs.probe import probe_position
 from link.messages import DrogueState, OwnShipState
@@ -93,5 +93,5 @@ def test_pitch_steering_points_the_tip_at_the_drogue_within_its_limit() -> None:
     # 1 m above: capped
     up = _steps(_core(), (3.0, 0.0, -1.0), 0.0)
     up_free = _steps(_core(pitch_steer=0.0), (3.0, 0.0, -1.0), 0.0)
-    assert up.theta_c_rad - up_free.theta_c_rad == pytest.approx(PITCH_STEER_MAX_RAD)
-    assert math.degrees(PITCH_STEER_MAX_RAD) == pytest.approx(3.0)
+    lim = math.radians(load_params().predictive.pitch_steer_max_deg)
+    assert up.theta_c_rad - up_free.theta_c_rad == pytest.approx(lim)
