@@ -1,7 +1,7 @@
 # Thin targets; each is one documented command.
 PY ?= python3
 
-.PHONY: install demo test test-all lint bench
+.PHONY: install install-dev demo test test-all lint bench
 
 install:
 	$(PY) -m pip install -q -e '.[test]'
@@ -16,8 +16,11 @@ test: install
 test-all: install
 	$(PY) -m pytest
 
-lint:
-	ruff check . && ruff format --check . && mypy fcs link
+install-dev:
+	$(PY) -m pip install -q -e '.[dev]'
+
+lint: install-dev
+	$(PY) -m ruff check . && $(PY) -m ruff format --check . && $(PY) -m mypy fcs link plant_sim tools
 
 bench: install
 	aar bench plant --json

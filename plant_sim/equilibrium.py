@@ -19,10 +19,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from plant_sim import hose as hm
+
+if TYPE_CHECKING:
+    from plant_sim.scenario import Scenario
 
 WindFn = Callable[[np.ndarray], np.ndarray]
 
@@ -39,13 +43,15 @@ class Equilibrium:
 
     @property
     def drogue_T_m(self) -> np.ndarray:
-        return self.p_T_m[-1]
+        p: np.ndarray = self.p_T_m[-1]
+        return p
 
     def link_elevation_deg(self) -> np.ndarray:
         """Angle of each link below the horizontal (deg), tow point first."""
         d = self.p_T_m[1:] - self.p_T_m[:-1]
         horiz = np.hypot(d[:, 0], d[:, 1])
-        return np.degrees(np.arctan2(d[:, 2], horiz))
+        deg: np.ndarray = np.degrees(np.arctan2(d[:, 2], horiz))
+        return deg
 
 
 def node_masses(lengths: np.ndarray, hp: np.ndarray) -> np.ndarray:
@@ -174,10 +180,23 @@ def _link_force(
         cf = hm.cf_ro_kamman(np.pi * 0.5 * d * vmag * vmag / (nu * max(vn, 1e-9)))
     else:
         cn, cf = hp[hm.HP_CN], hp[hm.HP_CF]
-    return 0.5 * rho * d * l * cn * vn * vn_vec + 0.5 * rho * np.pi * d * l * cf * abs(vt) * vt * e
+    f: np.ndarray = (
+        0.5 * rho * d * l * cn * vn * vn_vec + 0.5 * rho * np.pi * d * l * cf * abs(vt) * vt * e
+    )
+    return f
 
 
-def _drogue_force(e, tow_v_N, w_dr, rho, nu, hp_dr, lens1, xd, diag) -> np.ndarray:
+def _drogue_force(
+    e: np.ndarray,
+    tow_v_N: np.ndarray,
+    w_dr: np.ndarray,
+    rho: float,
+    nu: float,
+    hp_dr: np.ndarray,
+    lens1: np.ndarray,
+    xd: np.ndarray,
+    diag: np.ndarray,
+) -> np.ndarray:
     """Drogue aerodynamic force for last-link direction e (steady), via hose_deriv itself."""
     th, ps = _angles(e)
     xh = np.array([th, ps, 0.0, 0.0, 1.0, 0.0])
@@ -196,11 +215,21 @@ def _drogue_force(e, tow_v_N, w_dr, rho, nu, hp_dr, lens1, xd, diag) -> np.ndarr
         diag[: hm.n_diag(1)],
         *packed,
     )
-    return diag[hm.DG_F_DR : hm.DG_F_DR + 3].copy()
+    f: np.ndarray = diag[hm.DG_F_DR : hm.DG_F_DR + 3].copy()
+    return f
 
 
 def _residual(
-    ang: np.ndarray, lengths, hp, rho, nu, tow_v_N, wind_fn, packed, xd, diag
+    ang: np.ndarray,
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    rho: float,
+    nu: float,
+    tow_v_N: np.ndarray,
+    wind_fn: WindFn | None,
+    packed: tuple[np.ndarray, ...],
+    xd: np.ndarray,
+    diag: np.ndarray,
 ) -> np.ndarray:
     n = len(lengths)
     xh = _state(lengths, ang[:n], ang[n:])
@@ -366,7 +395,9 @@ class ScenarioEquilibrium:
     wake: bool
 
 
-def solve_scenario(scenario, wake: bool | None = None, n_modes: int = 4) -> ScenarioEquilibrium:  # noqa: ANN001
+def solve_scenario(
+    scenario: Scenario, wake: bool | None = None, n_modes: int = 4
+) -> ScenarioEquilibrium:
     """Static equilibrium and modes of ``scenario``'s hose-drogue in its steady air: the
     crosswind (the tanker crabs and holds its track) and, if ``wake`` (default: the
     scenario's switch), the tanker wake. Turbulence and bow wave are not steady: left out.

@@ -135,13 +135,13 @@ def cn_ro_kamman(re: float) -> float:
     if re < 0.01:
         re = 0.01
     if re <= 1.0:
-        return 10.0 * re**-0.801
+        return float(10.0 * re**-0.801)
     if re <= 180.0:
-        return 10.0 * re**-0.4083
+        return float(10.0 * re**-0.4083)
     if re <= 4.0e5:
         return 1.2
     if re <= 4.0e6:
-        return 0.002128 * re**0.3522
+        return float(0.002128 * re**0.3522)
     return 0.45
 
 
@@ -151,14 +151,16 @@ def cf_ro_kamman(re: float) -> float:
     if re < 1.0:
         re = 1.0
     if re <= 1.0e4:
-        return 4.6409 * re**-0.6667
+        return float(4.6409 * re**-0.6667)
     if re <= 1.0e10:
-        return 0.0464 * re**-0.1667
+        return float(0.0464 * re**-0.1667)
     return 0.001
 
 
 @njit(cache=True)
-def _link_vectors(i, th, ps, e, eth, eps, work1) -> None:  # noqa: ANN001
+def _link_vectors(
+    i: int, th: float, ps: float, e: np.ndarray, eth: np.ndarray, eps: np.ndarray, work1: np.ndarray
+) -> None:  # noqa: ANN001
     ct, st, cp, sp = math.cos(th), math.sin(th), math.cos(ps), math.sin(ps)
     work1[_CT, i] = ct
     work1[_ST, i] = st
@@ -176,7 +178,15 @@ def _link_vectors(i, th, ps, e, eth, eps, work1) -> None:  # noqa: ANN001
 
 
 @njit(cache=True)
-def _kinematics(xh, tow_p_N, tow_v_N, lengths, hp, work3, work1) -> None:
+def _kinematics(
+    xh: np.ndarray,
+    tow_p_N: np.ndarray,
+    tow_v_N: np.ndarray,
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    work3: np.ndarray,
+    work1: np.ndarray,
+) -> None:
     """Unit vectors, their rates, node positions and velocities into the work arrays."""
     n = lengths.shape[0]
     reel = hp[HP_REEL_ON] > 0.5
@@ -208,7 +218,17 @@ def _kinematics(xh, tow_p_N, tow_v_N, lengths, hp, work3, work1) -> None:
 
 
 @njit(cache=True)
-def hose_nodes(xh, tow_p_N, tow_v_N, p_out, v_out, lengths, hp, work3, work1) -> None:
+def hose_nodes(
+    xh: np.ndarray,
+    tow_p_N: np.ndarray,
+    tow_v_N: np.ndarray,
+    p_out: np.ndarray,
+    v_out: np.ndarray,
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    work3: np.ndarray,
+    work1: np.ndarray,
+) -> None:
     """Node positions ``p_out`` and velocities ``v_out`` (N+1, 3), NED, node 0 = tow point,
     node N = drogue. Link i's midpoint is (p_out[i-1] + p_out[i]) / 2."""
     _kinematics(xh, tow_p_N, tow_v_N, lengths, hp, work3, work1)
@@ -222,7 +242,15 @@ def hose_nodes(xh, tow_p_N, tow_v_N, p_out, v_out, lengths, hp, work3, work1) ->
 
 
 @njit(cache=True)
-def _thomas(a, b, c, d, cp, x, n) -> None:
+def _thomas(
+    a: np.ndarray,
+    b: np.ndarray,
+    c: np.ndarray,
+    d: np.ndarray,
+    cp: np.ndarray,
+    x: np.ndarray,
+    n: int,
+) -> None:
     """Solve the tridiagonal system a_i x_{i-1} + b_i x_i + c_i x_{i+1} = d_i (in place)."""
     cp[0] = c[0] / b[0]
     x[0] = d[0] / b[0]
@@ -236,21 +264,21 @@ def _thomas(a, b, c, d, cp, x, n) -> None:
 
 @njit(cache=True)
 def hose_deriv(
-    xh,
-    tow_p_N,
-    tow_v_N,
-    tow_a_N,
-    wind_mid_N,
-    wind_drogue_N,
-    f_contact_N,
-    rho,
-    nu,
-    xh_dot_out,
-    diag_out,
-    lengths,
-    hp,
-    work3,
-    work1,
+    xh: np.ndarray,
+    tow_p_N: np.ndarray,
+    tow_v_N: np.ndarray,
+    tow_a_N: np.ndarray,
+    wind_mid_N: np.ndarray,
+    wind_drogue_N: np.ndarray,
+    f_contact_N: np.ndarray,
+    rho: float,
+    nu: float,
+    xh_dot_out: np.ndarray,
+    diag_out: np.ndarray,
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    work3: np.ndarray,
+    work1: np.ndarray,
 ) -> None:
     """Time derivative of the hose state (see the module docstring for all layouts)."""
     _kinematics(xh, tow_p_N, tow_v_N, lengths, hp, work3, work1)
@@ -273,21 +301,21 @@ def hose_deriv(
 
 @njit(cache=True)
 def hose_deriv_after_nodes(
-    xh,
-    tow_p_N,
-    tow_v_N,
-    tow_a_N,
-    wind_mid_N,
-    wind_drogue_N,
-    f_contact_N,
-    rho,
-    nu,
-    xh_dot_out,
-    diag_out,
-    lengths,
-    hp,
-    work3,
-    work1,
+    xh: np.ndarray,
+    tow_p_N: np.ndarray,
+    tow_v_N: np.ndarray,
+    tow_a_N: np.ndarray,
+    wind_mid_N: np.ndarray,
+    wind_drogue_N: np.ndarray,
+    f_contact_N: np.ndarray,
+    rho: float,
+    nu: float,
+    xh_dot_out: np.ndarray,
+    diag_out: np.ndarray,
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    work3: np.ndarray,
+    work1: np.ndarray,
 ) -> None:
     """As :func:`hose_deriv`, but reuses the kinematics that :func:`hose_nodes` has just left
     in ``work3``/``work1`` for the SAME ``xh``, tow point and packed arrays (saves about a
@@ -311,19 +339,19 @@ def hose_deriv_after_nodes(
 
 @njit(cache=True)
 def _dynamics(
-    xh,
-    tow_a_N,
-    wind_mid_N,
-    wind_drogue_N,
-    f_contact_N,
-    rho,
-    nu,
-    xh_dot_out,
-    diag_out,
-    lengths,
-    hp,
-    work3,
-    work1,
+    xh: np.ndarray,
+    tow_a_N: np.ndarray,
+    wind_mid_N: np.ndarray,
+    wind_drogue_N: np.ndarray,
+    f_contact_N: np.ndarray,
+    rho: float,
+    nu: float,
+    xh_dot_out: np.ndarray,
+    diag_out: np.ndarray,
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    work3: np.ndarray,
+    work1: np.ndarray,
 ) -> None:
     n = lengths.shape[0]
     E = work3[_E]
@@ -597,7 +625,7 @@ def _dynamics(
 
 
 @njit(cache=True)
-def uniform_wind_fill(wind_N, out_mid, out_dr) -> None:
+def uniform_wind_fill(wind_N: np.ndarray, out_mid: np.ndarray, out_dr: np.ndarray) -> None:
     """Fill the midpoint and drogue wind arrays with one uniform wind (NED, m/s)."""
     for i in range(out_mid.shape[0]):
         for k in range(3):

@@ -21,6 +21,7 @@ out (``xdot`` updated in place) for callers that step repeatedly.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -33,7 +34,17 @@ _TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True)
-def uh60_rk4_steps_xd(x, xdot, u, wind_N, dt, n_steps, rho, a_sound, *packed):
+def uh60_rk4_steps_xd(
+    x: np.ndarray,
+    xdot: np.ndarray,
+    u: np.ndarray,
+    wind_N: np.ndarray,
+    dt: float,
+    n_steps: int,
+    rho: float,
+    a_sound: float,
+    *packed: Any,
+) -> np.ndarray:
     """RK4 ``n_steps`` from ``x``; ``xdot`` (28,) is the last derivative (in/out).
     Returns the new state (``x`` is not modified)."""
     n = x.shape[0]
@@ -65,7 +76,16 @@ def uh60_rk4_steps_xd(x, xdot, u, wind_N, dt, n_steps, rho, a_sound, *packed):
 
 
 @njit(cache=True)
-def uh60_rk4_steps(x, u, wind_N, dt, n_steps, rho, a_sound, *packed):
+def uh60_rk4_steps(
+    x: np.ndarray,
+    u: np.ndarray,
+    wind_N: np.ndarray,
+    dt: float,
+    n_steps: int,
+    rho: float,
+    a_sound: float,
+    *packed: Any,
+) -> np.ndarray:
     """RK4 ``n_steps`` of ``dt`` from ``x`` (module docstring); returns the new state."""
     xd0 = np.zeros(N_X)
     xd = np.empty(N_X)

@@ -47,6 +47,7 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -62,7 +63,8 @@ from plant_sim.scenario import Scenario, load_scenario
 from plant_sim.uh60 import states as S
 from plant_sim.uh60.model import D_THRUST, N_DIAG, UH60Model, uh60_deriv
 from plant_sim.wind.bow_wave import N_HELI
-from plant_sim.wind.field import W_TDEV, make_hold, pack_wind, wind_at, wind_at_held
+from plant_sim.wind.field import make_hold, pack_wind, wind_at, wind_at_held
+from plant_sim.wind.layout import W_TDEV
 
 _TWO_PI = 2.0 * math.pi
 KT = 1852.0 / 3600.0
@@ -142,7 +144,7 @@ def load_plant_config(path: str | None = None, **overrides: object) -> PlantConf
 
 
 @njit(cache=True)
-def _rot(phi, theta, psi, c):
+def _rot(phi: float, theta: float, psi: float, c: np.ndarray) -> None:
     """C_NB (v_N = C v_B), 3-2-1 Euler angles, into ``c`` (3, 3)."""
     sf, cf = math.sin(phi), math.cos(phi)
     st, ct = math.sin(theta), math.cos(theta)
@@ -160,25 +162,25 @@ def _rot(phi, theta, psi, c):
 
 @njit(cache=True, inline="always")
 def full_deriv(
-    t,
-    x,
-    xh,
-    u,
-    xdot_prev,
-    cfg,
-    tp,
-    wind_steady,
-    traj,
-    r_pts_B,
-    xd_out,
-    xhd_out,
-    dg,
-    hdg,
-    ws,
-    heli_packed,
-    hose_packed,
-    wind_packed,
-):
+    t: float,
+    x: np.ndarray,
+    xh: np.ndarray,
+    u: np.ndarray,
+    xdot_prev: np.ndarray,
+    cfg: np.ndarray,
+    tp: np.ndarray,
+    wind_steady: np.ndarray,
+    traj: np.ndarray,
+    r_pts_B: np.ndarray,
+    xd_out: np.ndarray,
+    xhd_out: np.ndarray,
+    dg: np.ndarray,
+    hdg: np.ndarray,
+    ws: tuple[np.ndarray, ...],
+    heli_packed: tuple[Any, ...],
+    hose_packed: tuple[np.ndarray, ...],
+    wind_packed: tuple[np.ndarray, ...],
+) -> None:
     """Joint derivative (module docstring for the order). ``cfg`` = [rho_hose, nu_hose];
     ``r_pts_B`` (3, 3): hub, fuselage reference, tail from the CG (body FRD); ``ws``: the
     workspace tuple of :func:`make_workspace`. Fills xd_out (28), xhd_out (4N+2), dg, hdg."""
@@ -244,7 +246,23 @@ def full_deriv(
 
 
 @njit(cache=True, inline="always")
-def _stage(t, x, xh, a, kx, kh, xs, hs, u, out_x, out_h, dg, hdg, args, packs):
+def _stage(
+    t: float,
+    x: np.ndarray,
+    xh: np.ndarray,
+    a: float,
+    kx: np.ndarray,
+    kh: np.ndarray,
+    xs: np.ndarray,
+    hs: np.ndarray,
+    u: np.ndarray,
+    out_x: np.ndarray,
+    out_h: np.ndarray,
+    dg: np.ndarray,
+    hdg: np.ndarray,
+    args: tuple[np.ndarray, ...],
+    packs: tuple[Any, ...],
+) -> None:
     """One RK4 stage: the derivative at (x + a kx, xh + a kh), kx passed as xdot_prev."""
     for i in range(x.shape[0]):
         xs[i] = x[i] + a * kx[i]
@@ -258,28 +276,28 @@ def _stage(t, x, xh, a, kx, kh, xs, hs, u, out_x, out_h, dg, hdg, args, packs):
 
 @njit(cache=True)
 def full_rk4_steps(
-    t0,
-    dt,
-    n_steps,
-    x,
-    xh,
-    k1x,
-    k1h,
-    u,
-    cfg,
-    tp,
-    wind_steady,
-    traj,
-    r_pts_B,
-    probe_B,
-    rec,
-    dg,
-    hdg,
-    ws,
-    heli_packed,
-    hose_packed,
-    wind_packed,
-):
+    t0: float,
+    dt: float,
+    n_steps: int,
+    x: np.ndarray,
+    xh: np.ndarray,
+    k1x: np.ndarray,
+    k1h: np.ndarray,
+    u: np.ndarray,
+    cfg: np.ndarray,
+    tp: np.ndarray,
+    wind_steady: np.ndarray,
+    traj: np.ndarray,
+    r_pts_B: np.ndarray,
+    probe_B: np.ndarray,
+    rec: np.ndarray,
+    dg: np.ndarray,
+    hdg: np.ndarray,
+    ws: tuple[np.ndarray, ...],
+    heli_packed: tuple[Any, ...],
+    hose_packed: tuple[np.ndarray, ...],
+    wind_packed: tuple[np.ndarray, ...],
+) -> None:
     """Advance (x, xh) ``n_steps`` RK4 steps of ``dt`` in place. ``k1x``/``k1h`` hold the
     derivative at the current state (in) and at the new state (out); ``dg``/``hdg`` the
     diagnostics there. ``rec`` (n_steps, 16) gets, at each step end: t, probe tip p (3) and
@@ -333,7 +351,7 @@ def full_rk4_steps(
 
 
 @njit(cache=True)
-def _own_ship_into(x, xd, wind_fus_N, out):
+def _own_ship_into(x: np.ndarray, xd: np.ndarray, wind_fus_N: np.ndarray, out: np.ndarray) -> None:
     """Own-ship vectors into ``out`` (9,): CG velocity NED, CG acceleration NED
     (C (vdot_B + omega x v_B)), air-relative body velocity C^T (v_N - wind at the fuselage)."""
     c = np.empty((3, 3))
@@ -586,7 +604,7 @@ class PlantCore:
         self._truth_hist: list[DrogueState] = [self._drogue_truth()]
         return self.own_ship(), self.drogue_state()
 
-    def _record_now(self, p_d, v_d, a_d) -> PlantStepInfo:
+    def _record_now(self, p_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> PlantStepInfo:
         C = np.empty((3, 3))
         x = self.x
         _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)

@@ -79,11 +79,15 @@ tanker in steady air flies the nominal path bit for bit.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
 
 from plant_sim.wind.dryden import gust_at
+
+if TYPE_CHECKING:
+    from plant_sim.scenario import Scenario
 
 TP_P0, TP_TRACK, TP_TAS, TP_TOW, TP_DYN, TP_HT = 0, 3, 4, 5, 8, 9
 N_TP = 10
@@ -101,7 +105,7 @@ N_TK = 10
 N_AP = 15
 
 
-def tanker_params(scenario) -> np.ndarray:  # noqa: ANN001
+def tanker_params(scenario: Scenario) -> np.ndarray:
     """The ``tp`` vector of a :class:`plant_sim.scenario.Scenario`."""
     t = scenario.tanker
     tp = np.zeros(N_TP)
@@ -114,7 +118,7 @@ def tanker_params(scenario) -> np.ndarray:  # noqa: ANN001
     return tp
 
 
-def autopilot_params(scenario) -> np.ndarray:  # noqa: ANN001
+def autopilot_params(scenario: Scenario) -> np.ndarray:
     """The ``ap`` vector of :func:`tanker_trajectory` (module doc) from a Scenario."""
     t = scenario.tanker
     rho, _nu = scenario.air()
@@ -143,7 +147,7 @@ def autopilot_params(scenario) -> np.ndarray:  # noqa: ANN001
 
 
 @njit(cache=True)
-def _tk_deriv(s, gust, ap, out) -> None:
+def _tk_deriv(s: np.ndarray, gust: np.ndarray, ap: np.ndarray, out: np.ndarray) -> None:
     """Derivative of the linear tanker model (module doc) at state ``s`` in gust ``gust``
     (u, v, w in the nominal heading frame)."""
     g = G0
@@ -171,13 +175,31 @@ def _tk_deriv(s, gust, ap, out) -> None:
 
 
 @njit(cache=True)
-def _gust_tanker(t, s, tp, wp_xi0, wp_dx, grid, out) -> None:
+def _gust_tanker(
+    t: float,
+    s: np.ndarray,
+    tp: np.ndarray,
+    wp_xi0: float,
+    wp_dx: float,
+    grid: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """Dryden gust at the tanker's reference point (frozen field: xi = V t + dx)."""
     gust_at(tp[TP_TAS] * t + s[_X], grid, wp_xi0, wp_dx, out)
 
 
 @njit(cache=True)
-def _integrate(n, h, tp, psi, ap, grid, xi0, dx, traj) -> None:
+def _integrate(
+    n: int,
+    h: float,
+    tp: np.ndarray,
+    psi: float,
+    ap: np.ndarray,
+    grid: np.ndarray,
+    xi0: float,
+    dx: float,
+    traj: np.ndarray,
+) -> None:
     """RK4 of the tanker model over n steps of h; fills traj (n + 1, N_TJ)."""
     s = np.zeros(N_TK)
     k1 = np.zeros(N_TK)
@@ -244,10 +266,12 @@ def _integrate(n, h, tp, psi, ap, grid, xi0, dx, traj) -> None:
             traj[k, j + 2] = vec[2]
 
 
-def tanker_trajectory(scenario, wind_packed, duration_s: float, step_s: float) -> np.ndarray:  # noqa: ANN001
+def tanker_trajectory(
+    scenario: Scenario, wind_packed: tuple[np.ndarray, ...], duration_s: float, step_s: float
+) -> np.ndarray:
     """Deviations of the dynamic tanker from its nominal flight (module doc), (n + 1, N_TJ)
     rows at t = k step_s covering ``duration_s``; zeros without turbulence."""
-    from plant_sim.wind.field import W_DX, W_TURB_ON, W_XI0
+    from plant_sim.wind.layout import W_DX, W_TURB_ON, W_XI0
 
     wp, grid, _scratch = wind_packed
     n = int(math.ceil(duration_s / step_s)) + 2
@@ -265,7 +289,7 @@ def no_trajectory() -> np.ndarray:
     return np.zeros((1, N_TJ))
 
 
-def steady_wind_N(scenario) -> np.ndarray:  # noqa: ANN001
+def steady_wind_N(scenario: Scenario) -> np.ndarray:
     """Steady wind (NED, m/s): the crosswind, perpendicular to the track (+ = to the right)."""
     from plant_sim.scenario import KT
 
@@ -275,7 +299,7 @@ def steady_wind_N(scenario) -> np.ndarray:  # noqa: ANN001
 
 
 @njit(cache=True)
-def heading_and_ground_speed(tp, wind_N) -> tuple[float, float]:
+def heading_and_ground_speed(tp: np.ndarray, wind_N: np.ndarray) -> tuple[float, float]:
     """(heading rad, ground speed m/s) holding the track in the steady wind."""
     chi = tp[TP_TRACK]
     c, s = math.cos(chi), math.sin(chi)
@@ -287,7 +311,9 @@ def heading_and_ground_speed(tp, wind_N) -> tuple[float, float]:
 
 
 @njit(cache=True)
-def tanker_state_into(t, tp, wind_N, p_ref_out, v_out) -> float:
+def tanker_state_into(
+    t: float, tp: np.ndarray, wind_N: np.ndarray, p_ref_out: np.ndarray, v_out: np.ndarray
+) -> float:
     """Reference-point position and velocity (NED) at time t; returns the heading (rad)."""
     psi, vg = heading_and_ground_speed(tp, wind_N)
     c, s = math.cos(tp[TP_TRACK]), math.sin(tp[TP_TRACK])
@@ -300,7 +326,7 @@ def tanker_state_into(t, tp, wind_N, p_ref_out, v_out) -> float:
 
 
 @njit(cache=True, inline="always")
-def traj_row(t, tp, traj):  # noqa: ANN201
+def traj_row(t: float, tp: np.ndarray, traj: np.ndarray) -> tuple[int, float]:
     """(row i, weight f) of time t in the trajectory table (linear interpolation between rows
     i and i + 1; exact at the grid points, where the plant's RK4 stages fall)."""
     s = t / tp[TP_HT]
@@ -322,7 +348,7 @@ def traj_row(t, tp, traj):  # noqa: ANN201
 
 
 @njit(cache=True)
-def tanker_ref_deviation_into(t, tp, traj, out) -> None:
+def tanker_ref_deviation_into(t: float, tp: np.ndarray, traj: np.ndarray, out: np.ndarray) -> None:
     """Reference-point deviation from the nominal path (NED) into ``out`` (zeros for a
     kinematic tanker)."""
     if tp[TP_DYN] < 0.5:
@@ -334,7 +360,15 @@ def tanker_ref_deviation_into(t, tp, traj, out) -> None:
 
 
 @njit(cache=True)
-def tow_point_into(t, tp, wind_N, traj, p_out, v_out, a_out) -> float:
+def tow_point_into(
+    t: float,
+    tp: np.ndarray,
+    wind_N: np.ndarray,
+    traj: np.ndarray,
+    p_out: np.ndarray,
+    v_out: np.ndarray,
+    a_out: np.ndarray,
+) -> float:
     """Tow point position, velocity and acceleration (NED) into the out arrays; returns the
     nominal heading (rad). A dynamic tanker (``tp[TP_DYN]``) adds its deviations from the
     table ``traj`` (:func:`tanker_trajectory`). No allocation."""
@@ -355,7 +389,9 @@ def tow_point_into(t, tp, wind_N, traj, p_out, v_out, a_out) -> float:
     return psi
 
 
-def tow_point(t, tp, wind_N, traj=None):  # noqa: ANN001, ANN201
+def tow_point(
+    t: float, tp: np.ndarray, wind_N: np.ndarray, traj: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(p, v, a) of the tow point, NED (m, m/s, m/s^2). Allocates three arrays: use
     :func:`tow_point_into` in a hot loop."""
     p = np.zeros(3)

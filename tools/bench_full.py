@@ -16,18 +16,19 @@ counts the time the thread waited for a core).
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
 
 def bench_full(
     seconds: float, scenario: str = "kc130j-110kt", seed: int = 0, wind_hold_s: float | None = None
-) -> dict:
+) -> dict[str, Any]:
     """``wind_hold_s``: the hold of the wake and bow wave (``wind.field.wind_at_held``;
     None: the plant's default, 0: evaluated at every stage)."""
     from plant_sim.plant import PlantConfig, PlantCore, full_rk4_steps
     from plant_sim.runs import RunDraw
-    from plant_sim.wind.field import W_HOLD
+    from plant_sim.wind.layout import W_HOLD
 
     core = PlantCore(PlantConfig(scenario=scenario, max_time_s=seconds + 10.0))
     core.reset(RunDraw(seed, 0, (0.0, 0.0, 0.0), 0.0, seed))

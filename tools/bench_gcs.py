@@ -313,11 +313,11 @@ def bench_envelope(seed: int) -> dict[str, Any]:
     env = write_envelope(load_params())
     kp = [p for p in GAIN_IDS if "_KP_" in p]
     kd = [p for p in GAIN_IDS if "_KD_" in p]
-    runs = []
+    runs: list[dict[str, Any]] = []
     for idx, ctrl in itertools.product(range(3), ("probe", "standard")):
         draw = draw_run(seed, idx)
         for ikp, ikd, iprb in itertools.product((0, 1), (0, 1), (0, 1)):
-            ov = {p: env[p][ikp] for p in kp} | {p: env[p][ikd] for p in kd}
+            ov: dict[str, Any] = {p: env[p][ikp] for p in kp} | {p: env[p][ikd] for p in kd}
             ov |= {p: env[p][iprb] for p in ("PRB_Y", "PRB_Z")}
             r = fly_docking(draw, ctrl, record=False, **ov)
             runs.append({"run": idx, "controller": ctrl, "docked": r.docked, "error_m": r.error_m})

@@ -9,40 +9,45 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
 
 from plant_sim import hose as hm
 from plant_sim import tanker as tk
-from plant_sim.wind.field import W_TDEV, wind_at
+from plant_sim.wind.field import wind_at
+from plant_sim.wind.layout import W_TDEV
 from tools.common import float_in, print_json
+
+if TYPE_CHECKING:
+    from plant_sim.scenario import Scenario
 
 HELP = "hose-drogue alone"
 
 
 @njit(cache=True)
 def run_hose(
-    x,
-    t0,
-    dt,
-    n_steps,
-    tp,
-    wind_steady,
-    traj,
-    rho,
-    nu,
-    heli,
-    wp,
-    grid,
-    sc,
-    lengths,
-    hp,
-    work3,
-    work1,
-    log_dr,
-    log_tow,
-):  # noqa: ANN001, ANN201
+    x: np.ndarray,
+    t0: float,
+    dt: float,
+    n_steps: int,
+    tp: np.ndarray,
+    wind_steady: np.ndarray,
+    traj: np.ndarray,
+    rho: float,
+    nu: float,
+    heli: np.ndarray,
+    wp: np.ndarray,
+    grid: np.ndarray,
+    sc: np.ndarray,
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    work3: np.ndarray,
+    work1: np.ndarray,
+    log_dr: np.ndarray,
+    log_tow: np.ndarray,
+) -> float:  # noqa: ANN001, ANN201
     """Integrate the hose alone from state ``x`` (modified in place) with RK4; after each
     step the drogue position relative to the tow point (NED) goes into log_dr (n_steps, 3)
     and the tow point's deviation from its nominal path into log_tow (n_steps, 3)."""
@@ -120,12 +125,12 @@ def run_hose(
 
 
 def setup(
-    scenario_name: object = "kc130j-110kt",
+    scenario_name: str | Scenario = "kc130j-110kt",
     seed: int = 1,
     duration_s: float = 60.0,
     dt: float = 1.0 / 200.0,
     rng: np.random.Generator | None = None,
-):  # noqa: ANN201
+) -> dict[str, Any]:
     """Everything ``run_hose`` needs for a scenario, started at its static equilibrium (in
     still air for a crosswind onset), with the scenario's tanker (dynamic or not)."""
     from plant_sim.equilibrium import solve_scenario
@@ -168,7 +173,12 @@ def setup(
 
 
 def fly(
-    s: dict, x: np.ndarray, dt: float, n: int, log: np.ndarray, log_tow: np.ndarray | None = None
+    s: dict[str, Any],
+    x: np.ndarray,
+    dt: float,
+    n: int,
+    log: np.ndarray,
+    log_tow: np.ndarray | None = None,
 ) -> None:
     """Advance the hose state ``x`` (in place) ``n`` RK4 steps from t = 0 with the packed
     arrays of :func:`setup` ``s``; the drogue position relative to the tow point goes into

@@ -17,8 +17,12 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from typing import TYPE_CHECKING, Any
 
 from tools.common import int_at_least, print_json
+
+if TYPE_CHECKING:
+    from link.messages import DrogueState
 
 HELP = "in-process closed loop of one docking, timed by part"
 
@@ -43,7 +47,9 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def bench_loop(seed: int = 0, index: int = 0, controller: str = "probe", repeat: int = 3) -> dict:
+def bench_loop(
+    seed: int = 0, index: int = 0, controller: str = "probe", repeat: int = 3
+) -> dict[str, Any]:
     from plant_sim.plant import PlantConfig, PlantCore
     from plant_sim.runs import draw_run
     from tools.closed_loop import fly_docking, make_fcs
@@ -60,6 +66,7 @@ def bench_loop(seed: int = 0, index: int = 0, controller: str = "probe", repeat:
         plant = PlantCore(PlantConfig())
         fcs = make_fcs(controller)
         t0 = time.perf_counter()
+        drogue: DrogueState | None
         own, drogue = plant.reset(draw)
         t_reset = time.perf_counter() - t0
         dt = plant.config.fcs_period_us * 1e-6

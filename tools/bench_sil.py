@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import platform
 import sys
+from typing import Any
 
 from tools.common import int_at_least, print_json
 
@@ -29,7 +30,7 @@ def register(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _fig(res: dict) -> dict:
+def _fig(res: dict[str, Any]) -> dict[str, Any]:
     return {
         "docked": res["docked"],
         "docking_error_m": res["docking_error_m"],
@@ -53,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_cpu(args.cpu)  # bad CPU: one line, exit 2
 
-    out: dict = {"seed": args.seed, "controller": args.controller, "cpus": _cpus()}
+    out: dict[str, Any] = {"seed": args.seed, "controller": args.controller, "cpus": _cpus()}
     modes = [args.only] if args.only else ["lockstep", "realtime"]
     try:
         for mode in modes:

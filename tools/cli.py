@@ -56,7 +56,7 @@ def _build(argv: list[str]) -> tuple[argparse.ArgumentParser, object | None]:
                 if exc.name != modname:
                     raise
                 parser.exit(2, f"aar: error: {name}: not implemented yet\n")
-            module.register(p)  # type: ignore[attr-defined]
+            module.register(p)
     return parser, module
 
 

@@ -10,11 +10,16 @@ import math
 import time
 from collections import deque
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from link.messages import RefuelPhase
+from link.messages import DrogueState, RefuelPhase
 from plant_sim.runs import RunDraw
+
+if TYPE_CHECKING:
+    from fcs.core import FcsCore
+    from plant_sim.plant import PlantCore
 
 CONTROLLERS = ("standard", "probe", "predictive")
 OMEGA_DOT_WINDOW_S = 0.06  # ~ one blade passage, 2 pi / (4 x 27 rad/s) = 0.058 s
@@ -48,7 +53,7 @@ class RunResult:
     history: dict[str, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
 
 
-def make_fcs(controller: str, **overrides: object):  # noqa: ANN201
+def make_fcs(controller: str, **overrides: object) -> FcsCore:
     """An FcsCore with the default parameters, ``controller`` selected."""
     from fcs.core import FcsCore
     from fcs.params import load_params
@@ -105,7 +110,7 @@ def fly_docking(
     own, drogue = plant.reset(draw)
     dt = plant.config.fcs_period_us * 1e-6
     xbar = np.asarray(fcs.params.probe.xbar_B_m, dtype=float)
-    hist: dict[str, list] = {
+    hist: dict[str, list[Any]] = {
         k: []
         for k in (
             "t_s",
@@ -123,9 +128,9 @@ def fly_docking(
     n_win = max(1, round(OMEGA_DOT_WINDOW_S / dt))
     omegas: deque[np.ndarray] = deque()
     event = None
-    pending_drogue: object = drogue
+    pending_drogue: DrogueState | None = drogue
     while True:
-        cmd, tel = fcs.step(own, pending_drogue, dt)  # type: ignore[arg-type]
+        cmd, tel = fcs.step(own, pending_drogue, dt)
         info = plant.info
         assert info is not None
         omegas.append(plant.x[3:6].copy())
@@ -159,6 +164,7 @@ def fly_docking(
         if event is not None or plant.done:
             if record:
                 info = plant.info
+                assert info is not None
                 hist["t_s"].append(plant.t_s)
                 hist["e_m"].append(hist["e_m"][-1])
                 hist["e_dot_m_s"].append(hist["e_dot_m_s"][-1])
@@ -180,6 +186,7 @@ def fly_docking(
         inside, norm = event.inside_basket, event.error_norm_m
     else:
         info = plant.info
+        assert info is not None
         err = info.p_probe_N - info.p_drogue_N
         docked, t_dock, closure, lat, vert, inside = False, -1.0, 0.0, 0.0, 0.0, False
         norm = float(np.linalg.norm(err))
@@ -212,7 +219,7 @@ def fly_docking(
     )
 
 
-def _rdd_xbar(plant, xbar: np.ndarray, wdot: np.ndarray | None) -> np.ndarray:  # noqa: ANN001
+def _rdd_xbar(plant: PlantCore, xbar: np.ndarray, wdot: np.ndarray | None) -> np.ndarray:
     """R'' xbar = R ([wdot]x + [w]x [w]x) xbar (NED) from the plant's true state; ``wdot``
     (body, rad/s^2) given, or the instantaneous one when None. Scalar arithmetic: np.cross
     costs ~10 us a call on 3-vectors, and this runs every FCS step."""
@@ -246,7 +253,7 @@ def _rdd_xbar(plant, xbar: np.ndarray, wdot: np.ndarray | None) -> np.ndarray:  
     ])  # fmt: skip
 
 
-def _norm3(v) -> float:  # noqa: ANN001
+def _norm3(v: np.ndarray) -> float:
     """||v|| of a 3-vector (np.linalg.norm costs ~3 us a call)."""
     a, b, c = float(v[0]), float(v[1]), float(v[2])
     return math.sqrt(a * a + b * b + c * c)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -35,7 +36,7 @@ def print_json(obj: Any) -> None:
     sys.stdout.write("\n")
 
 
-def float_in(name: str, lo: float | None, hi: float | None):  # noqa: ANN201
+def float_in(name: str, lo: float | None, hi: float | None) -> Callable[[str], float]:
     """argparse type: a float in [lo, hi]; a bad value is a ParamError naming ``name``."""
 
     def parse(text: str) -> float:
@@ -51,7 +52,7 @@ def float_in(name: str, lo: float | None, hi: float | None):  # noqa: ANN201
     return parse
 
 
-def int_at_least(name: str, lo: int):  # noqa: ANN201
+def int_at_least(name: str, lo: int) -> Callable[[str], int]:
     """argparse type: an integer >= ``lo``; a bad value is one line naming ``name``."""
 
     def parse(text: str) -> int:
@@ -67,7 +68,7 @@ def int_at_least(name: str, lo: int):  # noqa: ANN201
     return parse
 
 
-def float_list(name: str, n: int | None = None):  # noqa: ANN201
+def float_list(name: str, n: int | None = None) -> Callable[[str], list[float]]:
     """argparse type: comma-separated floats (exactly ``n`` of them if given)."""
 
     def parse(text: str) -> list[float]:

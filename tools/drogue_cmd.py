@@ -19,10 +19,14 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from tools.common import float_in, int_at_least, print_json
+
+if TYPE_CHECKING:
+    from plant_sim.scenario import Scenario
 
 SETTLE_S = 10.0  # the hose leaves its static equilibrium for the turbulent one
 
@@ -59,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
     if args.stats:
         return _stats(args, sc)
     res = solve_scenario(sc, wake=False if args.no_wake else None, n_modes=args.modes)
-    out = {
+    assert res.modes is not None  # --modes >= 1
+    out: dict[str, Any] = {
         "scenario": sc.name,
         "speed_kt": sc.tanker.tas_kt,
         "crosswind_kt": sc.wind.crosswind_kt,
@@ -110,7 +115,7 @@ def motion_stats(rel_N: np.ndarray, dt: float, track_rad: float) -> dict[str, ob
     }
 
 
-def _stats(args: argparse.Namespace, sc) -> int:  # noqa: ANN001
+def _stats(args: argparse.Namespace, sc: Scenario) -> int:
     from plant_sim.runs import draw_run
     from tools.bench_hose import fly, setup
 
@@ -124,7 +129,7 @@ def _stats(args: argparse.Namespace, sc) -> int:  # noqa: ANN001
     fly(s, s["x"], dt, n, log, log_tow)
     k0 = int(round(SETTLE_S / dt))
     track = math.radians(sc.tanker.track_deg)
-    out = {
+    out: dict[str, Any] = {
         "scenario": sc.name,
         "seed": args.seed,
         "duration_s": args.duration_s,

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from typing import TYPE_CHECKING
 
 from tools.common import float_in
 from tools.sil_launch import (
@@ -21,6 +22,9 @@ from tools.sil_launch import (
     set_rt_priority,
     signing_key_path,
 )
+
+if TYPE_CHECKING:
+    from fcs.core import FcsCore
 
 HELP = "run the flight-control process (MAVLink + zenoh)"
 
@@ -58,7 +62,7 @@ def register(p: argparse.ArgumentParser) -> None:
     add_settings_args(p)
 
 
-def build_core(params_path: str | None, controller: str | None, hold: bool = False):  # noqa: ANN201
+def build_core(params_path: str | None, controller: str | None, hold: bool = False) -> FcsCore:
     from fcs.core import FcsCore
     from fcs.params import CONTROLLERS, load_params
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from typing import TYPE_CHECKING
 
 from tools.common import float_in, int_at_least
 from tools.sil_launch import (
@@ -18,6 +19,9 @@ from tools.sil_launch import (
     out_file_arg,
     set_rt_priority,
 )
+
+if TYPE_CHECKING:
+    from plant_sim.plant import PlantCore
 
 HELP = "run the plant process (MAVLink + zenoh)"
 
@@ -57,7 +61,9 @@ def register(p: argparse.ArgumentParser) -> None:
     add_settings_args(p)
 
 
-def build_core(max_sim_s: float, config_path: str | None = None, scenario: str | None = None):  # noqa: ANN201
+def build_core(
+    max_sim_s: float, config_path: str | None = None, scenario: str | None = None
+) -> PlantCore:
     from plant_sim.plant import PlantCore, load_plant_config
 
     if scenario is not None:

@@ -17,6 +17,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
@@ -298,7 +299,7 @@ def load_link_settings(args: Any) -> Any:
     return s
 
 
-def out_file_arg(name: str):  # noqa: ANN201
+def out_file_arg(name: str) -> Callable[[str], str]:
     """argparse type: a file to write at the end of a run; refused now (one line naming
     ``name``, exit 2) if it is a directory or its directory does not exist or takes no new
     file (probed with an anonymous temporary file there), so nothing starts in vain."""
@@ -325,7 +326,7 @@ def out_file_arg(name: str):  # noqa: ANN201
     return parse
 
 
-def out_dir_arg(name: str):  # noqa: ANN201
+def out_dir_arg(name: str) -> Callable[[str], str]:
     """argparse type: a directory to write in, created now if missing; refused (one line
     naming ``name``, exit 2) if that fails (a file in its path, a read-only place)."""
     import argparse

@@ -350,7 +350,7 @@ def pack_airframe(af: Airframe, rotor: RotorData | None = None) -> tuple[np.ndar
     for key, slot in (("hub", "HUB_X"), ("fus", "FUS_X"), ("tr", "TR_X"), ("ht", "HT_X"),
                       ("vt", "VT_X")):  # fmt: skip
         i = p_index(slot)
-        P[i : i + 3] = af.arm_m(key, cg)  # type: ignore[arg-type]
+        P[i : i + 3] = af.arm_m(key, cg)
     P[P_SHAFT_TILT] = rotor.shaft_tilt_fwd_rad
     tr = prm.tail_rotor
     vals = {
@@ -458,14 +458,14 @@ def _locate(xs: np.ndarray, x: float) -> tuple[int, float]:
 def interp1(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
     """Linear interpolation on an increasing grid, clamped at the ends (as the source)."""
     i, t = _locate(xs, x)
-    return ys[i] + t * (ys[i + 1] - ys[i])
+    return float(ys[i] + t * (ys[i + 1] - ys[i]))
 
 
 @njit(cache=True, inline="always")
 def interp1_row(xs: np.ndarray, table: np.ndarray, row: int, x: float) -> float:
     """interp1 on ``table[row, :]`` (no copy)."""
     i, t = _locate(xs, x)
-    return table[row, i] + t * (table[row, i + 1] - table[row, i])
+    return float(table[row, i] + t * (table[row, i + 1] - table[row, i]))
 
 
 @njit(cache=True)
@@ -483,14 +483,16 @@ def interp2_k4(
 
 
 @njit(cache=True, inline="always")
-def _bilin(k, w, iy, ix, ty, tx):
+def _bilin(k: np.ndarray, w: int, iy: int, ix: int, ty: float, tx: float) -> float:
     a = k[w, iy, ix] + tx * (k[w, iy, ix + 1] - k[w, iy, ix])
     b = k[w, iy + 1, ix] + tx * (k[w, iy + 1, ix + 1] - k[w, iy + 1, ix])
-    return a + ty * (b - a)
+    return float(a + ty * (b - a))
 
 
 @njit(cache=True, inline="always")
-def interp2_k4_sc(ys: np.ndarray, xs: np.ndarray, k: np.ndarray, y: float, x: float):
+def interp2_k4_sc(
+    ys: np.ndarray, xs: np.ndarray, k: np.ndarray, y: float, x: float
+) -> tuple[float, float, float, float]:
     """:func:`interp2_k4` for a 4-layer ``k``, returning the 4 values as a tuple."""
     iy, ty = _locate(ys, y)
     ix, tx = _locate(xs, x)

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from plant_sim.uh60.airframe_data import Airframe, p_index, pack_airframe
 
@@ -30,13 +31,28 @@ _D2R = math.pi / 180.0
 
 
 @njit(cache=True)
-def blade_angles(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias, out):
+def blade_angles(
+    u: np.ndarray,
+    P: np.ndarray,
+    ctrl_k: np.ndarray,
+    ctrl_mix: np.ndarray,
+    ctrl_swash: np.ndarray,
+    ctrl_bias: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """Fill ``out[0:4]`` = theta0, theta1c, theta1s, theta_tr (rad) from stick ``u`` (%)."""
     out[0], out[1], out[2], out[3] = blade_angles_s(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias)
 
 
 @njit(cache=True, inline="always")
-def blade_angles_s(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias):
+def blade_angles_s(
+    u: np.ndarray,
+    P: np.ndarray,
+    ctrl_k: np.ndarray,
+    ctrl_mix: np.ndarray,
+    ctrl_swash: np.ndarray,
+    ctrl_bias: np.ndarray,
+) -> tuple[float, float, float, float]:
     """(theta0, theta1c, theta1s, theta_tr) (rad) from stick ``u`` (%), as a tuple."""
     s0 = 0.0
     s1 = 0.0
@@ -56,7 +72,7 @@ def blade_angles_s(u, P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias):
             (P[_TRGAIN] * s3 + P[_TRBIAS]) * _D2R)  # fmt: skip
 
 
-def blade_angles_deg(af: Airframe, u_pct) -> dict[str, float]:
+def blade_angles_deg(af: Airframe, u_pct: ArrayLike) -> dict[str, float]:
     """Python helper: blade angles in degrees for stick percent ``u_pct`` (4 or 5 values)."""
     pk = pack_airframe(af)
     out = np.zeros(4)
@@ -65,17 +81,18 @@ def blade_angles_deg(af: Airframe, u_pct) -> dict[str, float]:
     return {"theta0": d[0], "theta1c": d[1], "theta1s": d[2], "tail": d[3]}
 
 
-def stick_for_blade_angles(af: Airframe, theta_rad) -> np.ndarray:
+def stick_for_blade_angles(af: Airframe, theta_rad: ArrayLike) -> np.ndarray:
     """Inverse of the (linear) chain: stick % (lat, lon, col, ped) giving the blade angles
     ``theta_rad`` = (theta0, theta1c, theta1s, theta_tr)."""
     pk = pack_airframe(af)
     out = np.zeros(4)
     base = np.zeros(4)
-    blade_angles(np.zeros(5), *pk[:5], base)
+    blade_angles(np.zeros(5), pk[0], pk[1], pk[2], pk[3], pk[4], base)
     jac = np.zeros((4, 4))
     for j in range(4):
         uj = np.zeros(5)
         uj[j] = 1.0
-        blade_angles(uj, *pk[:5], out)
+        blade_angles(uj, pk[0], pk[1], pk[2], pk[3], pk[4], out)
         jac[:, j] = out - base
-    return np.linalg.solve(jac, np.asarray(theta_rad, dtype=np.float64) - base)
+    stick: np.ndarray = np.linalg.solve(jac, np.asarray(theta_rad, dtype=np.float64) - base)
+    return stick

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from plant_sim.uh60.airframe_data import interp1, interp1_row, p_index
@@ -38,12 +39,14 @@ N_OUT_SURF = 6
 
 
 @njit(cache=True, inline="always")
-def _clamp(x, lo, hi):
+def _clamp(x: float, lo: float, hi: float) -> float:
     return min(max(x, lo), hi)
 
 
 @njit(cache=True, inline="always")
-def stabilator_deg(coll_pct, veq_kt, ay_g, q_rad_s, P):
+def stabilator_deg(
+    coll_pct: float, veq_kt: float, ay_g: float, q_rad_s: float, P: np.ndarray
+) -> float:
     """GenHel stabilator schedule (deg, + trailing edge down), in its source units:
     i = bias + CollSched + VSched + kq q[deg/s] + kay min(Veq - 30, 30) clamp(ay, +-0.13),
     clamped to the travel. Equivalent airspeed in kt, collective stick in %."""
@@ -59,8 +62,25 @@ def stabilator_deg(coll_pct, veq_kt, ay_g, q_rad_s, P):
 
 
 @njit(cache=True)
-def tail_flow(v_B, w_B, r, alf_f, psi_f, dvx, dvz, which, qloss_h_alpha, qloss_h,
-              qloss_v_psi, qloss_v, dw_alpha, dw_eps, sw_psi, sw_sig, out):  # fmt: skip
+def tail_flow(
+    v_B: np.ndarray,
+    w_B: np.ndarray,
+    r: np.ndarray,
+    alf_f: float,
+    psi_f: float,
+    dvx: float,
+    dvz: float,
+    which: int,
+    qloss_h_alpha: np.ndarray,
+    qloss_h: np.ndarray,
+    qloss_v_psi: np.ndarray,
+    qloss_v: np.ndarray,
+    dw_alpha: np.ndarray,
+    dw_eps: np.ndarray,
+    sw_psi: np.ndarray,
+    sw_sig: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """Local flow ``out[0:3]`` at arm ``r`` for ``which`` = 0 stabilator, 1 fin,
     2 tail rotor (see the module docstring). ``v_B`` air-relative body velocity at the
     point before wash, ``w_B`` body rates, (dvx, dvz) wake increments."""
@@ -73,8 +93,18 @@ def tail_flow(v_B, w_B, r, alf_f, psi_f, dvx, dvz, which, qloss_h_alpha, qloss_h
 
 
 @njit(cache=True, inline="always")
-def tail_washes(alf_f, psi_f, qloss_h_alpha, qloss_h, qloss_v_psi, qloss_v, dw_alpha, dw_eps,
-                sw_psi, sw_sig):  # fmt: skip
+def tail_washes(
+    alf_f: float,
+    psi_f: float,
+    qloss_h_alpha: np.ndarray,
+    qloss_h: np.ndarray,
+    qloss_v_psi: np.ndarray,
+    qloss_v: np.ndarray,
+    dw_alpha: np.ndarray,
+    dw_eps: np.ndarray,
+    sw_psi: np.ndarray,
+    sw_sig: np.ndarray,
+) -> tuple[float, float, float, float]:
     """(sqrt of the horizontal q-loss, sqrt of the vertical q-loss, downwash eps, sidewash
     sigma) on the fuselage flow angles, the lookups :func:`tail_flow` uses."""
     qf_h = math.sqrt(interp1(qloss_h_alpha, qloss_h, alf_f))
@@ -85,7 +115,23 @@ def tail_washes(alf_f, psi_f, qloss_h_alpha, qloss_h, qloss_v_psi, qloss_v, dw_a
 
 
 @njit(cache=True, inline="always")
-def tail_flow_sc(u, v, w, p, q, rr, rx, ry, rz, qf, eps, sig, dvx, dvz, which):
+def tail_flow_sc(
+    u: float,
+    v: float,
+    w: float,
+    p: float,
+    q: float,
+    rr: float,
+    rx: float,
+    ry: float,
+    rz: float,
+    qf: float,
+    eps: float,
+    sig: float,
+    dvx: float,
+    dvz: float,
+    which: int,
+) -> tuple[float, float, float]:
     """:func:`tail_flow` on scalars, its lookups given (``qf`` the square root of the
     surface's q-loss, :func:`tail_washes`); returns the local flow (u, v, w)."""
     if which == 0:
@@ -104,7 +150,19 @@ def tail_flow_sc(u, v, w, p, q, rr, rx, ry, rz, qf, eps, sig, dvx, dvz, which):
 
 
 @njit(cache=True)
-def surface_loads(v_l, incidence, dihedral, area, emp_alpha, emp_cl, emp_cd, row, rho, r, out):
+def surface_loads(
+    v_l: np.ndarray,
+    incidence: float,
+    dihedral: float,
+    area: float,
+    emp_alpha: np.ndarray,
+    emp_cl: np.ndarray,
+    emp_cd: np.ndarray,
+    row: int,
+    rho: float,
+    r: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """Lift and drag of one tail surface (``row`` of the tables) for local flow ``v_l``
     (body axes); ``out``: 0-2 force (N, body), 3-5 moment about the CG (N m)."""
     res = surface_loads_sc(v_l[0], v_l[1], v_l[2], incidence, dihedral, area, emp_alpha,
@@ -114,8 +172,22 @@ def surface_loads(v_l, incidence, dihedral, area, emp_alpha, emp_cl, emp_cd, row
 
 
 @njit(cache=True, inline="always")
-def surface_loads_sc(vlx, vly, vlz, incidence, dihedral, area, emp_alpha, emp_cl, emp_cd, row,
-                     rho, rx, ry, rz):  # fmt: skip
+def surface_loads_sc(
+    vlx: float,
+    vly: float,
+    vlz: float,
+    incidence: float,
+    dihedral: float,
+    area: float,
+    emp_alpha: np.ndarray,
+    emp_cl: np.ndarray,
+    emp_cd: np.ndarray,
+    row: int,
+    rho: float,
+    rx: float,
+    ry: float,
+    rz: float,
+) -> tuple[float, ...]:
     """:func:`surface_loads` on scalars (local flow, arm); returns (force, moment)."""
     ct, st = math.cos(incidence), math.sin(incidence)
     cf, sf = math.cos(dihedral), math.sin(dihedral)

@@ -23,6 +23,7 @@ Drive-train inertia J_drive (uh60.md §2.8 [EST]) is derived from the blade data
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from plant_sim.uh60.airframe_data import p_index
@@ -33,7 +34,16 @@ _OREF = p_index("EN_OMEGA_REF")
 
 
 @njit(cache=True)
-def engine_deriv(omega, w_f, q_e, q_mr, q_tr_shaft, throttle_pct, P, out):
+def engine_deriv(
+    omega: float,
+    w_f: float,
+    q_e: float,
+    q_mr: float,
+    q_tr_shaft: float,
+    throttle_pct: float,
+    P: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """``q_mr`` main-rotor aerodynamic torque, ``q_tr_shaft`` = gear * Q_TR (N m at the
     main-rotor shaft). ``out``: 0 dOmega/dt, 1 dw_f/dt, 2 dQ_e/dt, 3 engine power (W),
     4 delivered fuel flow (kg/s), 5 Q_load (N m)."""
@@ -43,7 +53,15 @@ def engine_deriv(omega, w_f, q_e, q_mr, q_tr_shaft, throttle_pct, P, out):
 
 
 @njit(cache=True, inline="always")
-def engine_deriv_sc(omega, w_f, q_e, q_mr, q_tr_shaft, throttle_pct, P):
+def engine_deriv_sc(
+    omega: float,
+    w_f: float,
+    q_e: float,
+    q_mr: float,
+    q_tr_shaft: float,
+    throttle_pct: float,
+    P: np.ndarray,
+) -> tuple[float, ...]:
     """:func:`engine_deriv`, returning ``out`` as a tuple."""
     q_load = q_mr + q_tr_shaft + P[_QACC]
     om_dot = (q_e - q_load) / P[_J]

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from plant_sim.uh60.airframe_data import interp1_row, interp2_k4_sc, p_index
@@ -30,14 +31,33 @@ N_OUT_FUS = 9
 
 
 @njit(cache=True)
-def wake_interference(mu_x, mu_z, lam0, a1f, v_tip, if_chi, if_a1f, if_k, out):
+def wake_interference(
+    mu_x: float,
+    mu_z: float,
+    lam0: float,
+    a1f: float,
+    v_tip: float,
+    if_chi: np.ndarray,
+    if_a1f: np.ndarray,
+    if_k: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """Fill ``out[0:4]`` = (dvx_fus, dvz_fus, dvx_tail, dvz_tail) in m/s."""
     out[0], out[1], out[2], out[3] = wake_interference_sc(mu_x, mu_z, lam0, a1f, v_tip, if_chi,
                                                           if_a1f, if_k)  # fmt: skip
 
 
 @njit(cache=True, inline="always")
-def wake_interference_sc(mu_x, mu_z, lam0, a1f, v_tip, if_chi, if_a1f, if_k):
+def wake_interference_sc(
+    mu_x: float,
+    mu_z: float,
+    lam0: float,
+    a1f: float,
+    v_tip: float,
+    if_chi: np.ndarray,
+    if_a1f: np.ndarray,
+    if_k: np.ndarray,
+) -> tuple[float, float, float, float]:
     """:func:`wake_interference`, returning (dvx_fus, dvz_fus, dvx_tail, dvz_tail) (m/s)."""
     chi = math.atan2(mu_x, abs(lam0 - mu_z)) + a1f
     kx_f, kz_f, kx_t, kz_t = interp2_k4_sc(if_a1f, if_chi, if_k, a1f, chi)
@@ -47,9 +67,17 @@ def wake_interference_sc(mu_x, mu_z, lam0, a1f, v_tip, if_chi, if_a1f, if_k):
 
 @njit(cache=True)
 def fuselage_loads(
-    v_B, rho, P, fus_alpha, fus_beta, fus_abs_beta, fus_tab_alpha, fus_tab_abs_beta,
-    fus_tab_beta, out,
-):  # fmt: skip
+    v_B: np.ndarray,
+    rho: float,
+    P: np.ndarray,
+    fus_alpha: np.ndarray,
+    fus_beta: np.ndarray,
+    fus_abs_beta: np.ndarray,
+    fus_tab_alpha: np.ndarray,
+    fus_tab_abs_beta: np.ndarray,
+    fus_tab_beta: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """Loads of the fuselage for local air-relative velocity ``v_B`` (m/s, body axes, at
     the fuselage reference, interference included). ``out``: 0-2 force (N, body),
     3-5 moment about the CG (N m), 6 alpha (rad), 7 beta (rad), 8 dynamic pressure (Pa)."""
@@ -60,8 +88,19 @@ def fuselage_loads(
 
 
 @njit(cache=True, inline="always")
-def fuselage_loads_sc(vx, vy, vz, rho, P, fus_alpha, fus_beta, fus_abs_beta, fus_tab_alpha,
-                      fus_tab_abs_beta, fus_tab_beta):  # fmt: skip
+def fuselage_loads_sc(
+    vx: float,
+    vy: float,
+    vz: float,
+    rho: float,
+    P: np.ndarray,
+    fus_alpha: np.ndarray,
+    fus_beta: np.ndarray,
+    fus_abs_beta: np.ndarray,
+    fus_tab_alpha: np.ndarray,
+    fus_tab_abs_beta: np.ndarray,
+    fus_tab_beta: np.ndarray,
+) -> tuple[float, ...]:
     """:func:`fuselage_loads` on the velocity's components; returns ``out`` as a tuple."""
     avx = abs(vx)
     if avx < 1e-6:

@@ -24,7 +24,7 @@ def locate(xs: np.ndarray, x: float) -> int:
     if x <= xs[0]:
         return 0
     if x >= xs[n - 1]:
-        return n - 2
+        return int(n - 2)
     lo = 0
     hi = n - 1
     while hi - lo > 1:
@@ -41,12 +41,12 @@ def interp1(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
     """Piecewise-linear interpolation of ys(xs) at x, clamped at both ends."""
     n = xs.shape[0]
     if x <= xs[0]:
-        return ys[0]
+        return float(ys[0])
     if x >= xs[n - 1]:
-        return ys[n - 1]
+        return float(ys[n - 1])
     i = locate(xs, x)
     t = (x - xs[i]) / (xs[i + 1] - xs[i])
-    return ys[i] + t * (ys[i + 1] - ys[i])
+    return float(ys[i] + t * (ys[i + 1] - ys[i]))
 
 
 @njit(cache=True)
@@ -64,7 +64,7 @@ def interp2(xs: np.ndarray, ys: np.ndarray, table: np.ndarray, x: float, y: floa
     f01 = table[i, j + 1]
     f10 = table[i + 1, j]
     f11 = table[i + 1, j + 1]
-    return (1.0 - tx) * ((1.0 - ty) * f00 + ty * f01) + tx * ((1.0 - ty) * f10 + ty * f11)
+    return float((1.0 - tx) * ((1.0 - ty) * f00 + ty * f01) + tx * ((1.0 - ty) * f10 + ty * f11))
 
 
 @njit(cache=True)
@@ -73,10 +73,10 @@ def interp1_uniform(x0: float, dx: float, ys: np.ndarray, x: float) -> float:
     n = ys.shape[0]
     i, t, side = uniform1_cell(x0, dx, n, x)
     if side < 0:
-        return ys[0]
+        return float(ys[0])
     if side > 0:
-        return ys[n - 1]
-    return ys[i] + t * (ys[i + 1] - ys[i])
+        return float(ys[n - 1])
+    return float(ys[i] + t * (ys[i + 1] - ys[i]))
 
 
 @njit(cache=True)

@@ -38,7 +38,7 @@ def c_body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
 
 
 @njit(cache=True, inline="always")
-def dcm_sc(sf, cf, st, ct, sp, cp):
+def dcm_sc(sf: float, cf: float, st: float, ct: float, sp: float, cp: float) -> tuple[float, ...]:
     """C_NB's entries c00, c01, ..., c22 (row by row) from the sines and cosines of
     phi, theta, psi."""
     return (ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp,
@@ -76,7 +76,17 @@ def euler_from_dcm(c: np.ndarray) -> tuple[float, float, float]:
 
 
 @njit(cache=True)
-def rigid_body_deriv(x, F_B, M_B, mass, ixx, iyy, izz, ixz, xdot):
+def rigid_body_deriv(
+    x: np.ndarray,
+    F_B: np.ndarray,
+    M_B: np.ndarray,
+    mass: float,
+    ixx: float,
+    iyy: float,
+    izz: float,
+    ixz: float,
+    xdot: np.ndarray,
+) -> None:
     """Fill ``xdot[0:12]`` from state ``x[0:12]``, loads (no gravity) and mass properties."""
     phi, theta, psi = x[6], x[7], x[8]
     rigid_body_deriv_sc(x, F_B[0], F_B[1], F_B[2], M_B[0], M_B[1], M_B[2], mass, ixx, iyy,
@@ -85,8 +95,27 @@ def rigid_body_deriv(x, F_B, M_B, mass, ixx, iyy, izz, ixz, xdot):
 
 
 @njit(cache=True, inline="always")
-def rigid_body_deriv_sc(x, Fx, Fy, Fz, L, M, N, mass, ixx, iyy, izz, ixz, sf, cf, st, ct,
-                        sp, cp, xdot):  # fmt: skip
+def rigid_body_deriv_sc(
+    x: np.ndarray,
+    Fx: float,
+    Fy: float,
+    Fz: float,
+    L: float,
+    M: float,
+    N: float,
+    mass: float,
+    ixx: float,
+    iyy: float,
+    izz: float,
+    ixz: float,
+    sf: float,
+    cf: float,
+    st: float,
+    ct: float,
+    sp: float,
+    cp: float,
+    xdot: np.ndarray,
+) -> None:
     """``rigid_body_deriv`` on scalar loads, with the sines and cosines of the Euler angles
     of ``x`` given (``sf`` = sin(phi), ...)."""
     u, v, w = x[0], x[1], x[2]

@@ -250,7 +250,8 @@ class RotorData:
 
     @cached_property
     def geom(self) -> np.ndarray:
-        return self.packed[0]
+        g: np.ndarray = self.packed[0]
+        return g
 
 
 def _segments(n: int, r0: float) -> tuple[np.ndarray, np.ndarray]:

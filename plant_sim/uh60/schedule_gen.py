@@ -13,6 +13,9 @@ land the Newton iteration elsewhere inside it, so the file would not be reproduc
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 
 from plant_sim.uh60 import states as S
@@ -26,13 +29,15 @@ WEIGHT_LB = 16000.0  # uh60.md §2.1 nominal
 TRIM_TOL = 1e-9  # scaled residual; ~40 Newton iterations, < 1 s per speed
 
 
-def _r(a: np.ndarray, digits: int = 10) -> list:
+def _r(a: np.ndarray, digits: int = 10) -> list[float]:
     """Round to ``digits`` significant figures, so the file is stable across platforms'
     last-bit differences (the linearisation's own truncation error is far larger)."""
     return [float(f"{v:.{digits}g}") for v in np.asarray(a, dtype=float).ravel()]
 
 
-def generate(speeds_kt=SPEEDS_KT, alt_m: float = ALT_M, weight_lb: float = WEIGHT_LB) -> dict:
+def generate(
+    speeds_kt: Sequence[float] = SPEEDS_KT, alt_m: float = ALT_M, weight_lb: float = WEIGHT_LB
+) -> dict[str, Any]:
     model = UH60Model.load(weight_lb=weight_lb)
     points = []
     x_prev = u_prev = None

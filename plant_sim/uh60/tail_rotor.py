@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from plant_sim.uh60.airframe_data import p_index
@@ -47,14 +48,33 @@ def blockage(v: float, blk0: float, v_blk: float) -> float:
 
 
 @njit(cache=True)
-def tail_rotor(v_T_B, theta_cmd, lam, omega_tr, v_blk, rho, P, out):
+def tail_rotor(
+    v_T_B: np.ndarray,
+    theta_cmd: float,
+    lam: float,
+    omega_tr: float,
+    v_blk: float,
+    rho: float,
+    P: np.ndarray,
+    out: np.ndarray,
+) -> None:
     (out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[8],
      out[9]) = tail_rotor_sc(v_T_B[0], v_T_B[1], v_T_B[2], theta_cmd, lam, omega_tr, v_blk, rho,
                              P)  # fmt: skip
 
 
 @njit(cache=True, inline="always")
-def tail_rotor_sc(vx, vy, vz, theta_cmd, lam, omega_tr, v_blk, rho, P):
+def tail_rotor_sc(
+    vx: float,
+    vy: float,
+    vz: float,
+    theta_cmd: float,
+    lam: float,
+    omega_tr: float,
+    v_blk: float,
+    rho: float,
+    P: np.ndarray,
+) -> tuple[float, ...]:
     """:func:`tail_rotor` on the components of ``v_T_B``; returns ``out[0:10]``."""
     R = P[_R]
     nb = P[_NB]

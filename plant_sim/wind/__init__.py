@@ -6,7 +6,8 @@ parameters from a scenario. Components: steady crosswind, Dryden frozen turbulen
 """
 
 from plant_sim.wind.bow_wave import HS_P, HS_PSI, HS_THRUST, HS_V, HS_VALID, HS_VI, N_HELI
-from plant_sim.wind.field import N_WP, no_helicopter, pack_wind, wind_at
+from plant_sim.wind.field import no_helicopter, pack_wind, wind_at
+from plant_sim.wind.layout import N_WP
 
 __all__ = [
     "HS_P", "HS_PSI", "HS_THRUST", "HS_V", "HS_VALID", "HS_VI", "N_HELI", "N_WP",

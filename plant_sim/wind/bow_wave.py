@@ -26,7 +26,9 @@ sample points).
 from __future__ import annotations
 
 import math
+from typing import Any
 
+import numpy as np
 from numba import njit
 
 from plant_sim.wind.wake import horseshoe_sc
@@ -36,7 +38,9 @@ N_HELI = 10
 
 
 @njit(cache=True)
-def bow_wave_frame(heli, wind_N, rho, r_eq, rotor_r):  # noqa: ANN001, ANN201
+def bow_wave_frame(
+    heli: np.ndarray, wind_N: np.ndarray, rho: float, r_eq: float, rotor_r: float
+) -> tuple[Any, ...]:  # noqa: ANN001, ANN201
     """What the bow wave at any point shares (one helicopter state), as a tuple for
     :func:`bow_wave_sc`: (on, cos psi, sin psi, CG NED (3), source strength Q, rotor on,
     rotor circulation, vortex spacing b_r, trailing direction x and z). ``on`` False: no
@@ -64,7 +68,17 @@ def bow_wave_frame(heli, wind_N, rho, r_eq, rotor_r):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def bow_wave_sc(px, py, pz, fr, r_eq, nose_x, hub_B, rotor_core, scale):  # noqa: ANN001, ANN201
+def bow_wave_sc(
+    px: float,
+    py: float,
+    pz: float,
+    fr: tuple[Any, ...],
+    r_eq: float,
+    nose_x: float,
+    hub_B: np.ndarray,
+    rotor_core: float,
+    scale: float,
+) -> tuple[float, ...]:  # noqa: ANN001, ANN201
     """The bow-wave velocity (NED, m/s) at point (px, py, pz) as a 3-tuple, from the
     helicopter's :func:`bow_wave_frame` ``fr``: the operations of
     :func:`bow_wave_velocity` in the same order (the same numbers bit for bit), with what
@@ -99,7 +113,18 @@ def bow_wave_sc(px, py, pz, fr, r_eq, nose_x, hub_B, rotor_core, scale):  # noqa
 
 @njit(cache=True)
 def bow_wave_velocity(
-    p, heli, wind_N, rho, r_eq, nose_x, hub_B, rotor_r, rotor_core, scale, tmp, out
+    p: np.ndarray,
+    heli: np.ndarray,
+    wind_N: np.ndarray,
+    rho: float,
+    r_eq: float,
+    nose_x: float,
+    hub_B: np.ndarray,
+    rotor_r: float,
+    rotor_core: float,
+    scale: float,
+    tmp: np.ndarray,
+    out: np.ndarray,
 ) -> None:
     """Add the bow-wave velocity (NED, m/s) at point p (3,) to out (3,). tmp: (3,) scratch
     (unused; kept for the callers)."""

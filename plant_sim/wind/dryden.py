@@ -123,7 +123,9 @@ def frozen_field(
 
 
 @njit(cache=True)
-def _run_ar2(Ad, Lq, C, x0, nz):  # noqa: ANN001, ANN202
+def _run_ar2(
+    Ad: np.ndarray, Lq: np.ndarray, C: np.ndarray, x0: np.ndarray, nz: np.ndarray
+) -> np.ndarray:  # noqa: ANN001, ANN202
     n = nz.shape[0]
     y = np.empty(n)
     x0_, x1_ = x0[0], x0[1]
@@ -138,7 +140,7 @@ def _run_ar2(Ad, Lq, C, x0, nz):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def gust_at(xi, grid, xi0, dx, out) -> None:
+def gust_at(xi: float, grid: np.ndarray, xi0: float, dx: float, out: np.ndarray) -> None:
     """Linear interpolation of the frozen field at air-mass coordinate ``xi`` (m) into
     ``out`` (3,) = (u, v, w); held at the end values outside the grid."""
     n = grid.shape[0]

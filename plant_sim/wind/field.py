@@ -17,64 +17,57 @@ Frozen turbulence: air-mass coordinate xi = (p - W t) . h_hat, with W the steady
 h_hat the tanker heading (the flight direction through the air); gusts u along h_hat, v to
 its right, w down. The tanker's reference point sits at xi = V t.
 
-``wp`` layout:
-
-=====  ================================================================
-idx    meaning
-=====  ================================================================
-0-2    steady wind NED (m/s)
-3      turbulence on (1/0)
-4      xi of grid row 0 (m)
-5      grid spacing dx (m)
-6-7    heading cos, sin (tanker; also the frozen-field direction)
-8      wake on (1/0)
-9-11   tanker reference point at t = 0, NED (m)
-12-14  tanker ground velocity NED (m/s)
-15     wake circulation Gamma_0 x scale (m^2/s)
-16     vortex spacing b_0 (m)
-17     core radius r_c (m)
-18     pair descent rate (m/s)
-19     tanker TAS (m/s)
-20     bow wave on (1/0)
-21     forebody R_eq (m)
-22     nose ahead of the CG (m)
-23-25  rotor hub from the CG, FRD (m)
-26     rotor radius (m)
-27     rotor horseshoe core (m)
-28     bow-wave scale
-29     air density (kg/m^3)
-30     bound-vortex core (m)
-31     hold of the wake and bow wave in :func:`wind_at_held` (s; 0: none)
-32-34  tanker reference point's deviation from its nominal path, NED (m): written by the
-       plant before each call for a dynamic tanker (plant_sim.tanker), so the wake moves
-       with it; zeros otherwise
-=====  ================================================================
+``wp`` layout: :mod:`plant_sim.wind.layout` (its ``W_*`` indices).
 """
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
 
 from plant_sim.wind.bow_wave import bow_wave_frame, bow_wave_sc
 from plant_sim.wind.dryden import gust_at
+from plant_sim.wind.layout import (
+    N_WP,
+    W_B0,
+    W_BOW_ON,
+    W_BSCALE,
+    W_DESC,
+    W_DX,
+    W_GAM,
+    W_HC,
+    W_HOLD,
+    W_HUB,
+    W_NOSE,
+    W_RC,
+    W_RCB,
+    W_RCORE,
+    W_REQ,
+    W_RHO,
+    W_RR,
+    W_STEADY,
+    W_TAS,
+    W_TDEV,
+    W_TP0,
+    W_TURB_ON,
+    W_TV,
+    W_WAKE_ON,
+    W_XI0,
+)
 from plant_sim.wind.wake import horseshoe_sc
 
-W_STEADY, W_TURB_ON, W_XI0, W_DX, W_HC = 0, 3, 4, 5, 6
-W_WAKE_ON, W_TP0, W_TV, W_GAM, W_B0, W_RC, W_DESC, W_TAS = 8, 9, 12, 15, 16, 17, 18, 19
-W_BOW_ON, W_REQ, W_NOSE, W_HUB, W_RR, W_RCORE, W_BSCALE, W_RHO = 20, 21, 22, 23, 26, 27, 28, 29
-W_RCB = 30
-W_HOLD = 31
-W_TDEV = 32
-N_WP = 35
+if TYPE_CHECKING:
+    from plant_sim.scenario import Scenario
+
 SLOW_HOLD_S = 0.01  # hold of the slow components in wind_at_held: two 200 Hz plant steps
 N_SCRATCH = 12  # 0-2: the gust; the rest unused (kept: callers size it)
 
 
 @njit(cache=True)
-def _frame(t, heli_state, wp):  # noqa: ANN001, ANN202
+def _frame(t: float, heli_state: np.ndarray, wp: np.ndarray) -> tuple[Any, ...]:  # noqa: ANN001, ANN202
     """What every point of one call shares: the tanker reference point now, the wake's
     trailing direction, the bow wave's :func:`bow_wave_frame`."""
     trx = wp[W_TP0] + wp[W_TV] * t + wp[W_TDEV]
@@ -89,7 +82,17 @@ def _frame(t, heli_state, wp):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _wake_N(px, py, pz, trx, try_, trz, wdx, wdz, wp):  # noqa: ANN001, ANN202
+def _wake_N(
+    px: float,
+    py: float,
+    pz: float,
+    trx: float,
+    try_: float,
+    trz: float,
+    wdx: float,
+    wdz: float,
+    wp: np.ndarray,
+) -> tuple[float, ...]:  # noqa: ANN001, ANN202
     """The tanker wake at a point, NED (m/s)."""
     ch, sh = wp[W_HC], wp[W_HC + 1]
     dx = px - trx
@@ -103,14 +106,24 @@ def _wake_N(px, py, pz, trx, try_, trz, wdx, wdz, wp):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _bow_N(px, py, pz, fr, wp):  # noqa: ANN001, ANN202
+def _bow_N(
+    px: float, py: float, pz: float, fr: tuple[Any, ...], wp: np.ndarray
+) -> tuple[float, ...]:  # noqa: ANN001, ANN202
     """The helicopter's bow wave at a point, NED (m/s)."""
     return bow_wave_sc(px, py, pz, fr, wp[W_REQ], wp[W_NOSE], wp[W_HUB : W_HUB + 3],
                        wp[W_RCORE], wp[W_BSCALE])  # fmt: skip
 
 
 @njit(cache=True)
-def wind_at(points_N, t, out, heli_state, wp, grid, scratch) -> None:
+def wind_at(
+    points_N: np.ndarray,
+    t: float,
+    out: np.ndarray,
+    heli_state: np.ndarray,
+    wp: np.ndarray,
+    grid: np.ndarray,
+    scratch: np.ndarray,
+) -> None:
     """Air velocity (NED, m/s) at each row of ``points_N`` into ``out`` (see module doc).
 
     What the points share (the tanker's position, the helicopter's heading, airspeed and
@@ -157,7 +170,16 @@ def make_hold(n_points: int) -> np.ndarray:
 
 
 @njit(cache=True)
-def wind_at_held(points_N, t, out, heli_state, hold, wp, grid, scratch) -> None:
+def wind_at_held(
+    points_N: np.ndarray,
+    t: float,
+    out: np.ndarray,
+    heli_state: np.ndarray,
+    hold: np.ndarray,
+    wp: np.ndarray,
+    grid: np.ndarray,
+    scratch: np.ndarray,
+) -> None:
     """:func:`wind_at` with the slow components (tanker wake and bow wave) evaluated at most
     once per ``wp[W_HOLD]`` seconds and extrapolated linearly in time in between; steady
     wind and turbulence are evaluated at every call.
@@ -274,7 +296,7 @@ def wind_at_held(points_N, t, out, heli_state, hold, wp, grid, scratch) -> None:
 
 
 def pack_wind(
-    scenario,  # noqa: ANN001
+    scenario: Scenario,
     rng: np.random.Generator | None = None,
     duration_s: float | None = None,
     hold_s: float = SLOW_HOLD_S,

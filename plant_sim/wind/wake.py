@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from plant_sim.hose import G0
@@ -41,7 +42,22 @@ def wake_strength(mass_kg: float, rho: float, v: float, span_m: float) -> tuple[
 
 
 @njit(cache=True)
-def segment_sc(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, o0, o1, o2):  # noqa: ANN001, ANN201
+def segment_sc(
+    px: float,
+    py: float,
+    pz: float,
+    ax: float,
+    ay: float,
+    az: float,
+    bx: float,
+    by: float,
+    bz: float,
+    gam: float,
+    rc: float,
+    o0: float,
+    o1: float,
+    o2: float,
+) -> tuple[float, ...]:  # noqa: ANN001, ANN201
     """(o0, o1, o2) plus the velocity induced at P by the vortex segment A->B (circulation
     gam), as scalars (no array: the caller's loop keeps them in registers). The formula of
     the module docstring with r0 . (r1/|r1| - r2/|r2|) as (r0.r1)/|r1| - (r0.r2)/|r2| and
@@ -65,7 +81,22 @@ def segment_sc(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, o0, o1, o2):  # noqa
 
 
 @njit(cache=True)
-def semi_infinite_sc(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, o0, o1, o2):  # noqa: ANN001, ANN201
+def semi_infinite_sc(
+    px: float,
+    py: float,
+    pz: float,
+    ax: float,
+    ay: float,
+    az: float,
+    dx: float,
+    dy: float,
+    dz: float,
+    gam: float,
+    rc: float,
+    o0: float,
+    o1: float,
+    o2: float,
+) -> tuple[float, ...]:  # noqa: ANN001, ANN201
     """(o0, o1, o2) plus the velocity induced at P by a semi-infinite vortex from A along
     unit d, as scalars."""
     r1x, r1y, r1z = px - ax, py - ay, pz - az
@@ -81,7 +112,21 @@ def semi_infinite_sc(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, o0, o1, o2):  
 
 
 @njit(cache=True)
-def horseshoe_sc(px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, o0, o1, o2):  # noqa: ANN001, ANN201
+def horseshoe_sc(
+    px: float,
+    py: float,
+    pz: float,
+    gam: float,
+    span: float,
+    rc: float,
+    rc_bound: float,
+    dx: float,
+    dy: float,
+    dz: float,
+    o0: float,
+    o1: float,
+    o2: float,
+) -> tuple[float, ...]:  # noqa: ANN001, ANN201
     """(o0, o1, o2) plus the horseshoe's velocity at P (see :func:`horseshoe_velocity`), as
     scalars."""
     h = 0.5 * span
@@ -91,7 +136,20 @@ def horseshoe_sc(px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, o0, o1, o2):  
 
 
 @njit(cache=True)
-def segment_velocity(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out) -> None:
+def segment_velocity(
+    px: float,
+    py: float,
+    pz: float,
+    ax: float,
+    ay: float,
+    az: float,
+    bx: float,
+    by: float,
+    bz: float,
+    gam: float,
+    rc: float,
+    out: np.ndarray,
+) -> None:
     """Add the velocity induced at P by the vortex segment A->B (circulation gam) to out."""
     out[0], out[1], out[2] = segment_sc(
         px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out[0], out[1], out[2]
@@ -99,7 +157,20 @@ def segment_velocity(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out) -> None:
 
 
 @njit(cache=True)
-def semi_infinite_velocity(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, out) -> None:
+def semi_infinite_velocity(
+    px: float,
+    py: float,
+    pz: float,
+    ax: float,
+    ay: float,
+    az: float,
+    dx: float,
+    dy: float,
+    dz: float,
+    gam: float,
+    rc: float,
+    out: np.ndarray,
+) -> None:
     """Add the velocity induced at P by a semi-infinite vortex from A along unit d."""
     out[0], out[1], out[2] = semi_infinite_sc(
         px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, out[0], out[1], out[2]
@@ -107,7 +178,19 @@ def semi_infinite_velocity(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, out) -> 
 
 
 @njit(cache=True)
-def horseshoe_velocity(px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, out) -> None:
+def horseshoe_velocity(
+    px: float,
+    py: float,
+    pz: float,
+    gam: float,
+    span: float,
+    rc: float,
+    rc_bound: float,
+    dx: float,
+    dy: float,
+    dz: float,
+    out: np.ndarray,
+) -> None:
     """Velocity (body axes, added to out) at body point P of a horseshoe: bound vortex from
     (0, -span/2, 0) to (0, +span/2, 0) (lift up for gam > 0 in a flow from ahead), trailing
     legs from the tips along the unit d (aft, possibly tilted). rc: core of the trailing legs;
