@@ -17,6 +17,7 @@ Typical use::
 from __future__ import annotations
 
 import ipaddress
+import os
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
@@ -292,8 +293,6 @@ def validate(s: LinkSettings) -> LinkSettings:
     check_endpoint("zenoh.tanker_listen", z.tanker_listen)
     check_endpoint("zenoh.fcs_connect", z.fcs_connect)
     if z.credentials_file:
-        from link.zenoh_link import read_credentials  # zenoh is imported only when used
-
         read_credentials(z.credentials_file)
     check_key_expr("zenoh.drogue_key", z.drogue_key)
     check_key_expr("zenoh.event_key", z.event_key)
@@ -345,3 +344,29 @@ def load_settings(
     if overrides:
         table = _merge(table, overrides)
     return validate(load_dataclass(LinkSettings, table, "link"))
+
+
+def read_credentials(path: str) -> list[tuple[str, str]]:
+    """``user:password`` lines of a credentials file (zenoh's usrpwd dictionary format);
+    ParamError naming ``zenoh.credentials_file`` if it cannot be read, has no valid line, or
+    is readable by other users (it holds a secret)."""
+    where = "zenoh.credentials_file"
+    try:
+        st = os.stat(path)
+        if st.st_mode & 0o077:
+            raise ParamError(where, f"{path}: readable by other users (chmod 600)")
+        with open(path, encoding="utf-8") as f:
+            lines = [ln.strip() for ln in f.read(65536).splitlines()]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParamError(where, f"{path}: {exc.__class__.__name__}") from None
+    pairs = []
+    for ln in lines:
+        if not ln or ln.startswith("#"):
+            continue
+        user, sep, pw = ln.partition(":")
+        if not sep or not user or not pw:
+            raise ParamError(where, f"{path}: a line is not user:password")
+        pairs.append((user, pw))
+    if not pairs:
+        raise ParamError(where, f"{path}: no user:password line")
+    return pairs

@@ -39,7 +39,7 @@ import zenoh
 
 from link.messages import DockingEvent, DrogueState
 from link.params import ParamError
-from link.settings import ZenohSettings
+from link.settings import ZenohSettings, read_credentials
 
 DROGUE_MAGIC = b"AARD"
 EVENT_MAGIC = b"AARE"
@@ -133,32 +133,6 @@ def decode_event(data: bytes, version: int = 1) -> tuple[DockingEvent, int]:
 
 
 # --------------------------------------------------------------------------- sessions
-
-
-def read_credentials(path: str) -> list[tuple[str, str]]:
-    """``user:password`` lines of a credentials file (zenoh's usrpwd dictionary format);
-    ParamError naming ``zenoh.credentials_file`` if it cannot be read, has no valid line, or
-    is readable by other users (it holds a secret)."""
-    where = "zenoh.credentials_file"
-    try:
-        st = os.stat(path)
-        if st.st_mode & 0o077:
-            raise ParamError(where, f"{path}: readable by other users (chmod 600)")
-        with open(path, encoding="utf-8") as f:
-            lines = [ln.strip() for ln in f.read(65536).splitlines()]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParamError(where, f"{path}: {exc.__class__.__name__}") from None
-    pairs = []
-    for ln in lines:
-        if not ln or ln.startswith("#"):
-            continue
-        user, sep, pw = ln.partition(":")
-        if not sep or not user or not pw:
-            raise ParamError(where, f"{path}: a line is not user:password")
-        pairs.append((user, pw))
-    if not pairs:
-        raise ParamError(where, f"{path}: no user:password line")
-    return pairs
 
 
 def zenoh_config(settings: ZenohSettings, role: Literal["listen", "connect"]) -> zenoh.Config:

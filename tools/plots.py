@@ -4,7 +4,8 @@
     fig5_error_trajectories.png  probe tip minus drogue, lateral (E) and vertical (D)
                                  components against time, both controllers, one sample run
     fig6_docking_error.png       ||x_P - x_D|| against time, one sample run per controller,
-                                 the 0.2 m success line, the docking instant marked
+                                 the success radius (the manifest's), the docking instant
+                                 marked
     fig7_error_histograms.png    histograms of the docking error per controller
     fig8_error_norm_bound.png    ||e(t)|| of every run against the bound (dashed), one panel
                                  per controller
@@ -26,13 +27,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from tools.campaign import (
-    SUCCESS_ERROR_M,
-    history_path,
-    read_runs_csv,
-    summarize,
-)
 from tools.common import atomic_write_bytes
+from tools.results import history_path, read_runs_csv, summarize
 
 FIGURES = (
     "fig5_error_trajectories.png",
@@ -75,6 +71,16 @@ def load_results(out: Path) -> tuple[list[dict[str, Any]], dict[str, Any], list[
     else:  # an interrupted campaign: the statistics of the runs it finished
         summary = summarize(records, controllers, kp)
     return records, summary, controllers
+
+
+def success_radius_m(out: Path) -> float | None:
+    """The docking-success radius the campaign's runs used (its manifest's
+    ``success_error_m``, from the scenario), or None without a manifest (no line drawn)."""
+    man = Path(out) / "manifest.json"
+    if not man.is_file():
+        return None
+    value = json.loads(man.read_text())["parameters"].get("success_error_m")
+    return None if value is None else float(value)
 
 
 def _history(out: Path, controller: str, index: int) -> dict[str, np.ndarray] | None:
@@ -133,7 +139,11 @@ def fig5_error_trajectories(
 
 
 def fig6_docking_error(
-    out: Path, records: list[dict[str, Any]], controllers: list[str], idx: int | None
+    out: Path,
+    records: list[dict[str, Any]],
+    controllers: list[str],
+    idx: int | None,
+    success_m: float | None,
 ) -> Figure:
     fig = Figure(figsize=(7.0, 4.0), layout="constrained")
     ax = fig.subplots()
@@ -150,7 +160,8 @@ def fig6_docking_error(
         drawn = True
     if not drawn:
         _no_data(ax, "probe-drogue histories")
-    ax.axhline(SUCCESS_ERROR_M, color="k", ls="--", lw=1.0, label=f"{SUCCESS_ERROR_M} m")
+    if success_m is not None:
+        ax.axhline(success_m, color="k", ls="--", lw=1.0, label=f"{success_m} m")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("||x_P - x_D|| (m)")
     ax.set_yscale("log")
@@ -162,7 +173,7 @@ def fig6_docking_error(
 
 
 def fig7_error_histograms(
-    out: Path, records: list[dict[str, Any]], controllers: list[str]
+    out: Path, records: list[dict[str, Any]], controllers: list[str], success_m: float | None
 ) -> Figure:
     fig = Figure(figsize=(7.0, 4.0), layout="constrained")
     ax = fig.subplots()
@@ -171,12 +182,13 @@ def fig7_error_histograms(
     }
     allv = np.concatenate([v for v in errs.values() if v.size] or [np.zeros(1)])
     allv = allv[np.isfinite(allv)]
-    hi = max(float(allv.max()) if allv.size else 0.0, 2 * SUCCESS_ERROR_M) * 1.05
+    hi = max(float(allv.max()) if allv.size else 0.0, 2 * (success_m or 0.0)) * 1.05
     bins = np.linspace(0.0, hi, 21)
     for c in controllers:
         v = errs[c][np.isfinite(errs[c])]
         ax.hist(v, bins=list(bins), alpha=0.55, label=f"{_label(c)} (n={v.size})")
-    ax.axvline(SUCCESS_ERROR_M, color="k", ls="--", lw=1.0, label=f"{SUCCESS_ERROR_M} m")
+    if success_m is not None:
+        ax.axvline(success_m, color="k", ls="--", lw=1.0, label=f"{success_m} m")
     ax.set_xlabel("docking error ||x_P - x_D|| (m)")
     ax.set_ylabel("runs")
     ax.legend()
@@ -226,10 +238,11 @@ def draw_figures(out: str | Path, sample_run: int | None = None) -> list[Path]:
             raise PlotError(f"run {sample_run} is not in the results of {out}")
         idx = sample_run
     figdir = out / "figures"
+    success_m = success_radius_m(out)
     figs = (
         fig5_error_trajectories(out, records, controllers, idx),
-        fig6_docking_error(out, records, controllers, idx),
-        fig7_error_histograms(out, records, controllers),
+        fig6_docking_error(out, records, controllers, idx, success_m),
+        fig7_error_histograms(out, records, controllers, success_m),
         fig8_error_norm_bound(out, records, controllers, summary),
     )
     return [_save(f, figdir / name) for f, name in zip(figs, FIGURES, strict=True)]

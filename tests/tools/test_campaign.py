@@ -18,16 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tools.campaign import (
-    CampaignConfig,
-    CampaignError,
-    csv_columns,
-    read_runs_csv,
-    run_campaign,
-    summarize,
-)
+from tools.campaign import CampaignConfig, CampaignError, run_campaign
 from tools.cli import main
 from tools.closed_loop import RunResult
+from tools.results import csv_columns, read_runs_csv, summarize
 
 HERE = f"{__name__}"  # workers import this module by name (spawn copies sys.path)
 STOP_AT = 2  # the interrupting runners stop at run index 2
