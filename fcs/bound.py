@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from link.params import ParamError
 
-PAPER_KP: tuple[float, float, float] = (0.41, 0.37, 35.0)  # DESIGN.md "Gains"
+PAPER_KP: tuple[float, float, float] = (0.41, 0.37, 35.0)  # docs/design.md "Gains"
 PAPER_KD: tuple[float, float, float] = (0.75, 0.75, 8.8)
 PAPER_DELTA_D_M_S2 = 0.18  # paper section VI-B
 PAPER_DELTA_R_M_S2 = 0.51

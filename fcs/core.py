@@ -27,7 +27,7 @@ Autonomous default (``modes.auto_arm``, ``modes.auto_approach``): arm on the fir
 drogue telemetry and approach after ``modes.approach_delay_s`` (0: from t = 0); each happens
 once per core.
 
-Drogue telemetry arrives at its own rate (DESIGN.md: 50 Hz against 100 Hz): between samples
+Drogue telemetry arrives at its own rate (docs/design.md: 50 Hz against 100 Hz): between samples
 the last one is extrapolated at constant acceleration to the own-ship time.
 
 Trim attitude theta_bar, phi_bar of eq. 2: captured as the attitude at engagement and, with

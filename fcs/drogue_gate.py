@@ -17,7 +17,7 @@ A sample is
 - ``FUTURE`` when it is stamped more than ``defer_us`` ahead of the own-ship state it
   would be used with (the tanker publishes the sample of time t for the step of time t, so
   only a bad clock or a forger gets ahead). A rejected sample never moves the reference: one
-  future stamp used to hide every real sample behind it (~1,670 of them, issue 13);
+  future stamp used to hide every real sample behind it (~1,670 of them in the attack of tests/fcs/test_drogue_gate.py);
 - ``JUMP`` when its position is farther from the prediction than the hose can move it: the
   last accepted sample extrapolated at constant acceleration over the time between them,
   with a gate of ``pos_tol_m + 0.5 * accel_max_m_s2 * dt^2`` (a sample 2 m off the true
@@ -31,7 +31,7 @@ core for a BREAKAWAY (the same request the ground station can make).
 
 Numbers (``GateParams`` defaults): the drogue of the scenario moves by ~0.01-0.1 m between
 50 Hz samples with accelerations of a few m/s^2 in gusts and the bow wave
-(reference drogue.md §5; the plant's own drogue accelerations in the paper scenario stay
+(reference docs/drogue.md §5; the plant's own drogue accelerations in the paper scenario stay
 below 5 m/s^2); ``accel_max_m_s2 = 30`` and ``pos_tol_m = 0.25`` leave a factor > 5 on
 that, so no real sample is rejected (tests/fcs/test_drogue_gate.py replays the plant's
 samples), while a 2 m jump is rejected at any gap up to 0.3 s.

@@ -1,9 +1,9 @@
 """Fixed-rate executive of the flight-control process, and the loop statistics it keeps.
 
-Two ways to tick (DESIGN.md, "Time"):
+Two ways to tick (docs/design.md, "Time"):
 
 - **realtime**: a monotonic absolute-deadline loop. Deadline ``k`` is ``t0 + k * period``
-  (``next += period``, never ``sleep(period)``, which drifts: mavlink_zenoh.md section 2.3
+  (``next += period``, never ``sleep(period)``, which drifts: docs/mavlink_zenoh.md §2.3
   measured 98.1 Hz for a nominal 100 Hz). While it waits, the executive hands the remaining
   time to a ``poll(timeout_s)`` callback so the shell can service its sockets instead of
   sleeping blind. A tick that wakes more than one whole period late is counted and the loop

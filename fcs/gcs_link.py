@@ -6,9 +6,9 @@ and steps the core. :class:`ModeArbiter` turns mode commands into core requests 
 acknowledges each one after the step that carried it out (or did not).
 
 References: MAVLink common.xml (messages, MAV_CMD, MAV_RESULT), the MAVLink command,
-parameter, message-interval, time-sync and signing protocols (mavlink.io guide), mavlink_zenoh.md
-section 1.5 (what the FCS answers). The full table of what is answered and how: docs/ICD.md
-("Ground station").
+parameter, message-interval, time-sync and signing protocols (mavlink.io guide),
+docs/mavlink_zenoh.md §1.5 (what the FCS answers). The full table of what is answered and how:
+docs/ICD.md ("Ground station").
 
 Modes. The refuelling phases are MAVLink custom modes ``CUSTOM_MODE_BASE + RefuelPhase``
 (0xAA0000 + 0..5: exact in the float32 of a command parameter, and none of ArduPilot's or
@@ -88,7 +88,7 @@ LOCKED_PHASES = (RefuelPhase.APPROACH, RefuelPhase.CONTACT)
 #: Measured in-process (tools.closed_loop, seed 0 runs 0-2, both controllers, every corner
 #: of KP and KD x0.7 / x1.4 with PRB_Y and PRB_Z +-0.15 m together: 48 dockings): all
 #: docked, error 0.08-0.37 m, against 0.43-0.5 m at KP x2 with KD x0.5 alone and 0.5 m for a
-#: 0.5 m probe error (the issue's in-bounds writes missed by 0.99 m to 17.5 m).
+#: 0.5 m probe error (in-bounds writes outside it missed by 0.99 m to 17.5 m when it was found).
 GAIN_RATIO = (0.7, 1.4)
 GAIN_IDS = ("OL_KP_X", "OL_KP_Y", "OL_KP_Z", "OL_KD_X", "OL_KD_Y", "OL_KD_Z")
 PROBE_DELTA_M = 0.15

@@ -2,7 +2,7 @@
 speed Zdot and yaw rate psidot with the four sticks (lat, lon, col, ped).
 
 References: the paper, section II-B (inner-loop LDI, zero dynamics left to the outer loop);
-uh60.md section 6.3 (Horn-style DI, J-GenHel ``DI_design.jl``: quasi-static 8-state model,
+docs/uh60.md §6.3 (Horn-style DI, J-GenHel ``DI_design.jl``: quasi-static 8-state model,
 first-order command filters, PI feedback Kp = 2 zeta wn, Ki = wn^2, scheduled on airspeed).
 
 Plant model for the inversion (``fcs.schedule``), at the current true airspeed V:
@@ -46,7 +46,7 @@ Zddot = Zddot_c (eq. 12) and Zdot = Zdot_m, while the PI on Zdot_m - Zdot absorb
 
 Heave compensator. The quasi-static model has the collective acting on Zddot at once; the
 full plant does not: sine sweeps of Zddot_c on the full plant at 110 kt (attitude held by this
-loop) show a lightly damped collective-heave mode (rotor coning with dynamic inflow, uh60.md
+loop) show a lightly damped collective-heave mode (rotor coning with dynamic inflow, docs/uh60.md
 section 3.7), Zddot/Zddot_c peaking at 2.2 near 22 rad/s with -60 deg there. The paper's
 outer gains K_pZ = 35, K_dZ = 8.8 (a 8.8 rad/s vertical-rate loop) plus this loop's PI then
 cross over on that peak and limit-cycle at ~3.5 Hz (collective 20 <-> 80 %). The vertical

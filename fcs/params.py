@@ -8,7 +8,7 @@ station's parameter protocol sees the flat list :meth:`FcsParams.param_list`
 Booleans are 0/1 on the wire; the controller choice is 0 = standard, 1 = probe.
 
 Groups (TOML tables): ``outer`` (paper eqs. 3, 4, 8), ``probe`` (eq. 7), ``inner``
-(scheduled LDI, uh60.md section 6.3), ``planner`` (closure profile), ``modes``.
+(scheduled LDI, docs/uh60.md §6.3), ``planner`` (closure profile), ``modes``.
 Gains that are not positive raise :class:`ParamError` naming the field.
 """
 
@@ -43,7 +43,7 @@ def _positive(where: str, values: tuple[float, ...]) -> None:
 
 @dataclass(frozen=True)
 class OuterLoopParams:
-    """Outer loop (paper eqs. 3 and 8 to 4); gains DESIGN.md "Gains"."""
+    """Outer loop (paper eqs. 3 and 8 to 4); gains docs/design.md "Gains"."""
 
     controller: str = field(
         default="probe",
@@ -89,7 +89,7 @@ class OuterLoopParams:
 
 @dataclass(frozen=True)
 class ProbeParams:
-    """Probe tip in body axes (uh60.md section 6.4, estimate, +-0.5 m per axis)."""
+    """Probe tip in body axes (docs/uh60.md §6.4, estimate, +-0.5 m per axis)."""
 
     xbar_B_m: tuple[float, float, float] = field(
         default=(9.4, 0.8, -0.1),
@@ -99,7 +99,7 @@ class ProbeParams:
 
 @dataclass(frozen=True)
 class InnerLoopParams:
-    """Scheduled LDI bandwidths (Horn-style, uh60.md section 6.3; values there or [EST])."""
+    """Scheduled LDI bandwidths (Horn-style, docs/uh60.md §6.3; values there or [EST])."""
 
     att_cmd_wn_rad_s: float = field(
         default=3.0,
@@ -156,7 +156,7 @@ class InnerLoopParams:
 
 @dataclass(frozen=True)
 class PlannerParams:
-    """Reference trajectories and the closure profile (drogue.md section 8; uh60.md 6.4)."""
+    """Reference trajectories and the closure profile (docs/drogue.md §8; docs/uh60.md §6.4)."""
 
     tanker_speed_m_s: float = field(
         default=56.58,
@@ -164,7 +164,9 @@ class PlannerParams:
     )
     closure_rate_m_s: float = field(
         default=1.5,
-        metadata=_p("PL_CLOSE_RATE", "m/s", 0.5, 2.6, "closure rate at contact (drogue.md 8)"),
+        metadata=_p(
+            "PL_CLOSE_RATE", "m/s", 0.5, 2.6, "closure rate at contact (docs/drogue.md §8)"
+        ),
     )
     closure_ramp_s: float = field(
         default=6.0,

@@ -1,7 +1,7 @@
 """Trajectory planner: the planned drogue x_D*, the desired probe closure c* = x_P* - x_D*,
-and the heading reference (paper section III, Fig. 3; DESIGN.md scenario).
+and the heading reference (paper section III, Fig. 3; docs/design.md scenario).
 
-Planned drogue (DESIGN.md): x_D*(t) = [X_D0 + v_T (t - t_c), Y_D0, Z_D0], velocity
+Planned drogue (docs/design.md): x_D*(t) = [X_D0 + v_T (t - t_c), Y_D0, Z_D0], velocity
 [v_T, 0, 0], acceleration 0 (tanker on a straight, level, north-bound track; X_D0 etc. the
 drogue position received at capture time t_c).
 
@@ -18,7 +18,7 @@ and its acceleration are continuous (no acceleration steps reach the outer loop)
     over the seat depth d (time 2 d / v_c); then hold at +d. If |c0_x| < v_c T1 / 2 the ramp
     is shortened to T1 = 2 |c0_x| / v_c so that contact still happens at v_c.
     The closure rate at contact is therefore exactly v_c, which the parameters bound to
-    0.5-2.6 m/s (drogue.md section 8).
+    0.5-2.6 m/s (docs/drogue.md §8).
   - across track and vertically, a minimum-jerk quintic from c0_y, c0_z to 0 over
     min(T_align, T_dock) (zero when the start is the nominal, already aligned, closure).
 * **backoff** (breakaway): a minimum-jerk quintic per axis from the current reference

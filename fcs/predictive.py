@@ -6,13 +6,13 @@ floats (the FCS step's form, ``fcs.core``), no clocks.
 model (the drogue's motion in turbulence is dominated by the hose's lowest modes, about 1 rad/s,
 plus the slow drift of the tanker: over one 20 ms telemetry interval a constant-acceleration
 prediction is exact to third order) and measurements of all three (the tanker's stream:
-relative GPS plus vision, drogue.md section 8)::
+relative GPS plus vision, docs/drogue.md §8)::
 
     F(h) = [[1, h, h^2/2], [0, 1, h], [0, 0, 1]],
     Q(h) = q [[h^5/20, h^4/8, h^3/6], [h^4/8, h^3/3, h^2/2], [h^3/6, h^2/2, h]],
     R = diag(sigma_p^2, sigma_v^2, sigma_a^2),
 
-with the steady-state gain of the nominal 50 Hz stream (DESIGN.md "Time"; discrete algebraic
+with the steady-state gain of the nominal 50 Hz stream (docs/design.md "Time"; discrete algebraic
 Riccati equation, scipy) applied at every sample. A sample is stamped with its measurement time,
 so its latency is taken out by the prediction from that stamp to the FCS step's time.
 
@@ -47,7 +47,7 @@ import scipy.linalg as sla
 Vec3 = tuple[float, float, float]
 KfState = tuple[int, tuple[float, ...]]  # (time_us of the estimate, (p, v, a) x 3 axes)
 
-NOMINAL_SAMPLE_S = 0.02  # 50 Hz drogue telemetry (DESIGN.md "Time")
+NOMINAL_SAMPLE_S = 0.02  # 50 Hz drogue telemetry (docs/design.md "Time")
 _R_FLOOR = (1e-4, 1e-3, 1e-2)  # m, m/s, m/s^2: a noise-free stream still gives a regular R
 
 

@@ -11,7 +11,7 @@ This file format is the contract between the plant side (``aar schedule`` writes
 Each point is a level-flight trim at ``speed_kt`` (true airspeed) and the linear model
 ``xdot = A (x - x_trim) + B (u - u_trim_pct)`` of the 8 states
 (u, v, w body velocity m/s; p, q, r rad/s; phi, theta rad), rotor, inflow and engine
-residualised (quasi-static; uh60.md section 6.3 and section 1 "Linearise"); ``B`` per percent
+residualised (quasi-static; docs/uh60.md §6.3 and section 1 "Linearise"); ``B`` per percent
 of stick travel. Points are strictly increasing in speed. Loading is strict: a missing or
 unknown key, a wrong shape, a non-finite number or an unsorted speed is a
 :class:`link.params.ParamError` naming the field. ``Schedule.at(speed_kt)`` interpolates

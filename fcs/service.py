@@ -92,7 +92,7 @@ from link.zenoh_link import DrogueSubscriber, close_bounded
 
 #: realtime phase lock: re-lock the grid after this many misaligned ticks in a row, where a
 #: frame that waited this long (ns) before the wake-up counts as misaligned (it adds that
-#: much latency; the plant's own wake-up jitter p99 is ~0.3 ms, mavlink_zenoh.md 2.3)
+#: much latency; the plant's own wake-up jitter p99 is ~0.3 ms, docs/mavlink_zenoh.md §2.3)
 RELOCK_AFTER = 5
 RELOCK_EARLY_NS = 1_000_000
 
@@ -159,7 +159,7 @@ class FcsService:
         self.period_us = period_us(r.fcs_hz)
         self.dt_s = self.period_us * 1e-6
         self.drogue_period_us = period_us(r.drogue_hz)
-        ratio(r.fcs_hz, r.drogue_hz)  # refused unless an integer multiple (DESIGN.md "Time")
+        ratio(r.fcs_hz, r.drogue_hz)  # refused unless an integer multiple (docs/design.md "Time")
         self.telemetry_every = ratio(r.fcs_hz, r.telemetry_hz)
         self.heartbeat_period_ns = NS_PER_S // r.gcs_heartbeat_hz
         self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)

@@ -1,8 +1,8 @@
 """MAVLink 2 codecs (common dialect): pure ``message <-> bytes`` functions and a robust
-stream decoder. The only place MAVLink wire scaling lives (STYLE.md §7).
+stream decoder. The only place MAVLink wire scaling lives (docs/frames.md, Units).
 
 References: MAVLink common.xml (message and enum definitions, as shipped in pymavlink
-2.4.x); mavlink_zenoh.md §1.1 (PX4 HIL lockstep convention), §1.5 (heartbeat, params,
+2.4.x); docs/mavlink_zenoh.md §1.1 (PX4 HIL lockstep convention), §1.5 (heartbeat, params,
 FTP fallback), §1.8 (ground station). Field-by-field layout, units and precision: docs/ICD.md
 (generated from :mod:`link.registry`).
 
@@ -54,7 +54,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-# pymavlink reads these at import time (mavutil): MAVLink 2, common dialect (mavlink_zenoh.md
+# pymavlink reads these at import time (mavutil): MAVLink 2, common dialect (docs/mavlink_zenoh.md
 # TL;DR). The codec itself imports the v20 common module directly.
 os.environ["MAVLINK20"] = "1"
 os.environ["MAVLINK_DIALECT"] = "common"

@@ -44,7 +44,7 @@ class DrogueState:
 
 @dataclass(frozen=True, slots=True)
 class ActuatorCommand:
-    """Stick positions in percent of travel (uh60.md section 2.7 convention; collective
+    """Stick positions in percent of travel (docs/uh60.md §2.7 convention; collective
     0 = full down) and throttle in percent (100 = governor reference). ``step`` echoes the
     plant step the command answers (lockstep)."""
 

@@ -2,7 +2,7 @@
 
 Frozen dataclasses loaded strictly (``link.params``) from ``link/data/link.toml``; each field
 has a default, a unit, bounds and a doc. ``load_settings()`` also checks what the loader
-cannot: rates that are integer multiples of one another (DESIGN.md "Time"), zenoh endpoint
+cannot: rates that are integer multiples of one another (docs/design.md "Time"), zenoh endpoint
 and key-expression syntax, and the FCS/plant/GCS ids being distinct. Any violation raises
 :class:`link.params.ParamError` naming the field.
 
@@ -246,7 +246,7 @@ def is_loopback(host: str) -> bool:
 
 
 def remote_endpoints(s: LinkSettings) -> list[tuple[str, str]]:
-    """(setting, value) of every host or endpoint that is not loopback (issue 13: the links
+    """(setting, value) of every host or endpoint that is not loopback (docs/FAILSAFE.md: the links
     belong to the processes of one host unless the user opts in)."""
     out = []
     for name in ("host", "gcs_host"):

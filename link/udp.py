@@ -33,7 +33,7 @@ def wait_readable(socks: Sequence[Any], timeout_s: float, spin_s: float = 0.0) -
     For the first ``spin_s`` of the wait the sockets are polled without blocking (each poll
     is a zero-timeout ``select``), then the rest is a blocking ``select``. Spinning skips the
     scheduler's wake-up of a sleeping process (tens of microseconds on this kind of VM,
-    mavlink_zenoh.md Part 2) and keeps the caches warm: a lockstep peer that answers within
+    docs/mavlink_zenoh.md §2) and keeps the caches warm: a lockstep peer that answers within
     ``spin_s`` is seen at once. Use only where the answer is expected that soon.
     """
     timeout_s = max(timeout_s, 0.0)

@@ -1,6 +1,6 @@
 """Zenoh drogue telemetry: versioned payload codecs, the tanker's publisher and the FCS's
 subscriber. Peer mode, multicast scouting off, explicit endpoints, no router
-(mavlink_zenoh.md §1.9; DESIGN.md "Interfaces").
+(docs/mavlink_zenoh.md §1.9; docs/design.md "Interfaces").
 
 Payloads (little-endian ``struct``, float64, SI, NED; docs/ICD.md has the field table):
 

@@ -3,7 +3,7 @@
 Source: ICAO Standard Atmosphere (Doc 7488): T0 = 288.15 K, p0 = 101325 Pa,
 lapse rate 0.0065 K/m, R = 287.05287 J/(kg K), gamma = 1.4, g0 = 9.80665 m/s^2.
 Sutherland viscosity (mu_ref = 1.458e-6 kg/(m s K^0.5), S = 110.4 K).
-Check: 1000 m gives rho = 1.1116 kg/m^3, a = 336.4 m/s (uh60.md section 2.9).
+Check: 1000 m gives rho = 1.1116 kg/m^3, a = 336.4 m/s (docs/uh60.md §2.9).
 """
 
 from __future__ import annotations

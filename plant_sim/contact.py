@@ -1,9 +1,9 @@
 """Docking judgement: the instant the probe tip reaches the drogue plane.
 
-Reference: DESIGN.md ("The paper's scenario"): the docking instant is when the probe tip
+Reference: docs/design.md ("The paper's scenario"): the docking instant is when the probe tip
 reaches the drogue plane, i.e. the along-track relative position s = (p_P - p_D) . x_track
 crosses zero from behind (s < 0 before, s >= 0 after); docking error ||x_P - x_D|| at that
-instant; success: error <= 0.2 m (a near miss is a miss). drogue.md §8: closure
+instant; success: error <= 0.2 m (a near miss is a miss). docs/drogue.md §8: closure
 0.5-2.6 m/s at contact; basket (canopy) radius ~0.3 m.
 
 The instant is interpolated linearly inside the integration step between the previous and

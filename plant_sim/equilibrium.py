@@ -1,6 +1,6 @@
 """Static equilibrium of the hose-drogue and its linearisation (lowest modes).
 
-References: drogue.md §3.10 (march from the drogue to the tow point: the force a ball-jointed
+References: docs/drogue.md §3.10 (march from the drogue to the tow point: the force a ball-jointed
 link carries is minus the sum of the external forces below it, and the link is aligned with
 it; iterate per link because its own drag depends on its direction), §9 (validation
 targets).
@@ -114,7 +114,7 @@ def march(
     outer: int = 4,
     inner: int = 8,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """drogue.md §3.10 march (no bending): returns link angles (th, ps)."""
+    """docs/drogue.md §3.10 march (no bending): returns link angles (th, ps)."""
     n = len(lengths)
     m = node_masses(lengths, hp)
     g = np.array([0.0, 0.0, hp[hm.HP_G]])

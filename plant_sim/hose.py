@@ -1,7 +1,7 @@
 """Hose and drogue: Ro–Kamman N-link model with ball joints and lumped masses.
 
-References: drogue.md §3.1–3.7 (Ro & Kamman, JGCD 33(1) 2010, as coded in RflySim/RflySimAAR);
-bending in the momentum-consistent form of drogue.md §3.5; drogue loads §3.6; reel §3.7.
+References: docs/drogue.md §3.1–3.7 (Ro & Kamman, JGCD 33(1) 2010, as coded in RflySim/RflySimAAR);
+bending in the momentum-consistent form of docs/drogue.md §3.5; drogue loads §3.6; reel §3.7.
 
 Frame: inertial flat-earth NED (x north, y east, z down), SI. The tow point (node 0) moves with
 the tanker; its position, velocity and acceleration are inputs. Node i = 0..N, node N is the
@@ -11,7 +11,7 @@ points from node i toward node i-1:
     e_i = [cos th_i cos psi_i, sin psi_i, -sin th_i cos psi_i]      (th > 0: descends aft)
 
 Link tensions are not states: they are solved at every derivative call from the tridiagonal
-system of drogue.md §3.2 (Thomas algorithm, O(N)); the angle accelerations follow from §3.3.
+system of docs/drogue.md §3.2 (Thomas algorithm, O(N)); the angle accelerations follow from §3.3.
 
 State ``xh`` (size 4N + 2):
 
@@ -57,7 +57,7 @@ arrays (one set per concurrent caller). Per derivative call the plant does: hose
 wind at the link midpoints (p[i] + p[i+1]) / 2 and at p[N] -> hose_deriv.
 
 Not modelled: slack. A negative tension (the rigid links carrying compression) is only
-flagged (``diag_out[DG_SLACK]``); the slack-hose whip model of drogue.md §3.7 is not here.
+flagged (``diag_out[DG_SLACK]``); the slack-hose whip model of docs/drogue.md §3.7 is not here.
 """
 
 from __future__ import annotations
@@ -131,7 +131,7 @@ def pack(
 
 @njit(cache=True)
 def cn_ro_kamman(re: float) -> float:
-    """Cross-flow drag coefficient C_n(Re_d) of drogue.md §3.4 (RflySim 'C' block)."""
+    """Cross-flow drag coefficient C_n(Re_d) of docs/drogue.md §3.4 (RflySim 'C' block)."""
     if re < 0.01:
         re = 0.01
     if re <= 1.0:
@@ -147,7 +147,7 @@ def cn_ro_kamman(re: float) -> float:
 
 @njit(cache=True)
 def cf_ro_kamman(re: float) -> float:
-    """Skin-friction coefficient C_f(Re_f) of drogue.md §3.4."""
+    """Skin-friction coefficient C_f(Re_f) of docs/drogue.md §3.4."""
     if re < 1.0:
         re = 1.0
     if re <= 1.0e4:

@@ -1,4 +1,4 @@
-"""Fixed-step RK4 for the UH-60 plant (uh60.md §3.7: dt = 0.005 s, 200 Hz, default).
+"""Fixed-step RK4 for the UH-60 plant (docs/uh60.md §3.7: dt = 0.005 s, 200 Hz, default).
 
 ``uh60_rk4_steps(x, u, wind_N, dt, n_steps, rho, a_sound, *packed) -> x_new`` advances the
 28-entry state ``n_steps`` steps in one numba call (inputs, wind, density and speed of

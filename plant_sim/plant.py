@@ -33,7 +33,7 @@ end (own-ship and drogue telemetry) are exact derivative values, not differences
 The acceleration-dependent rotor loads take the previous stage's derivative
 (``uh60.model`` docstring).
 
-Start (DESIGN.md, "The paper's scenario"): the hose at its static equilibrium in the run's
+Start (docs/design.md, "The paper's scenario"): the hose at its static equilibrium in the run's
 steady air (crosswind and tanker wake); the helicopter trimmed in formation -- in the air it
 flies through at its hub, fuselage and tail (crosswind and wake), at the tanker's ground
 velocity, so both crab into the crosswind and hold the northbound track -- with its probe
@@ -82,11 +82,11 @@ class PlantConfig:
 
     scenario: str = field(default="paper", metadata=spec(doc="scenario name (aar drogue)"))
     weight_lb: float = field(
-        default=16000.0, metadata=spec("lb", 12000.0, 22000.0, "gross weight (uh60.md §2.1)")
+        default=16000.0, metadata=spec("lb", 12000.0, 22000.0, "gross weight (docs/uh60.md §2.1)")
     )
     probe_B_m: tuple[float, float, float] = field(
         default=(9.4, 0.8, -0.1),
-        metadata=spec("m", -20.0, 20.0, "probe tip from the CG, body FRD (uh60.md §6.4, EST)"),
+        metadata=spec("m", -20.0, 20.0, "probe tip from the CG, body FRD (docs/uh60.md §6.4, EST)"),
     )
     start_gap_m: float = field(
         default=5.0, metadata=spec("m", 0.5, 100.0, "probe tip behind the drogue at t = 0")

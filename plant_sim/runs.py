@@ -1,4 +1,4 @@
-"""Per-run random draws of the paper's scenario (DESIGN.md, "The paper's scenario").
+"""Per-run random draws of the paper's scenario (docs/design.md, "The paper's scenario").
 
 Run ``i`` of root seed ``S`` is the same scenario whatever the controller and whichever tool
 flies it (``aar campaign --seed S`` run i, ``aar sil --seed S`` = run 0): its generator is
@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-DELTA0_MAX_M = 0.2  # DESIGN.md: delta_0 ~ U[-0.2, 0.2] m per axis
-CROSSWIND_MAX_KT = 5.0  # DESIGN.md: crosswind ~ U[-5, 5] kt
+DELTA0_MAX_M = 0.2  # docs/design.md: delta_0 ~ U[-0.2, 0.2] m per axis
+CROSSWIND_MAX_KT = 5.0  # docs/design.md: crosswind ~ U[-5, 5] kt
 
 
 @dataclass(frozen=True, slots=True)

@@ -3,10 +3,10 @@
 Each scenario is a TOML file ``plant_sim/data/scenarios/<name>.toml`` whose tables map onto
 the frozen dataclasses below (unknown key, wrong type or out-of-range value -> ParamError
 naming it, e.g. ``rflysim-15m.hose.length_m``). Every number in the TOML cites its source
-(drogue.md section) or says it is an estimate.
+(docs/drogue.md section) or says it is an estimate.
 
 Hose geometry: ``length_m`` total, ``n_links`` links; if ``first_link_m`` > 0 the first link
-has that length and the rest share the remainder equally (drogue.md §4.1: 2 m + 9 x 1.444 m).
+has that length and the rest share the remainder equally (docs/drogue.md §4.1: 2 m + 9 x 1.444 m).
 """
 
 from __future__ import annotations
@@ -92,7 +92,7 @@ class HoseParams:
         default=0.0, metadata=spec("N m s/rad", 0.0, 1e5, "joint bending damping")
     )
     drag_model: str = field(
-        default="constant", metadata=spec("", doc="'constant' or 'ro_kamman' (drogue.md §3.4)")
+        default="constant", metadata=spec("", doc="'constant' or 'ro_kamman' (docs/drogue.md §3.4)")
     )
     cn: float = field(default=1.2, metadata=spec("", 0.0, 5.0, "cross-flow drag coefficient"))
     cf: float = field(default=0.005, metadata=spec("", 0.0, 1.0, "skin-friction coefficient"))
@@ -144,7 +144,9 @@ class DrogueParams:
 
 @dataclass(frozen=True)
 class ReelParams:
-    enabled: bool = field(default=False, metadata=spec(doc="reel law on link 1 (drogue.md §3.7)"))
+    enabled: bool = field(
+        default=False, metadata=spec(doc="reel law on link 1 (docs/drogue.md §3.7)")
+    )
     t0_n: float = field(default=1610.0, metadata=spec("N", 0.0, 1e5, "reel reference force"))
     k: float = field(default=0.5, metadata=spec("", 0.0, 5.0, "reel force exponent"))
     kd_n_s_m: float = field(default=500.0, metadata=spec("N s/m", 0.0, 1e5, "reel damping"))
@@ -238,7 +240,7 @@ class TelemetryParams:
 @dataclass(frozen=True)
 class ContactParams:
     success_radius_m: float = field(
-        default=0.2, metadata=spec("m", 0.0, 5.0, "docking success threshold (DESIGN.md)")
+        default=0.2, metadata=spec("m", 0.0, 5.0, "docking success threshold (docs/design.md)")
     )
 
 

@@ -10,11 +10,11 @@ decoding of the frame), in realtime ahead of the frame (below). Each docking is 
 the core; the plant reports it as STATUSTEXT to the FCS, as an event on ``zenoh.event_key``
 and as a line on stderr, then ends the run.
 
-Modes (DESIGN.md "Time"):
+Modes (docs/design.md "Time"):
 
 - ``lockstep``: the plant advances only when the actuator frame answering the current step
   (``ActuatorCommand.step``) arrives; a repeated or older frame is counted and never advances
-  time. Until the first answer the plant "freewheels" (PX4 convention, mavlink_zenoh.md
+  time. Until the first answer the plant "freewheels" (PX4 convention, docs/mavlink_zenoh.md
   §1.1): it re-sends step 0 every ``resend_s`` for at most ``startup_timeout_s``. After that,
   an unanswered frame is re-sent every ``resend_s`` (a lost datagram costs that much time,
   not the run), and no answer for ``mavlink.link_loss_timeout_s`` ends the process (status 3,
@@ -154,7 +154,7 @@ class PlantServer:
         self.rt_spin_s = rt_spin * 1e-3 if mode == "realtime" and spin_allowed() else 0.0
         self.stats_path = Path(stats_path) if stats_path else None
         m, r = settings.mavlink, settings.rates
-        ratio(r.plant_hz, r.fcs_hz)  # integer multiples only (DESIGN.md "Time")
+        ratio(r.plant_hz, r.fcs_hz)  # integer multiples only (docs/design.md "Time")
         ratio(r.fcs_hz, r.drogue_hz)
         self.period_ns = period_us(r.fcs_hz) * 1000
         self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)

@@ -3,7 +3,7 @@ its response to the gusts of the air it shares with the hose and the receiver, a
 wing-pod tow point.
 
 In a steady wind the tanker holds its ground track and crabs into the wind, so its
-air-relative velocity lies along its body x axis (DESIGN.md, "The paper's scenario"):
+air-relative velocity lies along its body x axis (docs/design.md, "The paper's scenario"):
 
     crab = asin(w_cross / V),  heading = track - crab,
     ground speed V_g = V cos(crab) + w_along
@@ -13,7 +13,7 @@ The tanker's reference point (wing quarter-chord at the centreline, the origin o
 model) is at ``p0_N + V_g t * track_hat`` with ``p0_N = (0, 0, -alt)``; the tow point is fixed
 in body axes (FRD, level flight: rotation by the heading only).
 
-Tow point position: ESTIMATE (drogue.md §4.2: pod spanwise station about +-12-13 m, outboard
+Tow point position: ESTIMATE (docs/drogue.md §4.2: pod spanwise station about +-12-13 m, outboard
 of the outboard engine; no published station). Default [-3.0, +12.5, +1.5] m from the wing
 reference point (right pod, 3 m aft of and 1.5 m below the quarter chord).
 
@@ -31,7 +31,7 @@ idx  meaning
 ===  ===========================================
 
 Dynamic tanker (``[tanker] dynamic = true``): the tanker flies in the same frozen gust field as
-the hose and the helicopter (DESIGN.md, "The paper's scenario"), so gusts of long wavelength
+the hose and the helicopter (docs/design.md, "The paper's scenario"), so gusts of long wavelength
 move tanker, hose and receiver together. Model: a point mass with attitude, linearised about
 the nominal flight above, in the nominal heading frame (x forward, y right, z down), driven by
 the Dryden gust (u_g, v_g, w_g) at its reference point (module :mod:`plant_sim.wind.dryden`;
@@ -63,7 +63,7 @@ w_h 0.2 rad/s, airspeed w_V 0.1 rad/s, engine and propeller tau_T 1.5 s, pitch a
 tau_theta 1 s, weathercock lag tau_beta 1 s (a yaw-damped Dutch roll near 1.2 rad/s). The
 resulting tanker follows the air mass between about 0.05 and 0.5 rad/s and holds its track
 and altitude below (linear model eigenvalues from -1.08 to -0.06 1/s). Airframe: wing area
-162.1 m^2 and span 40.41 m (drogue.md §4.2), lift slope C_La from Helmbold's
+162.1 m^2 and span 40.41 m (docs/drogue.md §4.2), lift slope C_La from Helmbold's
 high-aspect-ratio formula 2 pi A / (2 + sqrt(A^2 + 4)) = 5.16 /rad at A = 10.1, C_Yb -0.9 /rad
 and L/D 12 (ESTIMATES for a four-engine high-wing transport), f_i = 0.5.
 

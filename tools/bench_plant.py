@@ -1,5 +1,5 @@
 """``aar bench plant [--seconds S] [--json]``: the UH-60 alone, trimmed at 110 kt and 1000 m
-(the design point, DESIGN.md), flown open loop (sticks held at trim, no wind) with the RK4
+(the design point, docs/design.md), flown open loop (sticks held at trim, no wind) with the RK4
 integrator at 200 Hz. Prints sim_s, wall_s, real_time_factor, step_hz. Compilation (numba
 cache) and the trim are done before the clock starts; the steps run in chunks of one
 simulated second per numba call (``plant_sim.integrator.uh60_rk4_steps``).

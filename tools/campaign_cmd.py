@@ -1,4 +1,4 @@
-"""``aar campaign``: the Monte-Carlo docking campaign of the paper's Table I (DESIGN.md, "The
+"""``aar campaign``: the Monte-Carlo docking campaign of the paper's Table I (docs/design.md, "The
 paper's scenario"), every controller on the same per-run draws, in parallel on Dask.
 
     aar campaign --runs 50 --seed 0 --controllers standard,probe --out DIR

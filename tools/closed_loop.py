@@ -1,5 +1,5 @@
 """In-process closed loop: the full plant and the FCS cores wired directly, at the rates of
-DESIGN.md (plant 200 Hz, FCS 100 Hz, drogue telemetry 50 Hz). The same cores run in the SIL
+docs/design.md (plant 200 Hz, FCS 100 Hz, drogue telemetry 50 Hz). The same cores run in the SIL
 processes.
 """
 

@@ -99,7 +99,7 @@ def _fcs_gains() -> tuple[tuple[float, float, float], tuple[float, float, float]
 
 
 def default_kp_diag() -> tuple[float, float, float]:
-    """K_P diagonal the FCS ships with (``fcs/data/fcs.toml``, outer.kp; DESIGN.md "Gains")."""
+    """K_P diagonal the FCS ships with (``fcs/data/fcs.toml``, outer.kp; docs/design.md "Gains")."""
     return _fcs_gains()[0]
 
 

@@ -79,8 +79,8 @@ _COPIED = (
     "closure_m_s_p95",
     "outside_basket",
 )
-# Units spelled by a name's suffix (STYLE.md 7), longest first; used when the field's metadata
-# gives none.
+# Units spelled by a name's suffix (docs/frames.md, Units), longest first; used when the field's
+# metadata gives none.
 _SUFFIX_UNITS = (
     ("_n_s_m", "N s/m"),
     ("_n_m_s", "N m s/rad"),
@@ -327,7 +327,7 @@ def _sweep_options(cfg: SweepConfig, scenario_file: Path) -> dict[str, Any]:
     opts: dict[str, Any] = {}
     if cfg.max_time_s is not None:
         opts["max_time_s"] = cfg.max_time_s
-    if cfg.max_attempts > 1:  # the runner knows the option only from issue 8 on
+    if cfg.max_attempts > 1:  # a runner that predates attempts does not take the option
         opts["max_attempts"] = cfg.max_attempts
     opts["scenario"] = str(scenario_file)
     return opts

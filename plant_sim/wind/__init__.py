@@ -1,4 +1,4 @@
-"""The air the tanker, hose, drogue and helicopter fly through (drogue.md §5).
+"""The air the tanker, hose, drogue and helicopter fly through (docs/drogue.md §5).
 
 ``field.wind_at`` is the one njit entry point; ``field.pack_wind`` builds its packed
 parameters from a scenario. Components: steady crosswind, Dryden frozen turbulence

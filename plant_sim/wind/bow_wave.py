@@ -1,21 +1,21 @@
 """Bow wave of the approaching helicopter: forebody source plus rotor upwash.
 
-References: drogue.md §5.6. No published helicopter model exists [NF]; this is the
+References: docs/drogue.md §5.6. No published helicopter model exists [NF]; this is the
 recommended physics there, all parameters ESTIMATES:
 
 1. Forebody: a 3-D Rankine source Q = pi R_eq^2 V (V = helicopter airspeed) placed R_eq/2
    behind the nose (so the stagnation point is at the nose); induced velocity
    dv = Q r / (4 pi |r|^3) (core-regularised at R_eq/2): about V R_eq^2 / (4 r^2) ahead of the
-   nose, i.e. 0.9-1.6 m/s outward 3-4 m ahead (drogue.md §5.6).
+   nose, i.e. 0.9-1.6 m/s outward 3-4 m ahead (docs/drogue.md §5.6).
 2. Rotor: the disc as a lifting line through the hub with elliptic loading (horseshoe of span
    pi R / 2, Gamma_r = T / (rho V b_r)), trailing legs along the wake skew
    (-V, 0, v_i) / |.| in heading axes; ahead of the disc this gives upwash of order
-   0.1-0.3 v_i (drogue.md §5.6 item 2). v_i: the induced velocity the plant passes, or
+   0.1-0.3 v_i (docs/drogue.md §5.6 item 2). v_i: the induced velocity the plant passes, or
    T / (2 rho pi R^2 V) (Glauert, high speed) if it passes 0.
 
 Heading axes: x forward along the helicopter heading, y right, z down (attitude other than
 heading is neglected: level flight at 110 kt). The superposition on the tanker wake is
-linear (drogue.md §5.6 item 3).
+linear (docs/drogue.md §5.6 item 3).
 
 ``heli_state`` layout (float64, N_HELI): 0-2 CG position NED (m), 3-5 CG velocity NED (m/s),
 6 heading (rad), 7 main-rotor thrust (N), 8 rotor induced velocity (m/s, <= 0: momentum

@@ -1,6 +1,6 @@
 """Dryden turbulence, MIL-F-8785C, as a frozen field along the flight path.
 
-References: drogue.md §5.1 (MIL-F-8785C §3.7 / MIL-HDBK-1797 spectra; sigma table of
+References: docs/drogue.md §5.1 (MIL-F-8785C §3.7 / MIL-HDBK-1797 spectra; sigma table of
 MIL-F-8785C Fig. 7 as coded in JSBSim FGWinds.cpp; scale lengths; pitfalls).
 
 Spatial spectra (Omega in rad/m, one-sided in the MIL convention):
@@ -23,7 +23,7 @@ Intensities and scales by altitude h (ft inside this module only, converted at t
 * h >= 2000 ft: L_u = L_v = L_w = 1750 ft (533.4 m); sigma_u = sigma_v = sigma_w from the
   probability-of-exceedance table (POE 1e-2 light, 1e-3 moderate, 1e-5 severe).
 * 1000-2000 ft: linear blend of the two.
-At 1000 m (3281 ft): sigma = 2.22 / 3.16 / 6.62 m/s, L = 533.4 m (drogue.md §5.1).
+At 1000 m (3281 ft): sigma = 2.22 / 3.16 / 6.62 m/s, L = 533.4 m (docs/drogue.md §5.1).
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from numba import njit
 FT = 0.3048
 KT = 0.514444
 # MIL-F-8785C Fig. 7 (JSBSim FGWinds.cpp POE table rows 3, 4, 6), sigma in ft/s at these
-# altitudes (ft); drogue.md §5.1 quotes these five columns. Above 15000 ft: held constant.
+# altitudes (ft); docs/drogue.md §5.1 quotes these five columns. Above 15000 ft: held constant.
 POE_ALT_FT = np.array([500.0, 1750.0, 3750.0, 7500.0, 15000.0])
 POE_SIGMA_FT_S = {
     "light": np.array([6.6, 6.9, 7.4, 6.7, 4.6]),

@@ -1,8 +1,8 @@
 """The air: one njit entry point summing the switched-on wind components at any points.
 
 Components (each switchable in the scenario, ``[wind.*]`` tables):
-  steady crosswind (DESIGN.md; drogue.md §5.4), Dryden frozen turbulence (dryden.py,
-  drogue.md §5.1), tanker wake (wake.py, §5.5), helicopter bow wave (bow_wave.py, §5.6).
+  steady crosswind (docs/design.md; docs/drogue.md §5.4), Dryden frozen turbulence (dryden.py,
+  docs/drogue.md §5.1), tanker wake (wake.py, §5.5), helicopter bow wave (bow_wave.py, §5.6).
 
     wind_at(points_N (M, 3), t, out (M, 3), heli_state (N_HELI,), wp, grid, scratch)
     wind_at_held(points_N, t, out, heli_state, hold (M + 1, 6), wp, grid, scratch)

@@ -2,10 +2,10 @@
 Hallock–Burnham core; the trailing pair gives the vortex-pair flow and, with the bound
 vortex, the downwash behind the wing.
 
-References: drogue.md §5.5. Strength (elliptic loading) Gamma_0 = W g / (rho V b_0),
+References: docs/drogue.md §5.5. Strength (elliptic loading) Gamma_0 = W g / (rho V b_0),
 b_0 = (pi/4) b; core r_c = 0.05 b_0 [MEM]; descent of the pair Gamma_0 / (2 pi b_0) (the
 trailing legs are tilted down by that rate over V). Hallock–Burnham regularised Biot–Savart
-segment (drogue.md §5.5, Dogan et al. 2005 form):
+segment (docs/drogue.md §5.5, Dogan et al. 2005 form):
 
     v = Gamma/(4 pi) (r1 x r2) / (|r1 x r2|^2 + r_c^2 |r0|^2) * r0.(r1/|r1| - r2/|r2|)
 
@@ -15,12 +15,12 @@ and for a semi-infinite leg from A along the unit vector d:
 
 The bound vortex gets its own core, of the order of the mean chord (ESTIMATE: a line vortex
 at the quarter chord would give about 14 deg of downwash 3 m behind it, where the pod's hose
-exits; spreading it over the 4.0 m mean chord, 162.1 m^2 / 40.41 m from drogue.md §4.2,
-gives about 8 deg there, within the 5-9 deg of drogue.md §5.5).
+exits; spreading it over the 4.0 m mean chord, 162.1 m^2 / 40.41 m from docs/drogue.md §4.2,
+gives about 8 deg there, within the 5-9 deg of docs/drogue.md §5.5).
 
 Axes of the model: the tanker body axes (FRD, level flight), origin at the wing
 quarter-chord reference point; the far-wake downwash on the centreline is
-2 Gamma_0 / (pi b_0) (about 6 deg at 60 t, drogue.md §5.5 range 5-9 deg).
+2 Gamma_0 / (pi b_0) (about 6 deg at 60 t, docs/drogue.md §5.5 range 5-9 deg).
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ _INV_4PI = 1.0 / (4.0 * math.pi)
 
 
 def wake_strength(mass_kg: float, rho: float, v: float, span_m: float) -> tuple[float, float]:
-    """(Gamma_0 m^2/s, b_0 m) for elliptic loading (drogue.md §5.5)."""
+    """(Gamma_0 m^2/s, b_0 m) for elliptic loading (docs/drogue.md §5.5)."""
     b0 = math.pi / 4.0 * span_m
     return mass_kg * G0 / (rho * v * b0), b0
 

@@ -18,7 +18,7 @@ from fcs.schedule import Schedule
 
 G = 9.80665
 U0 = 56.58  # m/s, the scenario's 110 kt
-THETA0 = 0.03  # rad, a plausible 110 kt trim pitch (uh60.md section 4.1 order of magnitude)
+THETA0 = 0.03  # rad, a plausible 110 kt trim pitch (docs/uh60.md §4.1 order of magnitude)
 
 
 def helicopter_like_model(

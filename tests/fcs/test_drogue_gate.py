@@ -47,7 +47,7 @@ def test_future_stamped_sample_is_rejected_and_changes_nothing():
     for k in range(10):
         g.check(_truth(k), k * P)
     ref = g.state.ref
-    # the attack: one sample stamped far ahead (it had hidden ~1,670 real ones)
+    # the attack: one sample stamped far ahead (it had hidden ~1,670 real ones)
     far = dataclasses.replace(_truth(10), time_us=10**12)
     assert g.check(far, 10 * P).verdict is GateVerdict.FUTURE
     assert g.state.ref == ref

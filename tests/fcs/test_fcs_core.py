@@ -14,7 +14,7 @@ from fcs.params import FcsParams
 from fcs.probe import probe_position
 from link.messages import DrogueState, OwnShipState, RefuelPhase
 
-DT = 0.01  # FCS at 100 Hz (DESIGN.md); drogue telemetry every 2nd step (50 Hz)
+DT = 0.01  # FCS at 100 Hz (docs/design.md); drogue telemetry every 2nd step (50 Hz)
 
 
 def _params(**groups: dict) -> FcsParams:
@@ -61,7 +61,7 @@ def test_autonomous_docking(controller: str) -> None:
     assert RefuelPhase.CONTACT in phases
     contact = next(t for t in tels if t.phase == RefuelPhase.CONTACT)
     # on this well-behaved plant with a 0.18 m start offset and a 0.1-0.15 m drogue motion,
-    # both laws bring the probe inside the basket; 0.3 m is the capture radius (uh60.md 6.4)
+    # both laws bring the probe inside the basket; 0.3 m is the capture radius (docs/uh60.md §6.4)
     assert contact.contact_error_m is not None and contact.contact_error_m < 0.3
     # contact happens near the planned instant at about the planned closure rate
     assert 0.5 <= contact.closure_rate_m_s <= 2.6

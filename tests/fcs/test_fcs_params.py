@@ -14,9 +14,9 @@ from link.params import ParamError
 def test_packaged_defaults_equal_the_dataclass_defaults() -> None:
     p = load_params()
     assert p == FcsParams()
-    assert p.outer.kp == (0.41, 0.37, 35.0) and p.outer.kd == (0.75, 0.75, 8.8)  # DESIGN.md
+    assert p.outer.kp == (0.41, 0.37, 35.0) and p.outer.kd == (0.75, 0.75, 8.8)  # docs/design.md
     assert p.probe.xbar_B_m == (9.4, 0.8, -0.1)
-    assert 0.5 <= p.planner.closure_rate_m_s <= 2.6  # drogue.md section 8
+    assert 0.5 <= p.planner.closure_rate_m_s <= 2.6  # docs/drogue.md §8
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,5 @@
 """Planner (fcs/planner.py): the approach profile reaches the drogue plane at the planned
-instant with the commanded closure rate (0.5-2.6 m/s, drogue.md section 8), smoothly; the
+instant with the commanded closure rate (0.5-2.6 m/s, docs/drogue.md §8), smoothly; the
 minimum-jerk pieces meet their boundary conditions."""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The MAVLink stream decoder never raises on hostile input and counts what it drops:
 random garbage, truncated frames, bad CRC, bad flags, unknown ids, unpaired own-ship frames
-(issue 5 "Faults"). Good frames mixed into garbage are all recovered."""
+(docs/ICD.md, "Robustness"). Good frames mixed into garbage are all recovered."""
 
 from __future__ import annotations
 
@@ -145,7 +145,7 @@ def test_unhandled_messages_and_sequence_gaps_are_counted_and_logged():
     assert d.counts.unhandled == 1 and d.counts.seq_lost == 1 and raw == [a, b]
 
 
-# ----------------------------------------------------------------- bounded work (issue 13)
+# ----------------------------------------------------------------- bounded work (hostile input)
 
 
 def test_oversize_datagram_is_dropped_unread():

@@ -15,7 +15,7 @@ from link.settings import GeoReference
 
 mavlink = mc.mavlink
 fin = st.floats(allow_nan=False, allow_infinity=False)
-# Scenario box and then some: the run flies < 10 km from the origin (DESIGN.md scenario).
+# Scenario box and then some: the run flies < 10 km from the origin (docs/design.md scenario).
 pos = st.floats(-16000.0, 16000.0)
 vel = st.floats(-200.0, 200.0)
 small = st.floats(-50.0, 50.0)

@@ -1,4 +1,4 @@
-"""Link settings: defaults as DESIGN.md states them, strict loading, cross-field checks."""
+"""Link settings: defaults as docs/design.md states them, strict loading, cross-field checks."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Unsafe settings are refused unless opted in (issue 13): a wildcard or off-host HIL or
+"""Unsafe settings are refused unless opted in (docs/FAILSAFE.md): a wildcard or off-host HIL or
 ground-station host or zenoh endpoint needs ``allow_remote = true`` of its section, and is
 then warned about; the launcher runs the installed package, never a same-named folder of
 the working directory."""

@@ -1,9 +1,9 @@
 """Airframe components against closed forms: strict data loading, the tail rotor against
 momentum theory, the fuselage tables, the stabilator schedule, the engine governor.
 
-Sources: uh60.md §2.4-2.8 ([JGH] data, [TM85890] engine constants); momentum theory for a
+Sources: docs/uh60.md §2.4-2.8 ([JGH] data, [TM85890] engine constants); momentum theory for a
 hovering rotor, T = 2 rho A v_i^2 (Johnson, Helicopter Theory, §2.3); the GenHel schedule of
-``stabSched.jl`` (uh60.md §2.6); the fuselage table D/q(0) = 23.58 ft^2 (uh60.md §2.5).
+``stabSched.jl`` (docs/uh60.md §2.6); the fuselage table D/q(0) = 23.58 ft^2 (docs/uh60.md §2.5).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def test_unknown_key_and_bad_values_name_the_field(tmp_path):
 
 
 def test_geometry_matches_reference():
-    # uh60.md §2.2: arms from the [JGH] CG, quoted to 1 mm
+    # docs/uh60.md §2.2: arms from the [JGH] CG, quoted to 1 mm
     assert np.allclose(AF.arm_m("tr"), [-9.50, -0.356, -1.943], atol=1e-3)
     assert np.allclose(AF.arm_m("ht"), [-8.687, 0.0, 0.107], atol=1e-3)
     assert np.allclose(AF.arm_m("fus"), [0.318, 0.0, 0.361], atol=1e-3)
@@ -82,7 +82,7 @@ def test_fuselage_zero_alpha_drag():
 
 def test_stabilator_schedule():
     # hover: 42 deg clamped to the 39 deg stop; 110 kt at 47 % collective about +1.3 deg
-    # (uh60.md §2.6 [EST], evaluated from the schedule to 0.1 deg)
+    # (docs/uh60.md §2.6 [EST], evaluated from the schedule to 0.1 deg)
     assert stabilator_deg(57.0, 0.0, 0.0, 0.0, P) == pytest.approx(39.0)
     assert stabilator_deg(47.0, 110.0, 0.0, 0.0, P) == pytest.approx(1.3, abs=0.1)
     # pitch-rate term: 0.16 deg per deg/s

@@ -1,4 +1,4 @@
-"""Docking judgement (DESIGN.md: the probe tip reaching the drogue plane; success <= 0.2 m)
+"""Docking judgement (docs/design.md: the probe tip reaching the drogue plane; success <= 0.2 m)
 on crossings whose answer is known in closed form."""
 
 from __future__ import annotations

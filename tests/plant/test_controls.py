@@ -1,6 +1,6 @@
-"""Controls chain: stick percent -> blade angles (uh60.md §2.7, [JGH] control_mixing.jl).
+"""Controls chain: stick percent -> blade angles (docs/uh60.md §2.7, [JGH] control_mixing.jl).
 
-Expected values: the ranges of uh60.md §2.7 ("Resulting ranges", other sticks at 50 %):
+Expected values: the ranges of docs/uh60.md §2.7 ("Resulting ranges", other sticks at 50 %):
 collective 0-10 in gives theta0 from 10.1 to 25.7 deg, lateral theta1c from +9.2 to -6.7,
 longitudinal theta1s from -16.9 to +12.7, pedal theta_TR from 29.9 to 0.07 deg. They are
 quoted to 0.1 deg, hence the 0.06 deg tolerance (rounding of the quoted figures).
@@ -41,7 +41,7 @@ def test_ranges_match_reference(kwargs, key, expected):
 
 
 def test_collective_sensitivity_and_cross_feeds():
-    # uh60.md §2.7: +1.564 deg/in on theta0; cross-feeds +0.25 deg/in to theta1c,
+    # docs/uh60.md §2.7: +1.564 deg/in on theta0; cross-feeds +0.25 deg/in to theta1c,
     # -0.45 deg/in to theta1s, +1.58 deg/in to theta_TR (quoted to 2-3 digits: 2 % / 0.01)
     lo, hi = _at(col=40.0), _at(col=50.0)  # 1 inch of collective
     assert hi["theta0"] - lo["theta0"] == pytest.approx(1.564, rel=0.002)

@@ -1,11 +1,11 @@
 """Hose-drogue model: validation against published and reference figures, closed forms.
 
 Sources:
-* drogue.md §9 A — the RflySim/RflySimAAR Ro–Kamman-type case (15 m hose, 10 links with a
+* docs/drogue.md §9 A — the RflySim/RflySimAAR Ro–Kamman-type case (15 m hose, 10 links with a
   2 m first link, 120 m/s, 3000 m): drogue (-14.35, 0, +5.12) m from the hose exit
   (``TILC_*_longlat.m``), lowest modes 1.44 rad/s lateral and 1.64 rad/s vertical
-  (Wei, Dai, Quan, Cai 2016 transfer functions, drogue.md §3.11).
-* drogue.md §9 B — KC-130J + UH-60 estimates at 110 kt / 1000 m (static solver and
+  (Wei, Dai, Quan, Cai 2016 transfer functions, docs/drogue.md §3.11).
+* docs/drogue.md §9 B — KC-130J + UH-60 estimates at 110 kt / 1000 m (static solver and
   lumped-mass linearisation of the reference author), three cases, and the crosswind
   sensitivity 0.40 m per m/s (§5.4).
 * Closed forms: a hanging discrete chain (lumped-mass catenary) and energy conservation.
@@ -40,19 +40,19 @@ def kc():
 
 
 def test_rflysim_equilibrium(rfly):
-    # drogue.md §9 A: (14.35 aft, 0, 5.12 down); the issue's tolerance is 0.5 m per axis.
-    # (drogue.md §3.10 reports a quick march landing 0.3 m short, at 14.1 / 5.0.)
+    # docs/drogue.md §9 A: (14.35 aft, 0, 5.12 down); the issue's tolerance is 0.5 m per axis.
+    # (docs/drogue.md §3.10 reports a quick march landing 0.3 m short, at 14.1 / 5.0.)
     aft, right, down = rfly.drogue_track_m
     assert abs(aft - 14.35) < 0.5
     assert abs(down - 5.12) < 0.5
     assert abs(right) < 1e-6  # symmetric problem
-    # drogue.md §9 A: tension at the pod 1.6-1.9 kN, drogue drag 1.53 kN (~ last-link tension)
+    # docs/drogue.md §9 A: tension at the pod 1.6-1.9 kN, drogue drag 1.53 kN (~ last-link tension)
     assert 1600.0 < rfly.eq.tension_n[0] < 1900.0
     assert abs(rfly.eq.tension_n[-1] - 1530.0) < 0.05 * 1530.0
 
 
 def test_rflysim_modes(rfly):
-    # drogue.md §9 A / §3.11: 1.44 rad/s lateral, 1.64 rad/s vertical; the issue allows 20 %.
+    # docs/drogue.md §9 A / §3.11: 1.44 rad/s lateral, 1.64 rad/s vertical; the issue allows 20 %.
     m = rfly.modes
     lat = min(w for w, p in zip(m.omega_rad_s, m.plane, strict=True) if p == "lateral")
     ver = min(w for w, p in zip(m.omega_rad_s, m.plane, strict=True) if p == "vertical")
@@ -71,7 +71,7 @@ def test_rflysim_modes(rfly):
     ],
 )
 def test_kc130j_reference_cases(case, drogue_d, drogue_m, cd, rho_lin, ref_aft, ref_down, ref_t):
-    # drogue.md §9 B table, with its inputs: L = 26 m, 20 links, C_n 1.2, C_f 0.01, no wake.
+    # docs/drogue.md §9 B table, with its inputs: L = 26 m, 20 links, C_n 1.2, C_f 0.01, no wake.
     # Tolerance 0.5 m / 5 %: the reference numbers are given to 0.1 m / 10 N, from a
     # different (lumped-mass) implementation of the same statics.
     s0 = _no_wake(load_scenario("kc130j-110kt"))
@@ -94,7 +94,7 @@ def test_kc130j_reference_cases(case, drogue_d, drogue_m, cd, rho_lin, ref_aft, 
 
 
 def test_kc130j_baseline_inside_reference_ranges(kc):
-    # drogue.md §9 B envelope over its three cases, scaled to 24.4 m by 0.94 as §9 B says:
+    # docs/drogue.md §9 B envelope over its three cases, scaled to 24.4 m by 0.94 as §9 B says:
     # aft 21.2-22.4 m, down 9.6-12.3 m, pod tension 0.82-1.53 kN. The baseline uses
     # C_f = 0.005 (§4.3) where §9 B used 0.01: less tangential drag, so the hose trails
     # ~0.2 m less far aft; the ranges are widened by 0.5 m (positions) and 10 % (tension).
@@ -108,7 +108,7 @@ def test_kc130j_baseline_inside_reference_ranges(kc):
 
 
 def test_crosswind_sensitivity(kc):
-    # drogue.md §5.4 / §9 B: 0.40 m per m/s sideways (sanity rule L v/V = 0.43 m per m/s).
+    # docs/drogue.md §5.4 / §9 B: 0.40 m per m/s sideways (sanity rule L v/V = 0.43 m per m/s).
     # 25 % band: the reference is a different implementation and an estimate.
     s = _no_wake(load_scenario("kc130j-110kt")).with_overrides(crosswind_kt=5.0)
     r = solve_scenario(s, n_modes=1)
@@ -225,7 +225,7 @@ def test_energy_conserved_in_vacuum():
 
 
 def test_reel_takes_hose_in_when_its_force_exceeds_the_tension(kc):
-    # drogue.md §3.7: m_reel l1'' = T_1 - T_reel - k_d l1'. With T_0 twice the static pod
+    # docs/drogue.md §3.7: m_reel l1'' = T_1 - T_reel - k_d l1'. With T_0 twice the static pod
     # tension the reel must pull hose in (l1'' < 0) and report the law's acceleration.
     s = _no_wake(load_scenario("kc130j-110kt"))
     hp = s.hose_hp()
@@ -277,7 +277,7 @@ def test_reel_takes_hose_in_when_its_force_exceeds_the_tension(kc):
 
 def test_turbulent_run_stays_taut_and_bounded():
     # 30 s of light Dryden turbulence + wake at 200 Hz RK4 (the benchmark's set-up): the
-    # drogue RMS must be of the order drogue.md §9 B gives for light turbulence with the
+    # drogue RMS must be of the order docs/drogue.md §9 B gives for light turbulence with the
     # tanker fixed (0.65 / 1.1 / 1.1 m, "upper-bound-style"): between 0.05 and 3 m per axis.
     from tools.bench_hose import fly, setup
 

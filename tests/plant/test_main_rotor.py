@@ -1,6 +1,6 @@
 """Physical checks of the UH-60A main-rotor kernel (blade element, rigid flap, Pitt-Peters).
 
-Sources of the expected values: uh60.md section 4.4 (flap frequency about 1.035/rev, Lock
+Sources of the expected values: docs/uh60.md §4.4 (flap frequency about 1.035/rev, Lock
 number about 8.1-8.2, hover inflow against momentum theory), section 2.3 (the [JGH] blade
 data and the derived nu_beta, polar inertia), section 3.2 (Glauert's
 lambda1c/lambda0 = (15 pi/32) tan(chi/2), Pitt & Peters 1981, Peters & HaQuang 1988), and the
@@ -43,7 +43,7 @@ from plant_sim.uh60.main_rotor import (
 from plant_sim.uh60.rotor_data import load_rotor
 
 G0 = 9.80665
-W_16K_N = 16000.0 * 0.45359237 * G0  # design gross weight, uh60.md 2.1 [JGH]
+W_16K_N = 16000.0 * 0.45359237 * G0  # design gross weight, docs/uh60.md §2.1 [JGH]
 KT = 0.514444
 
 
@@ -137,15 +137,15 @@ def _settle(rotor, v_S, theta, *, w_S=(0.0, 0.0, 0.0), rho=1.225, t_end=2.5, dt=
 
 
 def test_derived_parameters(rotor):
-    # nu_beta = sqrt(1 + e S_beta / I_beta) = 1.0352 from the [JGH] blade (uh60.md 2.3);
+    # nu_beta = sqrt(1 + e S_beta / I_beta) = 1.0352 from the [JGH] blade (docs/uh60.md §2.3);
     # 0.002 is the rounding of the quoted 1.035.
     assert rotor.flap_frequency_per_rev == pytest.approx(1.035, abs=0.002)
-    # rho0 a c R^4 / I_beta = 8.07 with a = 5.73 (uh60.md 2.3); TM-85890 quotes 8.19 with its
-    # own inertia, so the band is 8.0-8.25 (uh60.md 4.4: "about 8.1-8.2").
+    # rho0 a c R^4 / I_beta = 8.07 with a = 5.73 (docs/uh60.md §2.3); TM-85890 quotes 8.19 with its
+    # own inertia, so the band is 8.0-8.25 (docs/uh60.md §4.4: "about 8.1-8.2").
     assert 8.0 <= rotor.lock_number <= 8.25
     # sigma = 4c/(pi R) = 0.0821 (TM-85890), to the quoted digits
     assert rotor.solidity == pytest.approx(0.0821, abs=5e-5)
-    # NB (I_beta + 2 e S_beta + e^2 m_b) = 9,446 kg m^2 (uh60.md 2.8, [EST] from [JGH]);
+    # NB (I_beta + 2 e S_beta + e^2 m_b) = 9,446 kg m^2 (docs/uh60.md §2.8, [EST] from [JGH]);
     # 0.1 % covers the unit-conversion digits of the quoted value
     assert rotor.polar_inertia_blades == pytest.approx(9446.0, rel=1e-3)
     assert rotor.radius_m == pytest.approx(8.178, abs=1e-3)
@@ -167,7 +167,7 @@ def test_segments_have_equal_annulus_area(rotor):
     seg_r, seg_dr = rotor.packed[1], rotor.packed[2]
     p = rotor.params
     assert seg_r.size >= 10
-    r_root = (p.hinge_offset_ft + p.spar_ft) / p.radius_ft  # 0.13 R (uh60.md 2.3)
+    r_root = (p.hinge_offset_ft + p.spar_ft) / p.radius_ft  # 0.13 R (docs/uh60.md §2.3)
     edges = np.concatenate([[r_root], r_root + np.cumsum(seg_dr)])
     areas = np.diff(edges**2)
     # equal areas, a span ending at the tip, mid points inside their segments: rounding only
@@ -268,7 +268,7 @@ def test_flap_frequency_measured_from_the_kernel(rotor):
         acc_S=np.zeros(3),
     )
     nu_meas = math.sqrt(-o[O_BDD] / 1e-4) / om
-    assert nu_meas == pytest.approx(1.035, abs=0.002)  # uh60.md 4.4, quoted to 3 digits
+    assert nu_meas == pytest.approx(1.035, abs=0.002)  # docs/uh60.md §4.4, quoted to 3 digits
     assert nu_meas == pytest.approx(nu, rel=1e-6)  # the kernel agrees with the closed form
     # the MBC system in vacuum is time invariant; its frequencies are nu Omega (collective,
     # differential) and Omega (nu -+ 1) (cyclic, regressing and progressing in the fixed
@@ -394,14 +394,14 @@ def test_hover_inflow_against_momentum_theory(rotor):
             a_sound=a,
         )
         ct = o[O_CT]
-        # uh60.md 4.4 / issue 2: within 10 % of momentum theory sqrt(CT/2). Pitt-Peters'
+        # docs/uh60.md §4.4 / issue 2: within 10 % of momentum theory sqrt(CT/2). Pitt-Peters'
         # steady state in hover is exactly the momentum result, so the real margin is
         # rounding; 10 % is the issue's tolerance.
         assert l0 == pytest.approx(math.sqrt(ct / 2.0), rel=0.10)
         if lam_ref is not None:
-            # uh60.md 4.4: hover lambda0 about 0.056 at 1000 m, 16 klb (2 digits quoted)
+            # docs/uh60.md §4.4: hover lambda0 about 0.056 at 1000 m, 16 klb (2 digits quoted)
             assert l0 == pytest.approx(lam_ref, rel=0.05)
-        # collective near 17-19 deg at the root (uh60.md 4.1, the [JGH] chain gives 19.0
+        # collective near 17-19 deg at the root (docs/uh60.md §4.1, the [JGH] chain gives 19.0
         # deg at hover with fuselage download and 16.4 klb, which this isolated rotor lacks);
         # 15.5-20 deg allows for that
         assert 15.5 <= math.degrees(th0) <= 20.0
@@ -411,7 +411,7 @@ def test_hover_inflow_against_momentum_theory(rotor):
 
 
 def test_elastic_twist_option_raises_the_hover_collective(rotor, tmp_path: Path):
-    # GenHel's elastic twist (uh60.md 2.3 [JGH]): tip twist K F_b with K = -3e-4 deg/lb in
+    # GenHel's elastic twist (docs/uh60.md §2.3 [JGH]): tip twist K F_b with K = -3e-4 deg/lb in
     # hover and F_b = W/4 = 4000 lb, i.e. -1.2 deg at the tip; thrust-weighted over the mode
     # shape (0.28 + 0.72 sin, ~0.9 outboard) the collective rises by about 1.1 deg. The band
     # 0.8-1.4 deg allows for the mode weighting (r^2 versus the actual lift distribution).
@@ -463,7 +463,7 @@ def test_airfoil_tables_are_mach_by_alpha_as_an_independent_copy(rotor):
     assert np.allclose(cl_s[:, 16], cl0, atol=1e-9)
     assert np.allclose(cd_s[:, 16], cd0, atol=1e-9)
     assert np.allclose(cl_s[:, 0], cl_m32, atol=1e-9)
-    # and the lift slope at low Mach is per degree, about 6.15 /rad (uh60.md 2.3)
+    # and the lift slope at low Mach is per degree, about 6.15 /rad (docs/uh60.md §2.3)
     slope = (cl_s[0, 17] - cl_s[0, 16]) / math.radians(2.0)
     assert slope == pytest.approx(6.15, rel=0.01)
 
@@ -478,11 +478,11 @@ def test_hover_signs_and_magnitudes(rotor):
     assert o[O_F + 2] == pytest.approx(-t + 4 * rotor.blade_mass_kg * G0, rel=1e-6)
     assert np.allclose(o[O_F : O_F + 2], 0.0, atol=1e-6 * t)
     # torque: aerodynamic torque > 0, and its reaction yaws the nose right (+z_S) for a
-    # rotor turning counter-clockwise seen from above (uh60.md 3.5)
+    # rotor turning counter-clockwise seen from above (docs/uh60.md §3.5)
     assert o[O_Q] > 0.0
     assert o[O_M + 2] == pytest.approx(o[O_Q], rel=1e-9)
     # power about 1.1 MW: FM = T^1.5 / sqrt(2 rho A) / P in 0.6-0.8 (typical of a hovering
-    # rotor; uh60.md gives 1.1-1.6 kshp for the aircraft)
+    # rotor; docs/uh60.md gives 1.1-1.6 kshp for the aircraft)
     fm = t**1.5 / math.sqrt(2 * 1.225 * rotor.disc_area_m2) / (o[O_Q] * 27.0)
     assert 0.6 <= fm <= 0.8
 

@@ -1,10 +1,10 @@
-"""Open-loop response of the unaugmented UH-60 (issue 2 §4): a lateral doublet from the
+"""Open-loop response of the unaugmented UH-60 (docs/uh60.md §4.4): a lateral doublet from the
 100 kt trim excites motion that does not die out but grows, as it does on the bare airframe
 (no SAS): the roll subsidence damps the doublet within a couple of seconds, then the
 unstable long-period mode (phugoid, coupled through the sideslip and pitch-roll cross
 coupling) takes the attitude away from trim. Cross-check against our own linearisation:
 ``aar linearize --speed-kt 100`` has a lightly unstable oscillatory pair near 0.2-0.3 rad/s
-(uh60.md §4.5: no published UH-60 eigenvalue table to compare with)."""
+(docs/uh60.md §4.5: no published UH-60 eigenvalue table to compare with)."""
 
 from __future__ import annotations
 

@@ -1,8 +1,8 @@
 """The whole plant wired in one place (plant_sim.plant): start geometry, steadiness,
 determinism, the helicopter flying through the same air, and configuration checks.
 
-Sources: DESIGN.md ("The paper's scenario": probe tip 5 m behind the drogue at the start,
-offset by delta0 per axis; rates as integer multiples), drogue.md §3.10 (the run starts from
+Sources: docs/design.md ("The paper's scenario": probe tip 5 m behind the drogue at the start,
+offset by delta0 per axis; rates as integer multiples), docs/drogue.md §3.10 (the run starts from
 the static equilibrium, so the drogue is steady).
 """
 
@@ -98,7 +98,7 @@ def test_helicopter_flies_through_the_same_air() -> None:
 
 def test_docking_is_detected_and_ends_the_run() -> None:
     """Start 0.6 m behind the drogue and push the cyclic forward (lower lon %, the stick
-    convention of uh60.md §2.7): the probe crosses the drogue plane, the plant reports the
+    convention of docs/uh60.md §2.7): the probe crosses the drogue plane, the plant reports the
     docking event (hit or miss) and the run ends there."""
     core = PlantCore(PlantConfig(start_gap_m=0.6))
     core.reset(RunDraw(1, 0, (0.0, 0.0, 0.0), 0.0, 1))

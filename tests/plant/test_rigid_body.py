@@ -23,7 +23,7 @@ from plant_sim.uh60.rigid_body import (
     rigid_body_deriv,
 )
 
-# the [JGH] inertias in SI (uh60.md §2.1)
+# the [JGH] inertias in SI (docs/uh60.md §2.1)
 IXX, IYY, IZZ, IXZ = 6316.8, 52215.3, 49888.7, 2551.6
 MASS = 7257.5
 I_B = np.array([[IXX, 0.0, -IXZ], [0.0, IYY, 0.0], [-IXZ, 0.0, IZZ]])

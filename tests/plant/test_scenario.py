@@ -14,12 +14,12 @@ from tools.cli import main
 def test_shipped_scenarios_load():
     assert {"rflysim-15m", "kc130j-110kt"} <= set(known_scenarios())
     r = load_scenario("rflysim-15m")
-    # drogue.md §4.1: 2 m first link + 9 x 1.444 m = 15 m
+    # docs/drogue.md §4.1: 2 m first link + 9 x 1.444 m = 15 m
     np.testing.assert_allclose(r.hose.lengths(), [2.0] + [13.0 / 9] * 9)
     assert abs(r.tanker.tas_m_s - 120.0) < 1e-3
     k = load_scenario("kc130j-110kt")
     assert k.hose.n_links == 20 and abs(k.hose.lengths().sum() - 24.4) < 1e-12
-    assert abs(k.tanker.tas_m_s - 56.59) < 0.01  # DESIGN.md: 110 kt = 56.58 m/s
+    assert abs(k.tanker.tas_m_s - 56.59) < 0.01  # docs/design.md: 110 kt = 56.58 m/s
 
 
 def _write(tmp_path, text):

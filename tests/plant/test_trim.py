@@ -1,11 +1,12 @@
 """Level-flight trim of the UH-60 plant against GenHel's trim in NASA TM-85890 Table 4
 (K. B. Hilbert, *A Mathematical Model of the UH-60 Helicopter*, 1984), as transcribed in
-uh60.md §4.1, and the trends of uh60.md §4.4.
+docs/uh60.md §4.1, and the trends of docs/uh60.md §4.4.
 
 TM-85890's conditions are those of its Table 1 (16,400 lb, sea level), so the comparison
 trims at 16,400 lb; its sticks are in inches with 10 in of travel for the collective, so
-collective % = 10 x inches from the bottom. Tolerances (issue 2 §4): pitch within 1 deg,
-collective within 5 % of travel.
+collective % = 10 x inches from the bottom. Tolerances: pitch within 1 deg,
+collective within 5 % of travel (a model of this class, a JSBSim rotor with uniform inflow,
+met TM-85890 within 1.5 deg and 0.3 in, docs/uh60.md §4.1).
 
 Known gap, kept visible (xfail, not tuned): the collective trims low, by 13.5 % of travel in
 hover, 12-13 % at 40-80 kt, 8.8 % at 100 kt and 1.4 % at 140 kt (16,400 lb, sea level; ours
@@ -43,7 +44,7 @@ from plant_sim.uh60.empennage import stabilator_deg
 from plant_sim.uh60.model import N_DIAG, UH60Model
 from plant_sim.uh60.trim import NAZ, TrimError, trim, uh60_deriv_avg
 
-# TM-85890 Table 4 (uh60.md §4.1): kt -> (pitch deg, collective in)
+# TM-85890 Table 4 (docs/uh60.md §4.1): kt -> (pitch deg, collective in)
 TM85890 = {100.0: (2.47, 4.425), 140.0: (-0.30, 5.718)}
 SPEEDS = (0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 120.0, 140.0)
 
@@ -88,7 +89,7 @@ def test_collective_against_tm85890(tm_model, speed):
 
 
 def test_80_kt_against_jgenhel(sweep):
-    # J-GenHel's own trim at 80 kt, 16,000 lb, sea level (uh60.md §3.2, §3.6): lambda0 =
+    # J-GenHel's own trim at 80 kt, 16,000 lb, sea level (docs/uh60.md §3.2, §3.6): lambda0 =
     # 0.01475, lambda1c = 0.0206, v = 8.9 ft/s, heading -3.8 deg. Quoted to 2-3 digits; 3 % on
     # the inflow, 2 ft/s and 1 deg on the free sideslip (ours carries the full-revolution
     # average of betad's contribution, see plant_sim.uh60.trim)
@@ -121,13 +122,13 @@ def test_stabilator_schedule(model, sweep):
         # sea level: Veq = V; the lateral specific force of the banked low-speed trims enters
         expected = stabilator_deg(tr.controls_pct["col"], v, tr.diag["ay_g"], 0.0, P)
         assert tr.stabilator_deg == pytest.approx(expected, abs=1e-6)
-    assert sweep[0.0].stabilator_deg == pytest.approx(39.0)  # uh60.md §4.4: 39 deg in hover
+    assert sweep[0.0].stabilator_deg == pytest.approx(39.0)  # docs/uh60.md §4.4: 39 deg in hover
     tr110 = trim(model, 110.0)
-    assert -1.0 <= tr110.stabilator_deg <= 2.5  # uh60.md §4.4: about 0-2 deg at 110 kt
+    assert -1.0 <= tr110.stabilator_deg <= 2.5  # docs/uh60.md §4.4: about 0-2 deg at 110 kt
 
 
 def test_hover_attitude(sweep):
-    # uh60.md §4.4 / TM-85890 at 1 kt: theta 5.05 deg, phi -2.34 deg (left wing down);
+    # docs/uh60.md §4.4 / TM-85890 at 1 kt: theta 5.05 deg, phi -2.34 deg (left wing down);
     # 1 deg covers the 16,000 vs 16,400 lb and CG differences
     tr = sweep[0.0]
     assert abs(tr.pitch_deg - 5.05) < 1.0

@@ -2,12 +2,12 @@
 
 Sources:
 * MIL-F-8785C §3.7 Dryden spectra and the POE sigma table (Fig. 7, as in JSBSim
-  FGWinds.cpp), scale length 1750 ft above 2000 ft — drogue.md §5.1: at 1000 m,
+  FGWinds.cpp), scale length 1750 ft above 2000 ft — docs/drogue.md §5.1: at 1000 m,
   sigma = 2.22 / 3.16 / 6.62 m/s (light / moderate / severe), L = 533.4 m.
-* Tanker wake: drogue.md §5.5 (KC-130J, Gamma_0 ~ 295 m^2/s at 60 t; at the drogue 3.4-5.0
+* Tanker wake: docs/drogue.md §5.5 (KC-130J, Gamma_0 ~ 295 m^2/s at 60 t; at the drogue 3.4-5.0
   m/s, mostly outboard sidewash + downwash; equilibrium shift ~1-2 m, "add 1-2 m extra
   drop").
-* Bow wave: drogue.md §5.6 (forebody source: outward, ~V R^2/(4 r^2); drogue drag change of a
+* Bow wave: docs/drogue.md §5.6 (forebody source: outward, ~V R^2/(4 r^2); drogue drag change of a
   few per cent, down; rotor upwash 0.1-0.3 v_i ~ 0.3-1 m/s ahead of the disc).
 """
 
@@ -45,7 +45,7 @@ def _switch(s, turb=None, wake=None, bow=None):
 
 
 def test_sigma_and_scale_table():
-    # drogue.md §5.1 interpolations at 3281 ft (rounded there to 0.01 m/s)
+    # docs/drogue.md §5.1 interpolations at 3281 ft (rounded there to 0.01 m/s)
     for sev, ref in (("light", 2.22), ("moderate", 3.16), ("severe", 6.62)):
         sig, L = sigma_and_scale(1000.0, sev)
         np.testing.assert_allclose(sig, ref, atol=0.006)
@@ -68,7 +68,8 @@ def long_field():
 
 def test_dryden_sigma_per_axis(long_field):
     f, sig, _L, _dx = long_field
-    # the issue: within 10 % of the specification over a long sample
+    # within 10 % of the specification: the sampling error of a std over a sample of ~N/L
+    # independent scale lengths (the fixture's length over 533 m) is a few %
     np.testing.assert_allclose(f.std(axis=0), sig, rtol=0.10)
     assert np.all(np.abs(f.mean(axis=0)) < 0.1 * sig)
 
@@ -122,7 +123,7 @@ def test_wake_pushes_the_drogue_down_and_outboard():
     s = load_scenario("kc130j-110kt")
     off = solve_scenario(_switch(s, wake=False), n_modes=1)
     on = solve_scenario(_switch(s, wake=True), n_modes=1)
-    # velocity the wake induces at the drogue: 2-6 m/s (drogue.md §5.5: 3.4-5.0 m/s),
+    # velocity the wake induces at the drogue: 2-6 m/s (docs/drogue.md §5.5: 3.4-5.0 m/s),
     # outboard (right pod: +y) and down
     s_w = _switch(s, turb=False, wake=True, bow=False)
     wp, grid, sc = pack_wind(s_w)
@@ -131,15 +132,15 @@ def test_wake_pushes_the_drogue_down_and_outboard():
     wind_at((p_tow + off.eq.drogue_T_m)[None, :], 0.0, out, no_helicopter(), wp, grid, sc)
     assert 2.0 < np.linalg.norm(out) < 6.0
     assert out[0, 1] > 1.0 and out[0, 2] > 1.0
-    # equilibrium shift: drogue.md "1-2 m extra drop", "shifts by ~1-2 m": accept 0.5-3 m
+    # equilibrium shift: docs/drogue.md "1-2 m extra drop", "shifts by ~1-2 m": accept 0.5-3 m
     d = on.drogue_track_m - off.drogue_track_m
     assert 0.5 < d[2] < 3.0
     assert 0.3 < d[1] < 3.0
 
 
 def test_bow_wave_pushes_the_drogue_off_the_probe():
-    # UH-60 (16,000 lb, uh60.md §2.1) trailing the drogue with its probe tip 1 m behind it,
-    # level at the tanker's speed (drogue.md §5.6 geometry; probe at [9.4, 0.8, -0.1] m).
+    # UH-60 (16,000 lb, docs/uh60.md §2.1) trailing the drogue with its probe tip 1 m behind it,
+    # level at the tanker's speed (docs/drogue.md §5.6 geometry; probe at [9.4, 0.8, -0.1] m).
     s = _switch(load_scenario("kc130j-110kt"), turb=False, wake=False, bow=True)
     base = solve_scenario(s, n_modes=1)
     tp = tk.tanker_params(s)
@@ -156,8 +157,8 @@ def test_bow_wave_pushes_the_drogue_off_the_probe():
     wind_at(p_dr[None, :], 0.0, out, hs, wp, grid, sc)
     dv = out[0]
     # forebody source: forward (against the relative wind: less drag) and outward (+y, the
-    # probe is right of the fuselage axis); 0.2-2 m/s (drogue.md: 0.9-1.6 m/s 3-4 m ahead of
-    # the nose; here 4.6 m); rotor upwash 0.1-1.5 m/s (drogue.md: 0.3-1 m/s)
+    # probe is right of the fuselage axis); 0.2-2 m/s (docs/drogue.md: 0.9-1.6 m/s 3-4 m ahead of
+    # the nose; here 4.6 m); rotor upwash 0.1-1.5 m/s (docs/drogue.md: 0.3-1 m/s)
     assert 0.2 < dv[0] < 2.0
     assert dv[1] > 0.0
     assert -1.5 < dv[2] < -0.1
@@ -166,7 +167,7 @@ def test_bow_wave_pushes_the_drogue_off_the_probe():
     wind_at(p_dr[None, :], 0.0, out2, no_helicopter(), wp, grid, sc)
     np.testing.assert_allclose(out2[0], wind, atol=1e-12)
 
-    # the drogue's equilibrium in that field: drag down by 1-10 % (drogue.md: 2 dV/V ~ 4-6 %
+    # the drogue's equilibrium in that field: drag down by 1-10 % (docs/drogue.md: 2 dV/V ~ 4-6 %
     # at contact), drogue moves up (upwash) and outward, by centimetres (< 0.3 m)
     rho, nu = s.air()
 
@@ -185,7 +186,7 @@ def test_bow_wave_pushes_the_drogue_off_the_probe():
 
 
 def test_tanker_crabs_and_holds_its_track():
-    # DESIGN.md: in a crosswind the tanker holds its ground track and crabs, so its
+    # docs/design.md: in a crosswind the tanker holds its ground track and crabs, so its
     # air-relative velocity lies along its body axis: heading = track - asin(w_c / V),
     # ground speed V cos(crab). 1e-12: closed form, same arithmetic.
     s = load_scenario("kc130j-110kt").with_overrides(crosswind_kt=5.0)

@@ -49,7 +49,7 @@ def test_real_deadline_loop_holds_its_rate() -> None:
         ex.wait_next()
     s = ex.stats.summary()
     # 50 periods of 10 ms: the mean rate of a deadline loop is set by the first and last
-    # wake-ups only; with a wake-up lateness p99 ~0.2-0.5 ms (mavlink_zenoh.md 2.3) the
+    # wake-ups only; with a wake-up lateness p99 ~0.2-0.5 ms (docs/mavlink_zenoh.md §2.3) the
     # rate over 0.5 s is within 0.5 ms / 0.5 s = 0.1 %; 1 % leaves room for a loaded CI host.
     assert abs(s["rate_hz"] - 100.0) < 1.0
     assert s["steps"] == 51

@@ -1,4 +1,4 @@
-"""The drogue feed under attack (issue 13), lockstep SIL against the in-process reference:
+"""The drogue feed under attack (docs/FAILSAFE.md), lockstep SIL against the in-process reference:
 a man in the middle that relays the tanker's zenoh feed at the FCS's endpoint (the case the
 gate is for: a rogue peer elsewhere never reaches the FCS, gossip being off) and adds
 
@@ -113,7 +113,7 @@ def test_fake_drogue_after_each_real_sample_never_moves_the_probe(tmp_path, port
     assert sent > 200 and gate["jump"] >= gate["accept"] - 2, (sent, gate)
     assert gate["breakaways"] == 0 and sil["docked"]
     # the probe moved 0 m: the docking error equals the reference's (lockstep = in-process
-    # within 1 mm, DESIGN.md); the issue's target is 0.05 m
+    # within 1 mm, docs/design.md); the acceptance target is 0.05 m
     assert abs(sil["docking_error_m"] - reference.error_m) < 1e-3
 
 

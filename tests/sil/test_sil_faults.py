@@ -1,5 +1,5 @@
 """Link loss: killing the FCS mid-run makes the plant stop with a clear message within 1 s,
-and the reverse (issue 5, "Faults"), in realtime (where "mid-run" is seconds long) and, for
+and the reverse (docs/FAILSAFE.md), in realtime (where "mid-run" is seconds long) and, for
 the plant's missing-frame timeout, in lockstep. The link-loss time is
 ``mavlink.link_loss_timeout_s`` (0.5 s by default, link.toml)."""
 

@@ -1,4 +1,4 @@
-"""Slow tier (issue 13): a realtime flight while a fuzzer sends >= 10^5 MAVLink frames to
+"""Slow tier (docs/FAILSAFE.md): a realtime flight while a fuzzer sends >= 10^5 MAVLink frames to
 each UDP endpoint (the plant's and the FCS's HIL ports, the FCS's ground-station port) and a
 64 KB worst-case datagram (0xFE, each byte a frame start) to each of them 100 times a
 second: no crash, both loops within 0.5 % of 100 Hz, docked, no missed tick.

@@ -1,5 +1,5 @@
 """The FCS's ground-station protocol, spoken by the test as a ground station would
-(common.xml semantics, mavlink_zenoh.md section 1.5): HEARTBEAT identity, the parameter
+(common.xml semantics, docs/mavlink_zenoh.md §1.5): HEARTBEAT identity, the parameter
 protocol with bounds enforced, COMMAND_LONG with COMMAND_ACK, MAVLink-FTP answered by a NAK,
 MISSION_REQUEST_LIST by MISSION_COUNT 0 (not decoded here: no typed record for it)."""
 

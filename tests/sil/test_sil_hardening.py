@@ -1,4 +1,4 @@
-"""Faults met safely (issue 13), with real processes on loopback:
+"""Faults met safely (docs/FAILSAFE.md), with real processes on loopback:
 
 - a frozen peer (SIGSTOP): the survivor reports within the link-loss time, its ground-station
   heartbeat goes on with ``system_status`` CRITICAL, and it exits (status 3) in bounded time
@@ -71,7 +71,7 @@ def test_frozen_peer_survivor_reports_and_exits_in_bounded_time(tmp_path, ports,
 def _forge_actuators(stop: threading.Event, ports: list[str], sent: list[int]) -> None:
     """Until ``stop``: actuator frames for the next 50 steps, hard-over sticks, every 2 ms,
     from system 77 and posing as the FCS (its ids), unsigned and signed with a guessed key,
-    to the plant's HIL port (the issue's attack: 47 of 50 applied, roll 34.6 deg)."""
+    to the plant's HIL port (the attack, before the allow-list: 47 of 50 applied, roll 34.6 deg)."""
     from link.hil_auth import HilEndpoint
     from link.mavlink_codec import MavlinkEncoder
     from link.messages import ActuatorCommand

@@ -1,4 +1,4 @@
-"""Lockstep SIL against the in-process closed loop (DESIGN.md "Time": for the same seed,
+"""Lockstep SIL against the in-process closed loop (docs/design.md "Time": for the same seed,
 in-process and lockstep SIL give the same docking error to within 1 mm).
 
 Both fly run 0 of seed ``SEED`` with the same cores; the SIL carries the own-ship state over
@@ -127,12 +127,12 @@ def test_lockstep_docking_error_equals_in_process(tmp_path, ports) -> None:
     assert sil["fcs_stats"]["hil_auth"]["foreign_source"] > 0
     assert ps["hil_decoder"]["garbage_bytes"] == 0
     assert sil["fcs_stats"]["hil_decoder"]["garbage_bytes"] == 0
-    # DESIGN.md: the same docking error within 1 mm; the only difference is the float32
+    # docs/design.md: the same docking error within 1 mm; the only difference is the float32
     # own-ship wire (<= 0.06 mm per position, ~1e-7 relative elsewhere).
     assert abs(sil["docking_error_m"] - ref.error_m) < 1e-3
     assert sil["docked"] == ref.success
     assert abs(ps["event"]["t_s"] - ref.docking_time_s) < 0.011  # same FCS step (10 ms)
-    # lockstep: as fast as the machine allows; issue 5 asks >= 5x real time (here a loose
+    # lockstep: as fast as the machine allows; the design asks >= 5x real time (aar bench sil) (here a loose
     # floor, the benchmark measures it: a loaded CI host must not fail this test)
     assert sil["real_time_factor"] > 1.0
     assert sil["exit_status"] == {"plant": 0, "fcs": 0}

@@ -1,4 +1,4 @@
-"""A real ground station: MAVProxy, headless (mavlink_zenoh.md section 2.6), connects to the
+"""A real ground station: MAVProxy, headless (docs/mavlink_zenoh.md §2.6), connects to the
 FCS's ground-station link, detects the helicopter and lists its parameters.
 
 MAVProxy listens (``--master=udpin``) on the port the FCS sends to and forwards everything

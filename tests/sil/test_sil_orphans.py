@@ -1,4 +1,4 @@
-"""No orphan after a kill -9 of the launcher (issue 13): a plant and an FCS started by a
+"""No orphan after a kill -9 of the launcher (docs/FAILSAFE.md): a plant and an FCS started by a
 launcher process (tools.sil_launch.Child) end within 5 s of its SIGKILL, at any point of a
 run (here: the FCS waiting for its first frame, the case that had waited 300 s, and both
 flying)."""

@@ -1,5 +1,5 @@
-"""Realtime SIL: both processes paced by deadline loops; timing against issue 5's bands
-(from mavlink_zenoh.md section 2.5: rate within 0.5 %, period jitter p99 < 1 ms, HIL latency
+"""Realtime SIL: both processes paced by deadline loops; timing against the bands of
+docs/mavlink_zenoh.md §2.5 ( rate within 0.5 %, period jitter p99 < 1 ms, HIL latency
 p99 < 2 ms -- loosened to 3 ms, see LATENCY_P99_MS --, drogue age p99 < 5 ms), then the
 same flight with garbage and malformed MAVLink at every UDP endpoint (all counted and
 dropped while the loops keep their rate) and a rogue zenoh peer joining the tanker with
@@ -21,19 +21,19 @@ pytestmark = pytest.mark.sil
 
 def _check_rate(sil: dict) -> None:
     f = sil["fcs"]
-    # the mean rate of an absolute-deadline loop is exact (mavlink_zenoh.md 2.3: 100.00 Hz
-    # at every load); 0.5 % is issue 5's band
+    # the mean rate of an absolute-deadline loop is exact (docs/mavlink_zenoh.md §2.3: 100.00 Hz
+    # at every load); 0.5 % is the §2.5 band
     assert abs(f["rate_hz"] - 100.0) < 0.5, sil["fcs_stats"]["executive"]
     assert abs(sil["plant_stats"]["loop"]["rate_hz"] - 100.0) < 0.5, sil["plant_stats"]["loop"]
 
 
-#: HIL latency band, loosened from issue 5's 2 ms: the latency is mostly the FCS step, and on
+#: HIL latency band, loosened from the 2 ms target: the latency is mostly the FCS step, and on
 #: this 2-vCPU VM the step after each 9 ms sleep is ~4x the back-to-back one (the vCPU's
 #: caches go cold while it sleeps): FCS execution 0.15-0.19 ms p50 / 0.3-0.6 ms p99 in the
 #: realtime SIL against ~0.03 ms in-process. Latency is p50 0.37-0.48 ms, p99 0.81-1.43 ms
 #: (aar bench sil --only realtime, 6 runs, quiet machine): under 2 ms every time, but a
 #: vCPU hiccup of a few ms in 1 % of the steps is enough to pass it, and an outside load has
-#: put p99 at 3.5 ms before. 3 ms keeps issue 5's intent (well inside one 10 ms period) on
+#: put p99 at 3.5 ms before. 3 ms keeps the target's intent (well inside one 10 ms period) on
 #: a loaded CI machine; the benchmark reports the figure against the 2 ms target.
 LATENCY_P99_MS = 3.0
 
@@ -78,7 +78,7 @@ def _injector_session(z):  # noqa: ANN001, ANN202
     """A third zenoh peer that listens on its own free port and connects to the tanker. With
     gossip on, the FCS (which only connects to the tanker) had learnt of it and connected to
     it, so its samples reached the FCS directly (peers do not forward each other's samples);
-    with gossip off (issue 13) it never does. The link's publisher only sends valid
+    with gossip off (docs/mavlink_zenoh.md §1.9) it never does. The link's publisher only sends valid
     payloads, hence a raw session here."""
     import dataclasses
     import json
@@ -167,7 +167,7 @@ def test_realtime_drops_malformed_input_and_keeps_its_rate(tmp_path, ports) -> N
         assert auth["foreign_source"] > 100
         assert dec["garbage_bytes"] == dec["bad_crc"] == dec["malformed"] == 0
     z = fs["zenoh"]
-    # the rogue peer's samples never reach the FCS (they did, by gossip, before issue 13)
+    # the rogue peer's samples never reach the FCS (they did, by gossip, before gossip was switched off)
     assert z["malformed"] == 0 and z["wrong_version"] == 0
     # every valid drogue sample is the tanker's (50 Hz over the run), none of ours got in
     assert z["valid"] <= ps["steps"] // 2 + 2

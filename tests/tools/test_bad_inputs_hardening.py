@@ -1,4 +1,4 @@
-"""Bad inputs of issue 13's list: one line naming the input, exit status 2, nothing started
+"""Bad inputs: one line naming the input, exit status 2, nothing started
 (a directory as --settings / --params, an output under a file or in /proc, NaN or negative
 timeouts, an infinite time limit)."""
 

@@ -1,4 +1,4 @@
-"""The paper's Table I campaign (DESIGN.md "The paper's scenario": 50 runs of seed 0, both
+"""The paper's Table I campaign (docs/design.md "The paper's scenario": 50 runs of seed 0, both
 laws, the same draws) against the targets of the refuelling issue: the probe-aware law's
 mean docking error at most 0.8x the standard's, its success rate at least 1.5x the
 standard's and at least 60 %, no run's ||e(t)|| above the bound its own delta_D, delta_R
@@ -33,7 +33,7 @@ def test_table_one_targets(tmp_path: Path) -> None:
     std = summary["controllers"]["standard"]
     prb = summary["controllers"]["probe"]
     assert std["runs"] == prb["runs"] == 50
-    # the issue's targets as stated (no extra tolerance: they are the acceptance), but the
+    # the acceptance targets as stated (no extra tolerance: they are the acceptance), but the
     # success ratio (module docstring)
     assert prb["mean_error_m"] <= 0.8 * std["mean_error_m"]
     assert prb["success_rate"] >= std["success_rate"]

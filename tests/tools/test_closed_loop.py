@@ -1,9 +1,9 @@
 """A short closed-loop docking on the full plant (run 0 of seed 0, the paper's scenario
-of DESIGN.md), once with each outer-loop law: the FCS cores flown in-process against
+of docs/design.md), once with each outer-loop law: the FCS cores flown in-process against
 ``plant_sim.plant.PlantCore`` by ``tools.closed_loop.fly_docking``.
 
 Checks: the probe reaches the drogue plane; the closure rate at contact lies in the
-0.5-2.6 m/s window of drogue.md section 8; the docking errors are those of the paper's
+0.5-2.6 m/s window of docs/drogue.md §8; the docking errors are those of the paper's
 effect (the probe-aware law docks inside the 0.2 m success radius, the standard law's error
 is the probe's displacement by the attitude change of the approach); the sticks do not
 saturate; the vertical channel does not limit-cycle (the 3.5 Hz collective oscillation the
@@ -21,8 +21,8 @@ import pytest
 from plant_sim.runs import draw_run
 from tools.closed_loop import fly_docking
 
-CLOSURE_WINDOW_M_S = (0.5, 2.6)  # drogue.md section 8
-SUCCESS_RADIUS_M = 0.2  # DESIGN.md
+CLOSURE_WINDOW_M_S = (0.5, 2.6)  # docs/drogue.md §8
+SUCCESS_RADIUS_M = 0.2  # docs/design.md
 
 
 @pytest.fixture(scope="module")

@@ -1,5 +1,5 @@
 """The FCS gain schedule committed in ``fcs/data/schedule.json`` is what ``aar schedule``
-generates from the current plant (DESIGN.md: the FCS never imports the plant; what it needs
+generates from the current plant (docs/design.md: the FCS never imports the plant; what it needs
 of the plant's model it loads from a data file that a command regenerates, with a test that
 the committed file matches the command's output)."""
 

@@ -283,7 +283,7 @@ def test_bad_input_is_one_line_and_writes_nothing(
 
 
 def _doc_with_episode_keys() -> dict:
-    """sweep.json's content as it reads once campaigns report attempts (issue 8's summary
+    """sweep.json's content as it reads once campaigns report attempts (the summary
     keys), written out by hand for the table and figure writers; values as strings."""
 
     def summary(k: int, k_ep: int) -> dict:
