@@ -17,7 +17,8 @@ A sample is
 - ``FUTURE`` when it is stamped more than ``defer_us`` ahead of the own-ship state it
   would be used with (the tanker publishes the sample of time t for the step of time t, so
   only a bad clock or a forger gets ahead). A rejected sample never moves the reference: one
-  future stamp used to hide every real sample behind it (~1,670 of them in the attack of tests/fcs/test_drogue_gate.py);
+  future stamp used to hide every real sample behind it (~1,670 of them, the attack of
+  tests/fcs/test_drogue_gate.py);
 - ``JUMP`` when its position is farther from the prediction than the hose can move it: the
   last accepted sample extrapolated at constant acceleration over the time between them,
   with a gate of ``pos_tol_m + 0.5 * accel_max_m_s2 * dt^2`` (a sample 2 m off the true

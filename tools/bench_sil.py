@@ -1,5 +1,5 @@
-"""``aar bench sil``: the SIL timing figures (docs/mavlink_zenoh.md §2.5), each from one docking of run 0 of
-``--seed``, every link on free loopback ports.
+"""``aar bench sil``: the SIL timing figures (docs/mavlink_zenoh.md §2.5), each from one
+docking of run 0 of ``--seed``, every link on free loopback ports.
 
 - lockstep: real-time factor (simulation time / wall time of the flight; target >= 5x,
   goal 20x), with the per-step HIL round trip;

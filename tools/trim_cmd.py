@@ -1,5 +1,5 @@
 """``aar trim --speed-kt V [--alt-m H] [--weight-lb W] --json``: level-flight trim of the
-UH-60 (:func:`plant_sim.uh60.trim.trim`). Prints the trim (module doc of plant_sim.uh60.trim); a trim that does
+UH-60 (:func:`plant_sim.uh60.trim.trim`). Prints the trim's keys (its docstring); a trim that does
 not converge exits 1 with one line saying how far it got; bad arguments exit 2."""
 
 from __future__ import annotations

@@ -39,27 +39,35 @@ def kc():
     return solve_scenario(_no_wake(load_scenario("kc130j-110kt")))
 
 
+@pytest.mark.validation
 def test_rflysim_equilibrium(rfly):
-    # docs/drogue.md §9 A: (14.35 aft, 0, 5.12 down); the issue's tolerance is 0.5 m per axis.
-    # (docs/drogue.md §3.10 reports a quick march landing 0.3 m short, at 14.1 / 5.0.)
+    # docs/drogue.md §9 A: (14.35 aft, 0, 5.12 down), RflySimAAR's stored state of its own
+    # dynamic model. A static march with its drag conventions lands 0.25-0.3 m short of it
+    # (docs/drogue.md §3.10: 14.1 / 5.0): that is the convention gap, not a model error.
+    # Measured here: 14.09 aft (0.26 m short), 5.04 down (0.08 m short); the bands are the
+    # convention gap plus 0.05 m.
     aft, right, down = rfly.drogue_track_m
-    assert abs(aft - 14.35) < 0.5
-    assert abs(down - 5.12) < 0.5
+    assert abs(aft - 14.35) < 0.35
+    assert abs(down - 5.12) < 0.15
     assert abs(right) < 1e-6  # symmetric problem
     # docs/drogue.md §9 A: tension at the pod 1.6-1.9 kN, drogue drag 1.53 kN (~ last-link tension)
     assert 1600.0 < rfly.eq.tension_n[0] < 1900.0
     assert abs(rfly.eq.tension_n[-1] - 1530.0) < 0.05 * 1530.0
 
 
+@pytest.mark.validation
 def test_rflysim_modes(rfly):
-    # docs/drogue.md §9 A / §3.11: 1.44 rad/s lateral, 1.64 rad/s vertical; the issue allows 20 %.
+    # docs/drogue.md §9 A / §3.11: 1.44 rad/s lateral, 1.64 rad/s vertical, zeta 0.08-0.10:
+    # second-order transfer functions identified (Wei, Dai, Quan, Cai 2016) from the
+    # response of the reference's own model, not its eigenvalues. Measured here 1.512 rad/s
+    # (+5.0 %) and 1.600 rad/s (-2.4 %), zeta 0.083 and 0.093; the 8 % band is the lateral
+    # gap plus 3 %, the damping band the identified range widened by 0.02 either side.
     m = rfly.modes
     lat = min(w for w, p in zip(m.omega_rad_s, m.plane, strict=True) if p == "lateral")
     ver = min(w for w, p in zip(m.omega_rad_s, m.plane, strict=True) if p == "vertical")
-    assert abs(lat / 1.44 - 1.0) < 0.20
-    assert abs(ver / 1.64 - 1.0) < 0.20
-    # zeta 0.08-0.10 identified (§9 A); any lightly damped positive value is consistent
-    assert np.all((m.damping[:2] > 0.03) & (m.damping[:2] < 0.3))
+    assert abs(lat / 1.44 - 1.0) < 0.08
+    assert abs(ver / 1.64 - 1.0) < 0.08
+    assert np.all((m.damping[:2] > 0.06) & (m.damping[:2] < 0.12))
 
 
 @pytest.mark.parametrize(

@@ -394,13 +394,15 @@ def test_hover_inflow_against_momentum_theory(rotor):
             a_sound=a,
         )
         ct = o[O_CT]
-        # docs/uh60.md §4.4 / issue 2: within 10 % of momentum theory sqrt(CT/2). Pitt-Peters'
-        # steady state in hover is exactly the momentum result, so the real margin is
-        # rounding; 10 % is the issue's tolerance.
-        assert l0 == pytest.approx(math.sqrt(ct / 2.0), rel=0.10)
+        # momentum theory, lambda0 = sqrt(CT/2) (docs/uh60.md §4.4): Pitt-Peters' steady state
+        # in hover is exactly the momentum result, so only the trim solve's tolerance
+        # separates them (measured 2e-16 at sea level, 0 at 1000 m); 1e-6 leaves the solver
+        # its convergence tolerance.
+        assert l0 == pytest.approx(math.sqrt(ct / 2.0), rel=1e-6)
         if lam_ref is not None:
-            # docs/uh60.md §4.4: hover lambda0 about 0.056 at 1000 m, 16 klb (2 digits quoted)
-            assert l0 == pytest.approx(lam_ref, rel=0.05)
+            # docs/uh60.md §4.4: hover lambda0 about 0.056 at 1000 m, 16 klb, quoted to two
+            # digits (+-0.0005, +-0.9 %); measured 0.05590 (-0.17 %)
+            assert l0 == pytest.approx(lam_ref, rel=0.01)
         # collective near 17-19 deg at the root (docs/uh60.md §4.1, the [JGH] chain gives 19.0
         # deg at hover with fuselage download and 16.4 klb, which this isolated rotor lacks);
         # 15.5-20 deg allows for that

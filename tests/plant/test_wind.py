@@ -44,6 +44,7 @@ def _switch(s, turb=None, wake=None, bow=None):
     )
 
 
+@pytest.mark.validation
 def test_sigma_and_scale_table():
     # docs/drogue.md §5.1 interpolations at 3281 ft (rounded there to 0.01 m/s)
     for sev, ref in (("light", 2.22), ("moderate", 3.16), ("severe", 6.62)):
@@ -66,11 +67,14 @@ def long_field():
     return frozen_field(np.random.default_rng(20261213), sig, L, dx, n), sig, L, dx
 
 
+@pytest.mark.validation
 def test_dryden_sigma_per_axis(long_field):
     f, sig, _L, _dx = long_field
-    # within 10 % of the specification: the sampling error of a std over a sample of ~N/L
-    # independent scale lengths (the fixture's length over 533 m) is a few %
-    np.testing.assert_allclose(f.std(axis=0), sig, rtol=0.10)
+    # MIL-F-8785C sigma (docs/drogue.md §5.1). Over X = 2000 scale lengths the sample
+    # variance of a first-order field has a relative spread sqrt(2 L / X) = 3.2 %, so its
+    # std ~1.6 %: 5 % is three of those (measured 0.6-1.8 % on the three axes). The sample
+    # mean spreads by sigma sqrt(2 L / X) = 3.2 % sigma: 10 % is three (measured 0.3-2.7 %).
+    np.testing.assert_allclose(f.std(axis=0), sig, rtol=0.05)
     assert np.all(np.abs(f.mean(axis=0)) < 0.1 * sig)
 
 

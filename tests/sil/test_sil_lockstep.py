@@ -132,8 +132,8 @@ def test_lockstep_docking_error_equals_in_process(tmp_path, ports) -> None:
     assert abs(sil["docking_error_m"] - ref.error_m) < 1e-3
     assert sil["docked"] == ref.success
     assert abs(ps["event"]["t_s"] - ref.docking_time_s) < 0.011  # same FCS step (10 ms)
-    # lockstep: as fast as the machine allows; the design asks >= 5x real time (aar bench sil) (here a loose
-    # floor, the benchmark measures it: a loaded CI host must not fail this test)
+    # lockstep: as fast as the machine allows; the design asks >= 5x real time (aar bench sil
+    # measures it); here a loose floor: a loaded CI host must not fail this test
     assert sil["real_time_factor"] > 1.0
     assert sil["exit_status"] == {"plant": 0, "fcs": 0}
     # the judgement went out on zenoh too (and as STATUSTEXT, forwarded to the GCS)

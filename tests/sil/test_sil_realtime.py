@@ -78,8 +78,8 @@ def _injector_session(z):  # noqa: ANN001, ANN202
     """A third zenoh peer that listens on its own free port and connects to the tanker. With
     gossip on, the FCS (which only connects to the tanker) had learnt of it and connected to
     it, so its samples reached the FCS directly (peers do not forward each other's samples);
-    with gossip off (docs/mavlink_zenoh.md §1.9) it never does. The link's publisher only sends valid
-    payloads, hence a raw session here."""
+    with gossip off (docs/mavlink_zenoh.md §1.9) it never does. The link's publisher only sends
+    valid payloads, hence a raw session here."""
     import dataclasses
     import json
     import socket
@@ -167,7 +167,7 @@ def test_realtime_drops_malformed_input_and_keeps_its_rate(tmp_path, ports) -> N
         assert auth["foreign_source"] > 100
         assert dec["garbage_bytes"] == dec["bad_crc"] == dec["malformed"] == 0
     z = fs["zenoh"]
-    # the rogue peer's samples never reach the FCS (they did, by gossip, before gossip was switched off)
+    # the rogue peer's samples never reach the FCS (with gossip on they did)
     assert z["malformed"] == 0 and z["wrong_version"] == 0
     # every valid drogue sample is the tanker's (50 Hz over the run), none of ours got in
     assert z["valid"] <= ps["steps"] // 2 + 2
