@@ -2,7 +2,8 @@
 connects only to its configured endpoint and a rogue peer that joins the tanker is never
 connected to; zenoh usrpwd authentication one setting away (``zenoh.credentials_file``): a
 peer without the credentials cannot connect to the tanker, and a listener without them cannot
-stand in for the tanker at the FCS's endpoint. Real sessions on free loopback ports, bounded waits."""
+stand in for the tanker at the FCS's endpoint. Real sessions on free loopback ports, bounded
+waits."""
 
 from __future__ import annotations
 
