@@ -54,6 +54,7 @@ from numba import njit
 
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError, load_dataclass, read_toml, spec
+from link.settings import RateSettings
 from plant_sim import hose as H
 from plant_sim import tanker as TK
 from plant_sim.atmosphere import isa
@@ -124,9 +125,26 @@ class PlantConfig:
         return self.fcs_rate_hz // self.drogue_rate_hz
 
 
-def load_plant_config(path: str | None = None, **overrides: object) -> PlantConfig:
+#: PlantConfig's rate fields and the link settings' ``rates.*`` they must equal
+RATE_FIELDS = (
+    ("plant_rate_hz", "plant_hz"),
+    ("fcs_rate_hz", "fcs_hz"),
+    ("drogue_rate_hz", "drogue_hz"),
+)
+
+#: The tanker ground track (deg) the FCS flies: its planner runs the planned drogue x_D* along
+#: N's x axis (fcs.planner; docs/design.md, "The paper's scenario"). A plant core refuses a
+#: scenario with another track at start rather than fly it with an FCS that assumes north.
+FCS_TRACK_DEG = 0.0
+
+
+def load_plant_config(
+    path: str | None = None, rates: RateSettings | None = None, **overrides: object
+) -> PlantConfig:
     """PlantConfig from a TOML file (one ``[plant]`` table; anything else in the file is
-    refused, naming it) or the defaults, then ``overrides``."""
+    refused, naming it) or the defaults, then ``overrides``. ``rates`` (the link settings'):
+    the one source of the three rates; a file that sets one to another value is refused,
+    naming it."""
     table: dict[str, object] = {}
     if path is not None:
         doc = read_toml(path)
@@ -135,7 +153,29 @@ def load_plant_config(path: str | None = None, **overrides: object) -> PlantConf
                 raise ParamError(key, f"unknown in {path}: a plant file holds one [plant] table")
         table = dict(doc.get("plant", {}))
     table.update({k: v for k, v in overrides.items() if v is not None})
+    if rates is not None:
+        for key, link_key in RATE_FIELDS:
+            hz = getattr(rates, link_key)
+            if key in table and table[key] != hz:
+                raise ParamError(
+                    f"plant.{key}",
+                    f"{table[key]} Hz against rates.{link_key} = {hz} Hz of the link settings "
+                    "(the rates are set there only)",
+                )
+            table[key] = hz
     return load_dataclass(PlantConfig, table, "plant")
+
+
+def check_rates(config: PlantConfig, rates: RateSettings) -> None:
+    """ParamError naming the first of the link settings' rates that a core built with
+    ``config`` would not keep (it steps, stamps and publishes by its own copy)."""
+    for key, link_key in RATE_FIELDS:
+        if getattr(config, key) != getattr(rates, link_key):
+            raise ParamError(
+                f"rates.{link_key}",
+                f"{getattr(rates, link_key)} Hz, but the plant core runs {key} = "
+                f"{getattr(config, key)} Hz: build it from the link settings' rates",
+            )
 
 
 # ---------------------------------------------------------------------------------------
@@ -442,6 +482,12 @@ class PlantCore:
     def __init__(self, config: PlantConfig | None = None, scenario: Scenario | None = None):
         self.config = config or PlantConfig()
         self._scenario_override = scenario
+        track = (scenario or load_scenario(self.config.scenario)).tanker.track_deg
+        if track != FCS_TRACK_DEG:
+            raise ParamError(
+                "tanker.track_deg",
+                f"{track} deg: the FCS flies a north ground track ({FCS_TRACK_DEG} deg) only",
+            )
         self.model = _model_cached(self.config.weight_lb)
         self.done = False
         self.event: DockingEvent | None = None

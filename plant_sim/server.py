@@ -68,6 +68,7 @@ from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
 from link.udp import UdpEndpoint, spin_allowed
 from link.zenoh_link import TankerPublisher, close_bounded
+from plant_sim.plant import PlantConfig, check_rates
 
 EXIT_OK = 0
 EXIT_LINK_LOST = 3
@@ -101,6 +102,9 @@ NS_PER_S = 1_000_000_000
 
 
 class PlantCoreLike(Protocol):
+    @property
+    def config(self) -> PlantConfig: ...
+
     def reset(self, draw: Any) -> tuple[OwnShipState, DrogueState]: ...
 
     def step(
@@ -156,6 +160,7 @@ class PlantServer:
         m, r = settings.mavlink, settings.rates
         ratio(r.plant_hz, r.fcs_hz)  # integer multiples only (docs/design.md "Time")
         ratio(r.fcs_hz, r.drogue_hz)
+        check_rates(core.config, r)  # paced by the settings, stepped by the core: one rate
         self.period_ns = period_us(r.fcs_hz) * 1000
         self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)
         secret = load_hil_secret(m, log=log) if isinstance(hil_secret, str) else hil_secret

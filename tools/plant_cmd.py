@@ -21,6 +21,7 @@ from tools.sil_launch import (
 )
 
 if TYPE_CHECKING:
+    from link.settings import RateSettings
     from plant_sim.plant import PlantCore
 
 HELP = "run the plant process (MAVLink + zenoh)"
@@ -62,7 +63,10 @@ def register(p: argparse.ArgumentParser) -> None:
 
 
 def build_core(
-    max_sim_s: float, config_path: str | None = None, scenario: str | None = None
+    max_sim_s: float,
+    config_path: str | None = None,
+    scenario: str | None = None,
+    rates: RateSettings | None = None,
 ) -> PlantCore:
     from plant_sim.plant import PlantCore, load_plant_config
 
@@ -70,7 +74,8 @@ def build_core(
         from plant_sim.scenario import load_scenario
 
         load_scenario(scenario)  # an unknown one: one line naming it, exit 2
-    return PlantCore(load_plant_config(config_path, max_time_s=max_sim_s, scenario=scenario))
+    cfg = load_plant_config(config_path, rates, max_time_s=max_sim_s, scenario=scenario)
+    return PlantCore(cfg)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -89,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         server = PlantServer(
             settings,
-            build_core(args.max_sim_s, args.plant_config, args.scenario),
+            build_core(args.max_sim_s, args.plant_config, args.scenario, settings.rates),
             args.mode,
             max_sim_s=args.max_sim_s,
             startup_timeout_s=args.startup_timeout_s,

@@ -11,6 +11,7 @@ import socket
 from types import SimpleNamespace
 
 from link.settings import load_settings
+from plant_sim.plant import PlantConfig
 from plant_sim.server import EXIT_DIVERGED, PlantServer
 
 
@@ -23,7 +24,8 @@ def _free() -> int:
 def test_diverged_statistics_dump_as_strict_json() -> None:
     s = load_settings(overrides={"mavlink": {"plant_port": _free(), "fcs_port": _free()}})
     nan3 = (math.nan, math.nan, math.nan)
-    core = SimpleNamespace(info=SimpleNamespace(p_probe_N=nan3, p_drogue_N=(0.0, 0.0, 0.0)))
+    info = SimpleNamespace(p_probe_N=nan3, p_drogue_N=(0.0, 0.0, 0.0))
+    core = SimpleNamespace(config=PlantConfig(), info=info)
     srv = PlantServer(s, core, "lockstep", hil_secret=None, log=io.StringIO())
     try:
         d = json.loads(srv.stats_json(EXIT_DIVERGED))
