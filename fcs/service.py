@@ -1,5 +1,5 @@
 """The flight-control process shell: ``FcsCore`` behind MAVLink and zenoh, paced by the
-executive (``fcs.executive``).
+executive (``link.executive``).
 
 Links (every endpoint, id and rate from ``link.settings``; wire formats in ``link``):
 
@@ -49,8 +49,6 @@ collected after a step's frame is out (``GC_EVERY``).
 from __future__ import annotations
 
 import gc
-import json
-import signal
 import sys
 import time
 from collections.abc import Callable
@@ -60,7 +58,6 @@ from typing import Any, TextIO
 
 from fcs.core import FcsCore, FcsTelemetry
 from fcs.drogue_gate import DrogueGate, GateParams, GateResult, GateVerdict
-from fcs.executive import NS_PER_S, Executive, percentile_ms
 from fcs.gcs_link import (
     MAV_SEVERITY_CRITICAL,
     MAV_SEVERITY_EMERGENCY,
@@ -71,7 +68,7 @@ from fcs.gcs_link import (
     VehicleView,
     sanitize,
 )
-from link.files import atomic_write_text, json_safe
+from link.executive import NS_PER_S, Executive, percentile_ms
 from link.hil_auth import HilEndpoint, load_hil_secret
 from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/ICD.md)
     MAV_SEVERITY_INFO,
@@ -87,6 +84,21 @@ from link.mavlink_codec import (  # common.xml ids and the run-end text (docs/IC
 from link.messages import ActuatorCommand, OwnShipState, RefuelPhase
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
+from link.shell import (
+    CLOSE_TIMEOUT_S,
+    EXIT_LINK_LOST,
+    EXIT_OK,
+    LOCKSTEP_SPIN_MS,
+    MODES,
+    LinkLostError,
+    catch_stop_signals,
+    collect_between_steps,
+    publish_stats,
+    quiet_gc,
+    restore_signals,
+    spin_seconds,
+    stats_line,
+)
 from link.udp import UdpEndpoint, spin_allowed, wait_readable
 from link.zenoh_link import DrogueSubscriber, close_bounded
 
@@ -101,31 +113,6 @@ RELOCK_EARLY_NS = 1_000_000
 #: stall's catch-up (5 in a row happened 3 times in 120 s with the machine's load average
 #: at 5: a failsafe there broke away from healthy approaches)
 OVERRUNS_IN_ROW = 50
-
-
-#: collect cycles every this many steps (the automatic collector is off while flying)
-GC_EVERY = 10
-
-#: lockstep: busy-poll the sockets this long before blocking (``link.udp.wait_readable``),
-#: only where the process may use more than one CPU; the plant's next state follows our
-#: answer within ~0.3 ms. Measured with the plant's spin (plant_sim.server): 8.5-11.6x ->
-#: 13.5-16.7x real time on 2 CPUs.
-LOCKSTEP_SPIN_MS = 1.0
-#: realtime: after a wake-up, busy-poll this long for the plant's frame (due ``lead`` after
-#: the wake-up) before blocking; only where the process may use more than one CPU
-REALTIME_SPIN_MS = 1.5
-
-EXIT_OK = 0
-EXIT_LINK_LOST = 3
-#: the longest the zenoh session may take to close at exit (it waits for its peer, which
-#: may be stopped); then the process ends anyway (``close_timed_out``)
-CLOSE_TIMEOUT_S = 1.0
-
-MODES = ("lockstep", "realtime")
-
-
-class LinkLostError(RuntimeError):
-    """The plant stopped sending own-ship state (message says for how long)."""
 
 
 class FcsService:
@@ -165,9 +152,9 @@ class FcsService:
         self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)
         self.rt_lead_ns = int(rt_lead_ms * 1e6)
         self.rt_drogue_wait_s = rt_drogue_wait_ms * 1e-3
-        self.spin_s = lockstep_spin_ms * 1e-3 if mode == "lockstep" and spin_allowed() else 0.0
-        rt_spin = REALTIME_SPIN_MS if realtime_spin_ms is None else realtime_spin_ms
-        self.rt_spin_s = rt_spin * 1e-3 if mode == "realtime" and spin_allowed() else 0.0
+        self.spin_s, self.rt_spin_s = spin_seconds(
+            mode, lockstep_spin_ms, realtime_spin_ms, spin_allowed()
+        )
 
         secret = load_hil_secret(m, log=log) if isinstance(hil_secret, str) else hil_secret
         self.hil = HilEndpoint(  # signed, source- and id-checked (link.hil_auth)
@@ -493,8 +480,7 @@ class FcsService:
         self._steps += 1
         self.arbiter.settle()  # acknowledge the mode change this step carried (or not)
         self._telemetry(own, cmd, tel)
-        if self._steps % GC_EVERY == 0:
-            gc.collect(1)  # off the latency path: the actuator frame is out
+        collect_between_steps(self._steps)  # off the latency path: the actuator frame is out
 
     def _watch_overruns(self) -> None:
         """``OVERRUNS_IN_ROW`` steps in a row that ended past the next deadline: the FCS
@@ -580,23 +566,10 @@ class FcsService:
                 f"(limit {limit / 1e9:g} s) after step {self._last_step}"
             )
 
-    @staticmethod
-    def _quiet_gc() -> None:
-        """Before the first frame: collect once, freeze what start-up allocated, and from
-        then on collect the young generations ourselves, after a step's frame is out
-        (``GC_EVERY``): the automatic collector would otherwise stop a step now and then
-        (measured in-process: step time max 1.4 ms -> 0.3 ms). The full collection takes
-        30-40 ms with numba loaded, so it must not fall between step 0 and step 1: the
-        realtime grid locks to step 1's arrival, and a late read of that frame had left
-        the first steps answered ~8 ms late until the grid re-locked."""
-        gc.collect()
-        gc.freeze()
-        gc.disable()
-
     def _run_lockstep(self) -> None:
         # a due drogue sample is published with its state; allow the link-loss time for it
         drogue_wait = self.link_loss_ns / NS_PER_S
-        self._quiet_gc()
+        quiet_gc()  # before the first frame (link.shell)
         own = self._wait_first_state()
         while own is not None and not self._stop and not self.run_over:
             self.ex.tick_now()
@@ -612,7 +585,7 @@ class FcsService:
                         self._wait_hil(0.02)
 
     def _run_realtime(self) -> None:
-        self._quiet_gc()
+        quiet_gc()
         first = self._wait_first_state()
         if first is None:
             return
@@ -676,7 +649,7 @@ class FcsService:
         self.exit_reason = f"signal {signum}"
 
     def run(self) -> int:
-        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
+        old = catch_stop_signals(self._on_signal)
         status = EXIT_OK
         try:
             self._drogue_sub = DrogueSubscriber(self.s.zenoh)
@@ -712,12 +685,8 @@ class FcsService:
             status = EXIT_LINK_LOST
         finally:
             gc.enable()
-            for s, h in old.items():
-                signal.signal(s, h)
-            text = self.stats_json(status)
-            if self.stats_path is not None:
-                atomic_write_text(self.stats_path, text + "\n")  # O_EXCL temporary
-            print(text, flush=True)
+            restore_signals(old)
+            publish_stats(self.stats_json(status), self.stats_path)
             if self._drogue_sub is not None and not close_bounded(
                 self._drogue_sub.close, CLOSE_TIMEOUT_S, self._heartbeat_due
             ):
@@ -733,9 +702,7 @@ class FcsService:
         """The statistics with the exit status as one line of strict JSON: a non-finite
         number (a diverged state's error) becomes null, so the file is always written (a
         NaN had made the dump raise: exit 1, a traceback and no statistics)."""
-        stats = self.stats()
-        stats["exit_status"] = status
-        return json.dumps(json_safe(stats), allow_nan=False)
+        return stats_line(self.stats(), status)
 
     def stats(self) -> dict[str, Any]:
         ages = self._drogue_age_ns

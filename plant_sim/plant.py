@@ -47,7 +47,7 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
@@ -66,6 +66,9 @@ from plant_sim.uh60.model import D_THRUST, N_DIAG, UH60Model, uh60_deriv
 from plant_sim.wind.bow_wave import N_HELI
 from plant_sim.wind.field import make_hold, pack_wind, wind_at, wind_at_held
 from plant_sim.wind.layout import W_TDEV
+
+if TYPE_CHECKING:
+    from plant_sim.equilibrium import Equilibrium
 
 _TWO_PI = 2.0 * math.pi
 KT = 1852.0 / 3600.0
@@ -495,8 +498,20 @@ class PlantCore:
 
     # -- set-up -------------------------------------------------------------------------
     def reset(self, draw: RunDraw) -> tuple[OwnShipState, DrogueState]:
-        from plant_sim.equilibrium import solve_scenario
+        """Start run ``draw``: the scenario's air and tanker, the hose at its static
+        equilibrium, the helicopter trimmed in formation behind the drogue, the joint
+        derivative at the start, the step records and the drogue telemetry's streams."""
+        sc = self._reset_air_and_tanker(draw)
+        eq = self._reset_hose(sc)
+        x, u = self._trim_in_formation(sc, eq, draw)
+        self._reset_state(x, u)
+        self._reset_records()
+        self._reset_telemetry(sc, draw)
+        return self.own_ship(), self.drogue_state()
 
+    def _reset_air_and_tanker(self, draw: RunDraw) -> Scenario:
+        """The run's scenario (its crosswind drawn), the packed air (turbulence from the run's
+        seed) and the tanker's parameters and trajectory."""
         cfg = self.config
         sc = self._scenario_override or load_scenario(cfg.scenario)
         sc = sc.with_overrides(crosswind_kt=draw.crosswind_kt)
@@ -515,6 +530,13 @@ class PlantCore:
             self.tp[TK.TP_HT] = h_tab
         else:
             self.traj = TK.no_trajectory()
+        return sc
+
+    def _reset_hose(self, sc: Scenario) -> Equilibrium:
+        """The hose and drogue packed for the kernels and started at their static
+        equilibrium (in still air for a crosswind onset)."""
+        from plant_sim.equilibrium import solve_scenario
+
         psi_t, _vg = TK.heading_and_ground_speed(self.tp, self.wind_steady)
         axis = np.array([math.cos(psi_t), math.sin(psi_t), 0.0])
         lengths = sc.hose.lengths()
@@ -528,7 +550,13 @@ class PlantCore:
         self.n_links = len(lengths)
         self.ws = make_workspace(self.n_links)
         self.track_N = track_unit(self.tp[TK.TP_TRACK])
+        return eq
 
+    def _trim_in_formation(
+        self, sc: Scenario, eq: Equilibrium, draw: RunDraw
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The helicopter's trimmed state (placed) and controls (see the comment below)."""
+        cfg = self.config
         # helicopter: trimmed in formation -- in the air it flies through at the start (the
         # crosswind and the tanker's wake at its hub, fuselage and tail), at the tanker's
         # ground velocity, with the probe tip start_gap_m behind the drogue. Seeded by the
@@ -595,12 +623,17 @@ class PlantCore:
             x, u, jac = tr.x.copy(), tr.u.copy(), tr.jacobian
         p_cg, w_pts = place(x)
         self.formation_residual = float(tr.residual)
+        self.probe_B = probe
         x[S.IX : S.IZ + 1] = p_cg
+        return x, u
+
+    def _reset_state(self, x: np.ndarray, u: np.ndarray) -> None:
+        """The state, the controls, the step buffers and the derivative at the start."""
+        cfg = self.config
         u_tr = u
         self.x = x
         self.u = u_tr.copy()
         self.u_trim = u_tr.copy()
-        self.probe_B = probe
         self.k1x = np.zeros(S.N_X)
         self.k1h = np.zeros(len(self.xh))
         self.dg = np.zeros(N_DIAG)
@@ -630,6 +663,9 @@ class PlantCore:
                 self.hose_packed,
                 self.wind_packed,
             )
+
+    def _reset_records(self) -> None:
+        """Step count, docking state and the step record at the start."""
         self.k = 0
         self.done = False
         self.event = None
@@ -639,8 +675,11 @@ class PlantCore:
         self.info = rec0
         self._prev = rec0
         self._s_prev = float(np.dot(rec0.p_probe_N - rec0.p_drogue_N, self.track_N))
-        # drogue telemetry as the tanker sends it (scenario [telemetry]): its own stream of
-        # draws, so the other draws of a run do not depend on the noise settings
+
+    def _reset_telemetry(self, sc: Scenario, draw: RunDraw) -> None:
+        """Drogue telemetry as the tanker sends it (scenario [telemetry]): its own stream of
+        draws, so the other draws of a run do not depend on the noise settings."""
+        cfg = self.config
         tl = sc.telemetry
         self._tel_noise = (tl.pos_noise_m, tl.vel_noise_m_s, tl.acc_noise_m_s2)
         self._tel_rng = np.random.default_rng(
@@ -648,7 +687,6 @@ class PlantCore:
         )
         self._tel_lag = int(round(tl.latency_s * 1e6 / cfg.fcs_period_us))
         self._truth_hist: list[DrogueState] = [self._drogue_truth()]
-        return self.own_ship(), self.drogue_state()
 
     def _record_now(self, p_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> PlantStepInfo:
         C = np.empty((3, 3))

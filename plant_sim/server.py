@@ -43,8 +43,6 @@ in the statistics the plant prints as JSON on stdout (and writes to ``stats_path
 from __future__ import annotations
 
 import gc
-import json
-import signal
 import sys
 import time
 from dataclasses import asdict
@@ -53,7 +51,7 @@ from typing import Any, Protocol, TextIO
 
 import numpy as np
 
-from link.files import atomic_write_text, json_safe
+from link.executive import catch_up
 from link.hil_auth import HilEndpoint, load_hil_secret
 from link.mavlink_codec import (
     RUN_END_ACK_TEXT,
@@ -66,12 +64,26 @@ from link.mavlink_codec import (
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError
 from link.settings import LinkSettings, period_us, ratio
+from link.shell import (
+    CLOSE_TIMEOUT_S,
+    EXIT_LINK_LOST,
+    EXIT_OK,
+    LOCKSTEP_SPIN_MS,
+    MODES,
+    NS_PER_S,
+    LinkLostError,
+    catch_stop_signals,
+    collect_between_steps,
+    publish_stats,
+    quiet_gc,
+    restore_signals,
+    spin_seconds,
+    stats_line,
+)
 from link.udp import UdpEndpoint, spin_allowed
 from link.zenoh_link import TankerPublisher, close_bounded
 from plant_sim.plant import PlantConfig, check_rates
 
-EXIT_OK = 0
-EXIT_LINK_LOST = 3
 EXIT_DIVERGED = 4
 EXIT_LINK_OPEN = 1
 #: STATUSTEXT prefix the plant sends to the FCS when a run ends normally.
@@ -81,24 +93,10 @@ EXIT_LINK_OPEN = 1
 #: link a late answer waits for the deadline in case the state's own answer still comes
 RTT_LATE_FRACTION = 0.8
 RTT_EWMA_GAIN = 0.1
-#: the longest the zenoh session may take to close at exit (then the process ends anyway)
-CLOSE_TIMEOUT_S = 1.0
 #: the end of a run is repeated this often until the FCS acknowledges it
 RUN_END_REPEAT_S = 0.02
 #: a realtime tick this many periods late resynchronises instead of catching up
 MAX_CATCHUP = 10
-#: the automatic garbage collector is off while flying; cycles are collected every this
-#: many steps, between frames
-GC_EVERY = 10
-MODES = ("lockstep", "realtime")
-#: lockstep: busy-poll the HIL socket this long before blocking (``link.udp.wait_readable``),
-#: only where the process may use more than one CPU. The FCS answers within ~0.3 ms; a
-#: sleeping process's wake-up is what the spin saves. Measured (``aar bench sil --only
-#: lockstep``, 2 CPUs, both shells spinning): 8.5-11.6x -> 13.5-16.7x real time.
-LOCKSTEP_SPIN_MS = 1.0
-#: realtime: after sending a state, busy-poll this long for the answer before blocking
-REALTIME_SPIN_MS = 1.5
-NS_PER_S = 1_000_000_000
 
 
 class PlantCoreLike(Protocol):
@@ -110,10 +108,6 @@ class PlantCoreLike(Protocol):
     def step(
         self, cmd: ActuatorCommand
     ) -> tuple[OwnShipState, DrogueState | None, DockingEvent | None]: ...
-
-
-class LinkLostError(RuntimeError):
-    """The FCS stopped answering."""
 
 
 class LinkOpenError(RuntimeError):
@@ -153,9 +147,9 @@ class PlantServer:
         self.startup_timeout_s = startup_timeout_s
         self.resend_s = resend_s
         self.drogue_lead_ns = int(drogue_lead_ms * 1e6)
-        self.spin_s = lockstep_spin_ms * 1e-3 if mode == "lockstep" and spin_allowed() else 0.0
-        rt_spin = REALTIME_SPIN_MS if realtime_spin_ms is None else realtime_spin_ms
-        self.rt_spin_s = rt_spin * 1e-3 if mode == "realtime" and spin_allowed() else 0.0
+        self.spin_s, self.rt_spin_s = spin_seconds(
+            mode, lockstep_spin_ms, realtime_spin_ms, spin_allowed()
+        )
         self.stats_path = Path(stats_path) if stats_path else None
         m, r = settings.mavlink, settings.rates
         ratio(r.plant_hz, r.fcs_hz)  # integer multiples only (docs/design.md "Time")
@@ -335,8 +329,7 @@ class PlantServer:
             self._core_ns.append(time.monotonic_ns() - t0)
             self.own = own
             self.steps += 1
-            if self.steps % GC_EVERY == 0:
-                gc.collect(1)
+            collect_between_steps(self.steps)
             if self._done(own, ev):
                 return
 
@@ -387,13 +380,9 @@ class PlantServer:
             self._send_state(own, None if published else drogue)
             ready = published = False
             late_cmd = None
-            late = now - next_ns
-            if late >= self.period_ns:  # catch up (mean rate holds), or resync when far behind
-                self.late_ticks += 1
-                if late >= MAX_CATCHUP * self.period_ns:
-                    missed = late // self.period_ns
-                    self.slips += int(missed)
-                    next_ns += missed * self.period_ns
+            next_ns, late, slips = catch_up(next_ns, now, self.period_ns, MAX_CATCHUP)
+            self.late_ticks += int(late)
+            self.slips += slips
             next_ns += self.period_ns
             # 2. until the next deadline: take the answer and compute the next state
             while not self._stop:
@@ -434,8 +423,7 @@ class PlantServer:
                         self.steps += 1
                         self.own = own
                         ready = True
-                        if self.steps % GC_EVERY == 0:
-                            gc.collect(1)  # the answer is in; the next frame is due later
+                        collect_between_steps(self.steps)  # the next frame is due later
                         if self._done(own, ev):
                             return
             # silence counts from the first frame still unanswered (our own compute time
@@ -475,7 +463,7 @@ class PlantServer:
         self.exit_reason = f"signal {signum}"
 
     def run(self, draw: Any) -> int:
-        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
+        old = catch_stop_signals(self._on_signal)
         status = EXIT_OK
         t_wall0 = time.monotonic()
         try:
@@ -500,9 +488,7 @@ class PlantServer:
             t_match = time.monotonic() + min(self.startup_timeout_s, 10.0)
             while not self.tanker.drogue_matched() and time.monotonic() < t_match:
                 time.sleep(0.01)
-            gc.collect()
-            gc.freeze()  # start-up's objects; cycles are collected between steps (GC_EVERY)
-            gc.disable()
+            quiet_gc()  # start-up's objects frozen; cycles collected between steps (link.shell)
             t_wall0 = time.monotonic()
             if self.mode == "lockstep":
                 self._run_lockstep(own, drogue)
@@ -529,12 +515,8 @@ class PlantServer:
             gc.enable()
             self._end_ns = time.monotonic_ns()
             self.wall_s = time.monotonic() - t_wall0
-            for s, h in old.items():
-                signal.signal(s, h)
-            text = self.stats_json(status)
-            if self.stats_path is not None:
-                atomic_write_text(self.stats_path, text + "\n")  # O_EXCL temporary
-            print(text, flush=True)
+            restore_signals(old)
+            publish_stats(self.stats_json(status), self.stats_path)
             if self.tanker is not None:
                 time.sleep(0.05)  # let zenoh flush the docking event before closing
                 # a close waits for the peer, which may be stopped: bounded (link.zenoh_link)
@@ -556,9 +538,7 @@ class PlantServer:
         """The statistics with the exit status as one line of strict JSON: a non-finite
         number (a diverged state's error) becomes null, so the file is always written (a
         NaN had made the dump raise: exit 1, a traceback and no statistics)."""
-        stats = self.stats()
-        stats["exit_status"] = status
-        return json.dumps(json_safe(stats), allow_nan=False)
+        return stats_line(self.stats(), status)
 
     def stats(self) -> dict[str, Any]:
         ev = self.event

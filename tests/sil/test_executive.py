@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from fcs.executive import Executive
+from link.executive import Executive
 
 pytestmark = pytest.mark.sil
 

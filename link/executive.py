@@ -1,4 +1,6 @@
-"""Fixed-rate executive of the flight-control process, and the loop statistics it keeps.
+"""Fixed-rate executive of a process shell, and the loop statistics it keeps. The FCS
+(``fcs.service``) ticks on it; the plant (``plant_sim.server``) keeps its own deadline loop,
+interleaved with its HIL exchange, and applies the same catch-up rule (:func:`catch_up`).
 
 Two ways to tick (docs/design.md, "Time"):
 
@@ -96,6 +98,23 @@ class LoopStats:
         }
 
 
+def catch_up(
+    deadline_ns: int, now_ns: int, period_ns: int, max_catchup: int
+) -> tuple[int, bool, int]:
+    """The catch-up rule of a deadline loop woken at ``now_ns`` for ``deadline_ns``:
+    (deadline to advance from, whether the tick was late, slips). A tick more than one whole
+    period late is late, and the loop catches up (the next deadlines are already due, so the
+    mean rate holds); one ``max_catchup`` periods or more behind skips the missed deadlines
+    and counts them as slips (F Prime's rate groups count slips the same way)."""
+    late = now_ns - deadline_ns
+    if late < period_ns:
+        return deadline_ns, False, 0
+    if late < max_catchup * period_ns:
+        return deadline_ns, True, 0
+    missed = late // period_ns
+    return deadline_ns + missed * period_ns, True, int(missed)
+
+
 def _sleep_poll(timeout_s: float) -> None:
     time.sleep(timeout_s)
 
@@ -137,8 +156,9 @@ class Executive:
 
         ``poll`` must return after at most ``timeout_s`` (it may return earlier, e.g. when a
         frame arrived; the executive then calls it again with what remains). Returns the
-        wake-up instant (ns) and advances the deadline by one period. If the wake-up is more
-        than one period late, the missed deadlines are skipped and counted as slips.
+        wake-up instant (ns) and advances the deadline by one period, after the catch-up
+        rule (:func:`catch_up`: a late tick is counted and caught up; one ``max_catchup``
+        periods behind skips the missed deadlines as slips).
         """
         if self.next_ns is None:
             self.start()
@@ -150,15 +170,9 @@ class Executive:
             if remaining <= 0:
                 break
             poll(remaining / NS_PER_S)
-        late = now - deadline
-        if late >= self.period_ns:
-            # woke after the next deadline too: catch up (the mean rate holds, as a plain
-            # deadline loop does), unless so far behind that we resynchronise and skip
-            self.stats.late_ticks += 1
-            if late >= self.max_catchup * self.period_ns:
-                missed = late // self.period_ns
-                self.stats.slips += int(missed)
-                deadline += missed * self.period_ns
+        deadline, late, slips = catch_up(deadline, now, self.period_ns, self.max_catchup)
+        self.stats.late_ticks += int(late)
+        self.stats.slips += slips
         self.next_ns = deadline + self.period_ns
         self.stats.record_wake(now)
         return now
