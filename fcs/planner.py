@@ -30,7 +30,6 @@ All times are simulation seconds (from ``time_us``); the planner holds no clock.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -237,7 +236,3 @@ def reference(
     c, cd, cdd = segment.at(t_s)
     pD, vD, aD = drogue_plan.at(t_s)
     return Reference(c, cd, cdd, pD, vD, aD, float(psi_ref_rad), 0.0)
-
-
-def wrap_pi(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi

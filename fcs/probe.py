@@ -97,26 +97,6 @@ def probe_rotational_acceleration(
     return out
 
 
-def probe_acceleration(
-    a_N_m_s2: npt.ArrayLike,
-    euler_rad: npt.ArrayLike,
-    omega_B_rad_s: npt.ArrayLike,
-    omega_dot_B_rad_s2: npt.ArrayLike,
-    xbar_B_m: npt.ArrayLike,
-) -> Vec:
-    """Probe-tip acceleration NED (3,): xddot + Rddot xbar."""
-    out: Vec = np.asarray(a_N_m_s2, dtype=float) + probe_rotational_acceleration(
-        euler_rad, omega_B_rad_s, omega_dot_B_rad_s2, xbar_B_m
-    )
-    return out
-
-
-def euler_rates(euler_rad: npt.ArrayLike, omega_B_rad_s: npt.ArrayLike) -> Vec:
-    """(phidot, thetadot, psidot) (3,) from body rates: W(phi, theta) omega (3-2-1)."""
-    out: Vec = euler_rate_matrix(euler_rad) @ np.asarray(omega_B_rad_s, dtype=float)
-    return out
-
-
 def euler_rate_matrix(euler_rad: npt.ArrayLike) -> Mat:
     """W (3, 3) with eta_dot = W omega, eta = (phi, theta, psi), 3-2-1 (singular at 90 deg)."""
     e = np.asarray(euler_rad, dtype=float).reshape(3)

@@ -59,10 +59,10 @@ from typing import Any
 os.environ["MAVLINK20"] = "1"
 os.environ["MAVLINK_DIALECT"] = "common"
 
-from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+from pymavlink.dialects.v20 import common as mavlink
 
-from link.messages import ActuatorCommand, DockingEvent, OwnShipState, RefuelPhase  # noqa: E402
-from link.settings import GeoReference  # noqa: E402
+from link.messages import ActuatorCommand, DockingEvent, OwnShipState, RefuelPhase
+from link.settings import GeoReference
 
 Vec3 = tuple[float, float, float]
 
@@ -1138,7 +1138,7 @@ class MavlinkDecoder:
         except mavlink.MAVError as exc:
             c["bad_crc" if "CRC" in str(exc.message) else "malformed"] += 1
             return False
-        except Exception:  # noqa: BLE001 - a decoder must never raise on wire input
+        except Exception:
             c["malformed"] += 1
             return False
         if isinstance(msg, mavlink.MAVLink_unknown):

@@ -65,7 +65,6 @@ class RefuelPhase(enum.IntEnum):
     APPROACH = 2
     CONTACT = 3
     BREAKAWAY = 4
-    DONE = 5
 
 
 @dataclass(frozen=True, slots=True)

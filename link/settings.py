@@ -47,7 +47,7 @@ class GeoReference:
 class OwnShipWire:
     """Wire-precision choices of the own-ship encoding."""
 
-    origin_N_m: tuple[float, float, float] = field(  # noqa: N815 - frame letter in the name
+    origin_N_m: tuple[float, float, float] = field(
         default=(0.0, 0.0, 0.0),
         metadata=spec("m", -1e6, 1e6, "NED origin of the float32 ODOMETRY positions"),
     )

@@ -160,7 +160,7 @@ def cf_ro_kamman(re: float) -> float:
 @njit(cache=True)
 def _link_vectors(
     i: int, th: float, ps: float, e: np.ndarray, eth: np.ndarray, eps: np.ndarray, work1: np.ndarray
-) -> None:  # noqa: ANN001
+) -> None:
     ct, st, cp, sp = math.cos(th), math.sin(th), math.cos(ps), math.sin(ps)
     work1[_CT, i] = ct
     work1[_ST, i] = st
@@ -622,13 +622,3 @@ def _dynamics(
     diag_out[DG_F_DR] = fd0
     diag_out[DG_F_DR + 1] = fd1
     diag_out[DG_F_DR + 2] = fd2
-
-
-@njit(cache=True)
-def uniform_wind_fill(wind_N: np.ndarray, out_mid: np.ndarray, out_dr: np.ndarray) -> None:
-    """Fill the midpoint and drogue wind arrays with one uniform wind (NED, m/s)."""
-    for i in range(out_mid.shape[0]):
-        for k in range(3):
-            out_mid[i, k] = wind_N[k]
-    for k in range(3):
-        out_dr[k] = wind_N[k]

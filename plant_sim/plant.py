@@ -43,7 +43,6 @@ each axis (``PlantCore.reset``).
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
@@ -63,7 +62,7 @@ from plant_sim.runs import RunDraw
 from plant_sim.scenario import Scenario, load_scenario
 from plant_sim.uh60 import states as S
 from plant_sim.uh60.model import D_THRUST, N_DIAG, UH60Model, uh60_deriv
-from plant_sim.wind.bow_wave import N_HELI
+from plant_sim.wind.bow_wave import HS_P, HS_PSI, HS_THRUST, HS_V, HS_VALID, HS_VI, N_HELI
 from plant_sim.wind.field import make_hold, pack_wind, wind_at, wind_at_held
 from plant_sim.wind.layout import W_TDEV
 
@@ -186,6 +185,20 @@ def check_rates(config: PlantConfig, rates: RateSettings) -> None:
 # ---------------------------------------------------------------------------------------
 
 
+# The workspace tuple of make_workspace: tow point p, v, a (3); C_NB (3, 3); the helicopter's
+# wind sample points (hub, fuselage, tail; 3, 3) and their wind; the helicopter as the bow-wave
+# model sees it and the same flagged off (N_HELI, plant_sim.wind.bow_wave layout); hose node
+# positions and velocities (n + 1, 3); hose wind points and their wind (n + 1, 3); contact
+# force (3); the wind holds of the hose points and of the helicopter's (plant_sim.wind.field).
+(WS_TOW_P, WS_TOW_V, WS_TOW_A, WS_C, WS_PTS_H, WS_W_H, WS_BW, WS_BW_OFF, WS_P_NODES,
+ WS_V_NODES, WS_PTS_HOSE, WS_W_HOSE, WS_F_CONTACT, WS_W_HOLD, WS_W_HOLD_H) = range(15)  # fmt: skip
+N_WS = 15
+
+# A step record of full_rk4_steps (one row per RK4 step): time (s), then NED vectors of 3
+REC_T, REC_P_PROBE, REC_V_PROBE, REC_P_DROGUE, REC_V_DROGUE, REC_A_DROGUE = 0, 1, 4, 7, 10, 13
+N_REC = 16
+
+
 @njit(cache=True)
 def _rot(phi: float, theta: float, psi: float, c: np.ndarray) -> None:
     """C_NB (v_N = C v_B), 3-2-1 Euler angles, into ``c`` (3, 3)."""
@@ -259,12 +272,12 @@ def full_deriv(
     uh60_deriv(x, u, w_h, xdot_prev, rho, a_sound, xd_out, dg, *heli_packed)
     # helicopter as seen by the bow-wave model (plant_sim.wind.bow_wave layout)
     for i in range(3):
-        bw[i] = x[S.IX + i]
-        bw[3 + i] = c[i, 0] * x[S.IU] + c[i, 1] * x[S.IV] + c[i, 2] * x[S.IW]
-    bw[6] = x[S.IPSI]
-    bw[7] = dg[D_THRUST]
-    bw[8] = 0.0
-    bw[9] = 1.0
+        bw[HS_P + i] = x[S.IX + i]
+        bw[HS_V + i] = c[i, 0] * x[S.IU] + c[i, 1] * x[S.IV] + c[i, 2] * x[S.IW]
+    bw[HS_PSI] = x[S.IPSI]
+    bw[HS_THRUST] = dg[D_THRUST]
+    bw[HS_VI] = 0.0
+    bw[HS_VALID] = 1.0
     H.hose_nodes(xh, tow_p, tow_v, p_nodes, v_nodes, *hose_packed)
     for j in range(n):
         for i in range(3):
@@ -343,8 +356,8 @@ def full_rk4_steps(
 ) -> None:
     """Advance (x, xh) ``n_steps`` RK4 steps of ``dt`` in place. ``k1x``/``k1h`` hold the
     derivative at the current state (in) and at the new state (out); ``dg``/``hdg`` the
-    diagnostics there. ``rec`` (n_steps, 16) gets, at each step end: t, probe tip p (3) and
-    v (3) NED, drogue p (3), v (3), a (3)."""
+    diagnostics there. ``rec`` (n_steps, N_REC) gets, at each step end (``REC_*`` columns): t, probe
+    tip p (3) and v (3) NED, drogue p (3), v (3), a (3)."""
     nx = x.shape[0]
     nh = xh.shape[0]
     xs = np.empty(nx)
@@ -355,9 +368,9 @@ def full_rk4_steps(
     k2h = np.empty(nh)
     k3h = np.empty(nh)
     k4h = np.empty(nh)
-    p_nodes = ws[8]
-    v_nodes = ws[9]
-    c = ws[3]
+    p_nodes = ws[WS_P_NODES]
+    v_nodes = ws[WS_V_NODES]
+    c = ws[WS_C]
     n = p_nodes.shape[0] - 1
     h2 = 0.5 * dt
     t = t0
@@ -378,19 +391,19 @@ def full_rk4_steps(
         full_deriv(t, x, xh, u, k4x, cfg, tp, wind_steady, traj, r_pts_B, k1x, k1h, dg, hdg,
                    ws, heli_packed, hose_packed, wind_packed)  # fmt: skip
         # record: probe tip (c holds C_NB at the new state after full_deriv)
-        rec[s, 0] = t
+        rec[s, REC_T] = t
         om0, om1, om2 = x[S.IP], x[S.IQ], x[S.IR]
         wx = om1 * probe_B[2] - om2 * probe_B[1]
         wy = om2 * probe_B[0] - om0 * probe_B[2]
         wz = om0 * probe_B[1] - om1 * probe_B[0]
         for i in range(3):
             rp = c[i, 0] * probe_B[0] + c[i, 1] * probe_B[1] + c[i, 2] * probe_B[2]
-            rec[s, 1 + i] = x[S.IX + i] + rp
+            rec[s, REC_P_PROBE + i] = x[S.IX + i] + rp
             vb = c[i, 0] * (x[S.IU] + wx) + c[i, 1] * (x[S.IV] + wy) + c[i, 2] * (x[S.IW] + wz)
-            rec[s, 4 + i] = vb
-            rec[s, 7 + i] = p_nodes[n, i]
-            rec[s, 10 + i] = v_nodes[n, i]
-            rec[s, 13 + i] = hdg[H.DG_A_DR + i]
+            rec[s, REC_V_PROBE + i] = vb
+            rec[s, REC_P_DROGUE + i] = p_nodes[n, i]
+            rec[s, REC_V_DROGUE + i] = v_nodes[n, i]
+            rec[s, REC_A_DROGUE + i] = hdg[H.DG_A_DR + i]
 
 
 @njit(cache=True)
@@ -415,7 +428,8 @@ def _own_ship_into(x: np.ndarray, xd: np.ndarray, wind_fus_N: np.ndarray, out: n
 
 
 def make_workspace(n_links: int) -> tuple[np.ndarray, ...]:
-    """Scratch arrays of :func:`full_deriv` (a tuple, so numba sees fixed types)."""
+    """Scratch arrays of :func:`full_deriv` (a tuple, so numba sees fixed types), in the
+    order of the ``WS_*`` indices."""
     return (
         np.zeros(3), np.zeros(3), np.zeros(3), np.zeros((3, 3)),
         np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(N_HELI), np.zeros(N_HELI),
@@ -448,13 +462,6 @@ def _model_cached(weight_lb: float) -> UH60Model:
     return UH60Model.load(weight_lb=weight_lb)
 
 
-def scenario_for(name: str, draw: RunDraw | None) -> Scenario:
-    sc = load_scenario(name)
-    if draw is not None:
-        sc = sc.with_overrides(crosswind_kt=draw.crosswind_kt)
-    return sc
-
-
 # ---------------------------------------------------------------------------------------
 # the plant core (pure step function; the process shell owns time and I/O)
 # ---------------------------------------------------------------------------------------
@@ -471,6 +478,20 @@ class PlantStepInfo:
     v_drogue_N: np.ndarray
     a_drogue_N: np.ndarray
     slack: bool
+
+
+def _record_fields(
+    r: np.ndarray,
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A step record's row as PlantStepInfo's first fields (t, probe p, v, drogue p, v, a)."""
+    return (
+        float(r[REC_T]),
+        r[REC_P_PROBE : REC_P_PROBE + 3].copy(),
+        r[REC_V_PROBE : REC_V_PROBE + 3].copy(),
+        r[REC_P_DROGUE : REC_P_DROGUE + 3].copy(),
+        r[REC_V_DROGUE : REC_V_DROGUE + 3].copy(),
+        r[REC_A_DROGUE : REC_A_DROGUE + 3].copy(),
+    )
 
 
 class PlantCore:
@@ -638,7 +659,7 @@ class PlantCore:
         self.k1h = np.zeros(len(self.xh))
         self.dg = np.zeros(N_DIAG)
         self.hdg = np.zeros(H.n_diag(self.n_links))
-        self.rec = np.zeros((cfg.substeps, 16))
+        self.rec = np.zeros((cfg.substeps, N_REC))
         self._own = np.zeros(9)
         # derivative at the start (two passes for the acceleration-dependent loads)
         for _ in range(2):
@@ -669,7 +690,7 @@ class PlantCore:
         self.k = 0
         self.done = False
         self.event = None
-        p_n, v_n = self.ws[8], self.ws[9]
+        p_n, v_n = self.ws[WS_P_NODES], self.ws[WS_V_NODES]
         n = self.n_links
         rec0 = self._record_now(p_n[n].copy(), v_n[n].copy(), self.hdg[0:3].copy())
         self.info = rec0
@@ -708,7 +729,7 @@ class PlantCore:
     # -- outputs -------------------------------------------------------------------------
     def own_ship(self) -> OwnShipState:
         o = self._own
-        _own_ship_into(self.x, self.k1x, self.ws[5][1], o)
+        _own_ship_into(self.x, self.k1x, self.ws[WS_W_H][S.WIND_FUS], o)
         x = self.x
         return OwnShipState(
             time_us=self.t_us,
@@ -793,9 +814,9 @@ class PlantCore:
         # far above the round-off of the two ways of computing it
         tr = self.track_N
         s_end = (
-            (rec[:n_sub, 1] - rec[:n_sub, 7]) * tr[0]
-            + (rec[:n_sub, 2] - rec[:n_sub, 8]) * tr[1]
-            + (rec[:n_sub, 3] - rec[:n_sub, 9]) * tr[2]
+            (rec[:n_sub, REC_P_PROBE] - rec[:n_sub, REC_P_DROGUE]) * tr[0]
+            + (rec[:n_sub, REC_P_PROBE + 1] - rec[:n_sub, REC_P_DROGUE + 1]) * tr[1]
+            + (rec[:n_sub, REC_P_PROBE + 2] - rec[:n_sub, REC_P_DROGUE + 2]) * tr[2]
         )
         s_prev = self._s_prev
         for i in range(n_sub):
@@ -803,12 +824,7 @@ class PlantCore:
             if event is None and s_prev < _CROSS_MARGIN_M and s_now >= -_CROSS_MARGIN_M:
                 r = rec[i]
                 cur = PlantStepInfo(
-                    float(r[0]),
-                    r[1:4].copy(),
-                    r[4:7].copy(),
-                    r[7:10].copy(),
-                    r[10:13].copy(),
-                    r[13:16].copy(),
+                    *_record_fields(r),
                     False,
                 )
                 event = detect_docking(
@@ -830,12 +846,7 @@ class PlantCore:
             elif i == n_sub - 1 or (event is None and s_end[i + 1] >= -_CROSS_MARGIN_M):
                 r = rec[i]
                 prev = PlantStepInfo(
-                    float(r[0]),
-                    r[1:4].copy(),
-                    r[4:7].copy(),
-                    r[7:10].copy(),
-                    r[10:13].copy(),
-                    r[13:16].copy(),
+                    *_record_fields(r),
                     False,
                 )
             s_prev = s_now
@@ -861,7 +872,3 @@ class PlantCore:
 
 def _t3(a: np.ndarray) -> tuple[float, float, float]:
     return (float(a[0]), float(a[1]), float(a[2]))
-
-
-def replace_config(cfg: PlantConfig, **kw: object) -> PlantConfig:
-    return dataclasses.replace(cfg, **kw)  # type: ignore[arg-type]

@@ -469,7 +469,7 @@ class PlantServer:
         try:
             try:
                 self.tanker = TankerPublisher(self.s.zenoh)
-            except Exception as exc:  # noqa: BLE001 - zenoh raises its own error types
+            except Exception as exc:
                 raise LinkOpenError(
                     f"cannot listen on zenoh {self.s.zenoh.tanker_listen}: {exc}"
                 ) from None

@@ -26,7 +26,7 @@ def bench_full(
 ) -> dict[str, Any]:
     """``wind_hold_s``: the hold of the wake and bow wave (``wind.field.wind_at_held``;
     None: the plant's default, 0: evaluated at every stage)."""
-    from plant_sim.plant import PlantConfig, PlantCore, full_rk4_steps
+    from plant_sim.plant import N_REC, PlantConfig, PlantCore, full_rk4_steps
     from plant_sim.runs import RunDraw
     from plant_sim.wind.layout import W_HOLD
 
@@ -36,7 +36,7 @@ def bench_full(
         core.wind_packed[0][W_HOLD] = wind_hold_s
     dt = core.config.dt_s
     chunk = int(round(1.0 / dt))
-    rec = np.zeros((chunk, 16))
+    rec = np.zeros((chunk, N_REC))
 
     def steps(t0: float, n: int) -> None:
         full_rk4_steps(

@@ -47,7 +47,7 @@ def run_hose(
     work1: np.ndarray,
     log_dr: np.ndarray,
     log_tow: np.ndarray,
-) -> float:  # noqa: ANN001, ANN201
+) -> float:
     """Integrate the hose alone from state ``x`` (modified in place) with RK4; after each
     step the drogue position relative to the tow point (NED) goes into log_dr (n_steps, 3)
     and the tow point's deviation from its nominal path into log_tow (n_steps, 3)."""

@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
         return _run_full(args)
     from plant_sim.atmosphere import isa
     from plant_sim.integrator import uh60_rk4_steps
-    from plant_sim.uh60 import states as S  # noqa: N812
+    from plant_sim.uh60 import states as S
     from plant_sim.uh60.model import UH60Model
     from plant_sim.uh60.trim import TrimError, trim
 

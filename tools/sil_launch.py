@@ -206,16 +206,6 @@ def read_json(path: Path) -> dict[str, Any] | None:
     return data if isinstance(data, dict) else None
 
 
-def wait_for(predicate: Any, timeout_s: float, interval_s: float = 0.01) -> bool:
-    """Poll ``predicate()`` until true or ``timeout_s`` passes (wall clock)."""
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(interval_s)
-    return bool(predicate())
-
-
 def parse_overrides(items: list[str] | None) -> dict[str, Any]:
     """``["mavlink.gcs_port=14560", 'zenoh.drogue_key="a/b"']`` -> nested overrides for
     :func:`link.settings.load_settings`. Values are TOML values; a bare word is a string.

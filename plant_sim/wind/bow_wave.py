@@ -40,7 +40,7 @@ N_HELI = 10
 @njit(cache=True)
 def bow_wave_frame(
     heli: np.ndarray, wind_N: np.ndarray, rho: float, r_eq: float, rotor_r: float
-) -> tuple[Any, ...]:  # noqa: ANN001, ANN201
+) -> tuple[Any, ...]:
     """What the bow wave at any point shares (one helicopter state), as a tuple for
     :func:`bow_wave_sc`: (on, cos psi, sin psi, CG NED (3), source strength Q, rotor on,
     rotor circulation, vortex spacing b_r, trailing direction x and z). ``on`` False: no
@@ -78,7 +78,7 @@ def bow_wave_sc(
     hub_B: np.ndarray,
     rotor_core: float,
     scale: float,
-) -> tuple[float, ...]:  # noqa: ANN001, ANN201
+) -> tuple[float, ...]:
     """The bow-wave velocity (NED, m/s) at point (px, py, pz) as a 3-tuple, from the
     helicopter's :func:`bow_wave_frame` ``fr``: the operations of
     :func:`bow_wave_velocity` in the same order (the same numbers bit for bit), with what

@@ -125,7 +125,7 @@ def frozen_field(
 @njit(cache=True)
 def _run_ar2(
     Ad: np.ndarray, Lq: np.ndarray, C: np.ndarray, x0: np.ndarray, nz: np.ndarray
-) -> np.ndarray:  # noqa: ANN001, ANN202
+) -> np.ndarray:
     n = nz.shape[0]
     y = np.empty(n)
     x0_, x1_ = x0[0], x0[1]

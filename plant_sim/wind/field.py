@@ -67,7 +67,7 @@ N_SCRATCH = 12  # 0-2: the gust; the rest unused (kept: callers size it)
 
 
 @njit(cache=True)
-def _frame(t: float, heli_state: np.ndarray, wp: np.ndarray) -> tuple[Any, ...]:  # noqa: ANN001, ANN202
+def _frame(t: float, heli_state: np.ndarray, wp: np.ndarray) -> tuple[Any, ...]:
     """What every point of one call shares: the tanker reference point now, the wake's
     trailing direction, the bow wave's :func:`bow_wave_frame`."""
     trx = wp[W_TP0] + wp[W_TV] * t + wp[W_TDEV]
@@ -92,7 +92,7 @@ def _wake_N(
     wdx: float,
     wdz: float,
     wp: np.ndarray,
-) -> tuple[float, ...]:  # noqa: ANN001, ANN202
+) -> tuple[float, ...]:
     """The tanker wake at a point, NED (m/s)."""
     ch, sh = wp[W_HC], wp[W_HC + 1]
     dx = px - trx
@@ -108,7 +108,7 @@ def _wake_N(
 @njit(cache=True)
 def _bow_N(
     px: float, py: float, pz: float, fr: tuple[Any, ...], wp: np.ndarray
-) -> tuple[float, ...]:  # noqa: ANN001, ANN202
+) -> tuple[float, ...]:
     """The helicopter's bow wave at a point, NED (m/s)."""
     return bow_wave_sc(px, py, pz, fr, wp[W_REQ], wp[W_NOSE], wp[W_HUB : W_HUB + 3],
                        wp[W_RCORE], wp[W_BSCALE])  # fmt: skip

@@ -57,7 +57,7 @@ def segment_sc(
     o0: float,
     o1: float,
     o2: float,
-) -> tuple[float, ...]:  # noqa: ANN001, ANN201
+) -> tuple[float, ...]:
     """(o0, o1, o2) plus the velocity induced at P by the vortex segment A->B (circulation
     gam), as scalars (no array: the caller's loop keeps them in registers). The formula of
     the module docstring with r0 . (r1/|r1| - r2/|r2|) as (r0.r1)/|r1| - (r0.r2)/|r2| and
@@ -96,7 +96,7 @@ def semi_infinite_sc(
     o0: float,
     o1: float,
     o2: float,
-) -> tuple[float, ...]:  # noqa: ANN001, ANN201
+) -> tuple[float, ...]:
     """(o0, o1, o2) plus the velocity induced at P by a semi-infinite vortex from A along
     unit d, as scalars."""
     r1x, r1y, r1z = px - ax, py - ay, pz - az
@@ -126,55 +126,13 @@ def horseshoe_sc(
     o0: float,
     o1: float,
     o2: float,
-) -> tuple[float, ...]:  # noqa: ANN001, ANN201
+) -> tuple[float, ...]:
     """(o0, o1, o2) plus the horseshoe's velocity at P (see :func:`horseshoe_velocity`), as
     scalars."""
     h = 0.5 * span
     o0, o1, o2 = segment_sc(px, py, pz, 0.0, -h, 0.0, 0.0, h, 0.0, gam, rc_bound, o0, o1, o2)
     o0, o1, o2 = semi_infinite_sc(px, py, pz, 0.0, h, 0.0, dx, dy, dz, gam, rc, o0, o1, o2)
     return semi_infinite_sc(px, py, pz, 0.0, -h, 0.0, dx, dy, dz, -gam, rc, o0, o1, o2)
-
-
-@njit(cache=True)
-def segment_velocity(
-    px: float,
-    py: float,
-    pz: float,
-    ax: float,
-    ay: float,
-    az: float,
-    bx: float,
-    by: float,
-    bz: float,
-    gam: float,
-    rc: float,
-    out: np.ndarray,
-) -> None:
-    """Add the velocity induced at P by the vortex segment A->B (circulation gam) to out."""
-    out[0], out[1], out[2] = segment_sc(
-        px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out[0], out[1], out[2]
-    )
-
-
-@njit(cache=True)
-def semi_infinite_velocity(
-    px: float,
-    py: float,
-    pz: float,
-    ax: float,
-    ay: float,
-    az: float,
-    dx: float,
-    dy: float,
-    dz: float,
-    gam: float,
-    rc: float,
-    out: np.ndarray,
-) -> None:
-    """Add the velocity induced at P by a semi-infinite vortex from A along unit d."""
-    out[0], out[1], out[2] = semi_infinite_sc(
-        px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, out[0], out[1], out[2]
-    )
 
 
 @njit(cache=True)

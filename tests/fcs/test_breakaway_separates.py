@@ -14,7 +14,7 @@ from plant_sim.runs import draw_run
 from tools.closed_loop import make_fcs
 
 
-def _fly(controller: str, t_fault: float, fault: str, t_end: float = 14.0):  # noqa: ANN202
+def _fly(controller: str, t_fault: float, fault: str, t_end: float = 14.0):
     plant = PlantCore(PlantConfig(scenario="calm", max_time_s=t_end + 1.0))
     fcs = make_fcs(controller)
     own, drogue = plant.reset(draw_run(0, 0))

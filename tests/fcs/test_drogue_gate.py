@@ -137,7 +137,7 @@ def test_the_plants_own_drogue_samples_all_pass(monkeypatch, scenario, index):
     seen: list[DrogueState] = []
     real_step = PlantCore.step
 
-    def step(self, cmd):  # noqa: ANN001, ANN202
+    def step(self, cmd):
         own, drogue, ev = real_step(self, cmd)
         if drogue is not None:
             seen.append(drogue)

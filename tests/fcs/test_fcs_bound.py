@@ -40,7 +40,7 @@ def test_full_matrix_gains_use_singular_values() -> None:
         ((1.0, 2.0), (1, 1, 1), "kp"),
     ],
 )
-def test_bad_gains(kp, kd, field: str) -> None:  # noqa: ANN001
+def test_bad_gains(kp, kd, field: str) -> None:
     with pytest.raises(ParamError) as exc:
         docking_bound(kp, kd)
     assert exc.value.field == field

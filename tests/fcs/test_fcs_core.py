@@ -24,7 +24,7 @@ def _params(**groups: dict) -> FcsParams:
     return p
 
 
-def fly(params: FcsParams, seconds: float, drogue_until_s: float = 1e9, commands=None):  # noqa: ANN001, ANN201
+def fly(params: FcsParams, seconds: float, drogue_until_s: float = 1e9, commands=None):
     A, B, x, u = helicopter_like_model()
     core = FcsCore(params, constant_schedule())
     plant = LinearPlant(A, B, x, u, np.zeros(3))

@@ -82,7 +82,7 @@ def disturbance(t: float) -> np.ndarray:
     return aD - probe_rotational_acceleration(eta, omega, omega_dot, XBAR)
 
 
-def rk4(f, x: np.ndarray, t: float, h: float) -> np.ndarray:  # noqa: ANN001
+def rk4(f, x: np.ndarray, t: float, h: float) -> np.ndarray:
     k1 = f(t, x)
     k2 = f(t + h / 2, x + h / 2 * k1)
     k3 = f(t + h / 2, x + h / 2 * k2)

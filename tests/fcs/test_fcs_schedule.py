@@ -66,7 +66,7 @@ def _doc() -> dict:
         (lambda d: d["points"][0].update(gain=1.0), "schedule.points[0].gain"),
     ],
 )
-def test_strict_loading_names_the_field(mutate, field: str) -> None:  # noqa: ANN001
+def test_strict_loading_names_the_field(mutate, field: str) -> None:
     d = _doc()
     mutate(d)
     with pytest.raises(ParamError) as exc:

@@ -90,7 +90,7 @@ def rig():
 QGC, ROGUE = mc.MavlinkEncoder(255, 190), mc.MavlinkEncoder(77, 190)
 
 
-def _set_mode(enc, p1: float, p2: float, p3: float = 0.0) -> bytes:  # noqa: ANN001
+def _set_mode(enc, p1: float, p2: float, p3: float = 0.0) -> bytes:
     return enc.command_long(1, 1, R.MAV_CMD_DO_SET_MODE, (p1, p2, p3))
 
 

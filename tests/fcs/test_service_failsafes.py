@@ -21,7 +21,7 @@ def _free() -> int:
 
 
 @pytest.fixture
-def svc():  # noqa: ANN201
+def svc():
     from tools.fcs_cmd import build_core
 
     s = load_settings(

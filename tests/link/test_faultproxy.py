@@ -10,7 +10,7 @@ from link.udp import UdpEndpoint
 from tests.faultproxy import TcpFaultProxy, UdpFaultProxy
 
 
-def _through(delay_s=0.0, drop=0.0, reorder=0.0, n=200):  # noqa: ANN001, ANN202
+def _through(delay_s=0.0, drop=0.0, reorder=0.0, n=200):
     fcs, plant = UdpEndpoint(), UdpEndpoint()
     px = UdpFaultProxy(fcs.local_addr, plant.local_addr, delay_s=delay_s, drop=drop,
                        reorder=reorder, seed=1).start()  # fmt: skip

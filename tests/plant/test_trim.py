@@ -38,7 +38,7 @@ import pytest
 
 from plant_sim.atmosphere import isa
 from plant_sim.integrator import uh60_rk4_steps
-from plant_sim.uh60 import states as S  # noqa: N812
+from plant_sim.uh60 import states as S
 from plant_sim.uh60.airframe_data import p_index
 from plant_sim.uh60.empennage import stabilator_deg
 from plant_sim.uh60.model import N_DIAG, UH60Model

@@ -12,7 +12,7 @@ import functools
 import numpy as np
 import pytest
 
-from plant_sim.plant import PlantConfig, PlantCore
+from plant_sim.plant import WS_BW, WS_PTS_HOSE, PlantConfig, PlantCore
 from plant_sim.runs import RunDraw, draw_run
 from plant_sim.wind import field as F
 from plant_sim.wind.field import make_hold, pack_wind, wind_at, wind_at_held
@@ -26,7 +26,7 @@ def core() -> PlantCore:
 
 
 def _heli(core: PlantCore) -> np.ndarray:
-    hs = core.ws[6].copy()  # the helicopter as the bow wave sees it (after reset)
+    hs = core.ws[WS_BW].copy()  # the helicopter as the bow wave sees it (after reset)
     assert hs[9] == 1.0 and hs[7] > 0.0
     return hs
 
@@ -39,7 +39,7 @@ def test_no_hold_is_wind_at_bit_for_bit(core: PlantCore) -> None:
     hold = make_hold(21)
     hs = _heli(core)
     for k in range(20):
-        pts = np.ascontiguousarray(core.ws[10] + rng.normal(scale=0.5, size=(21, 3)))
+        pts = np.ascontiguousarray(core.ws[WS_PTS_HOSE] + rng.normal(scale=0.5, size=(21, 3)))
         t = 0.37 * k if k % 3 else 0.37 * (k - 1)  # repeated times too
         a, b = np.zeros((21, 3)), np.zeros((21, 3))
         wind_at(pts, t, a, hs, wp0, grid, sc)

@@ -25,7 +25,7 @@ from tools.sil_launch import free_port, parse_overrides
 pytestmark = pytest.mark.sil
 
 
-def _relay(stop: threading.Event, z, rogue_ep: str, mode: str, sent: list[int]) -> None:  # noqa: ANN001
+def _relay(stop: threading.Event, z, rogue_ep: str, mode: str, sent: list[int]) -> None:
     """Subscribe to the tanker, republish at ``rogue_ep`` (where the FCS connects) with the
     attack of ``mode``."""
     import zenoh
@@ -52,7 +52,7 @@ def _relay(stop: threading.Event, z, rogue_ep: str, mode: str, sent: list[int]) 
         p = (st.p_N_m[0], st.p_N_m[1] + 2.0, st.p_N_m[2])
         return encode_drogue(DrogueState(st.time_us + dt_us, p, st.v_N_m_s, st.a_N_m_s2), 0)
 
-    def on(sample) -> None:  # noqa: ANN001
+    def on(sample) -> None:
         data = sample.payload.to_bytes()
         st, _ = decode_drogue(data)
         if mode == "fake_before":
@@ -78,7 +78,7 @@ def _relay(stop: threading.Event, z, rogue_ep: str, mode: str, sent: list[int]) 
         sent.append(state["n"])
 
 
-def _fly_attacked(tmp_path, ports, mode):  # noqa: ANN001, ANN202
+def _fly_attacked(tmp_path, ports, mode):
     from link.settings import load_settings
 
     z = load_settings(overrides=parse_overrides(ports)).zenoh
@@ -99,7 +99,7 @@ def _fly_attacked(tmp_path, ports, mode):  # noqa: ANN001, ANN202
 
 
 @pytest.fixture(scope="module")
-def reference():  # noqa: ANN201
+def reference():
     from plant_sim.runs import draw_run
     from tools.closed_loop import fly_docking
 

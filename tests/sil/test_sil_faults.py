@@ -15,7 +15,7 @@ from tools.sil_cmd import GcsTap
 from tools.sil_launch import Child, aar_argv, parse_overrides
 
 
-def _start_pair(tmp_path, ports, mode="realtime"):  # noqa: ANN001, ANN202
+def _start_pair(tmp_path, ports, mode="realtime"):
     from link.settings import load_settings
 
     settings = load_settings(overrides=parse_overrides(ports))

@@ -71,7 +71,7 @@ def _frames(rng: np.random.Generator, hil: bool, n: int) -> list[bytes]:
     return out
 
 
-def _fuzz(stop, targets, pools, counts, worst) -> None:  # noqa: ANN001
+def _fuzz(stop, targets, pools, counts, worst) -> None:
     from link.udp import UdpEndpoint
 
     big = b"\xfe" * 65507

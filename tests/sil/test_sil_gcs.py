@@ -48,7 +48,7 @@ def test_parameters_commands_and_ftp(tmp_path, ports) -> None:
     enc, dec = MavlinkEncoder(255, 190), MavlinkDecoder()
     got: list[object] = []
 
-    def pump(until, timeout_s: float = 20.0):  # noqa: ANN001, ANN202
+    def pump(until, timeout_s: float = 20.0):
         t_end = time.monotonic() + timeout_s
         while time.monotonic() < t_end:
             data = gcs.recv(0.05)

@@ -50,10 +50,10 @@ def test_gcs_commands_a_held_run(tmp_path, ports) -> None:
                 "lockstep", "probe", SEED, overrides=ports, log_dir=tmp_path,
                 max_sim_s=45.0, hold=True, timeout_s=300.0,
             )  # fmt: skip
-        except Exception as exc:  # noqa: BLE001 - reported by the assertion below
+        except Exception as exc:
             result["error"] = exc
 
-    def pump(until, timeout_s: float = 60.0) -> None:  # noqa: ANN001
+    def pump(until, timeout_s: float = 60.0) -> None:
         t_end = time.monotonic() + timeout_s
         while time.monotonic() < t_end:
             data = gcs.recv(0.02)
@@ -74,7 +74,7 @@ def test_gcs_commands_a_held_run(tmp_path, ports) -> None:
         assert gcs.last_peer is not None
         gcs.send_to(data, gcs.last_peer)
 
-    def set_mode(enc, p1: float, p2: float, p3: float = 0.0) -> None:  # noqa: ANN001
+    def set_mode(enc, p1: float, p2: float, p3: float = 0.0) -> None:
         send(enc.command_long(1, 1, MAV_CMD_DO_SET_MODE, (p1, p2, p3)))
 
     t = threading.Thread(target=run, daemon=True)

@@ -29,7 +29,7 @@ pytestmark = pytest.mark.sil
 EXIT_LIMIT_S = 3.0
 
 
-def _watch_heartbeats(tap, child, limit_s: float) -> tuple[float, list[int]]:  # noqa: ANN001
+def _watch_heartbeats(tap, child, limit_s: float) -> tuple[float, list[int]]:
     """Until ``child`` exits (at most ``limit_s``): the time it took and the system_status of
     every FCS heartbeat seen on the ground-station port meanwhile."""
     dec = MavlinkDecoder()
@@ -120,7 +120,7 @@ def test_forged_actuator_frames_are_never_applied(tmp_path, ports) -> None:
     assert sil["exit_status"] == {"plant": 0, "fcs": 0}
 
 
-def _fly_through_proxy(tmp_path, ports, **proxy_kw):  # noqa: ANN001, ANN003, ANN202
+def _fly_through_proxy(tmp_path, ports, **proxy_kw):
     """A realtime flight with the HIL link through a UdpFaultProxy (tests/faultproxy.py)."""
     from link.settings import load_settings
     from tests.faultproxy import UdpFaultProxy

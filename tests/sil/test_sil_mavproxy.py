@@ -112,7 +112,7 @@ def test_mavproxy_sets_a_parameter_and_commands_the_approach_by_name(tmp_path, p
                 "lockstep", "probe", 0, overrides=ports, log_dir=tmp_path / "sil",
                 max_sim_s=120.0, hold=True, timeout_s=300.0,
             )  # fmt: skip
-        except Exception as exc:  # noqa: BLE001 - reported by the assertion below
+        except Exception as exc:
             result["error"] = exc
 
     out = open(out_path, "w")  # noqa: SIM115

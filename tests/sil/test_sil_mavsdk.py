@@ -80,7 +80,7 @@ async def _session(gcs_port: int, started: threading.Event, out: dict) -> None:
             try:
                 await getattr(action, name)()
                 out[name] = "ACCEPTED"
-            except Exception as exc:  # noqa: BLE001 - the refusal is the point
+            except Exception as exc:
                 out[name] = str(exc)
         direct = MavlinkDirectAsync(system)
         for phase in (RefuelPhase.APPROACH, RefuelPhase.BREAKAWAY):
@@ -99,7 +99,7 @@ def test_mavsdk_discovers_reads_sets_and_commands(tmp_path, ports) -> None:
     def session() -> None:
         try:
             asyncio.run(_session(gcs_port, started, out))
-        except Exception as exc:  # noqa: BLE001 - reported by the assertion below
+        except Exception as exc:
             out["error"] = repr(exc)
         finally:
             started.set()

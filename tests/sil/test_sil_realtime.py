@@ -74,7 +74,7 @@ def test_realtime_timing(tmp_path, ports) -> None:
     assert best["fcs"]["period_jitter_p99_ms"] < 1.0
 
 
-def _injector_session(z):  # noqa: ANN001, ANN202
+def _injector_session(z):
     """A third zenoh peer that listens on its own free port and connects to the tanker. With
     gossip on, the FCS (which only connects to the tanker) had learnt of it and connected to
     it, so its samples reached the FCS directly (peers do not forward each other's samples);

@@ -24,7 +24,7 @@ MAV_CMD_DO_SET_MODE = 176
 WRONG = bytes(range(32))  # a key that is not the FCS's
 
 
-def _wait(conn, mtype: str, cond=lambda m: True, timeout_s: float = 60.0):  # noqa: ANN001, ANN202
+def _wait(conn, mtype: str, cond=lambda m: True, timeout_s: float = 60.0):
     t_end = time.monotonic() + timeout_s
     while time.monotonic() < t_end:
         m = conn.recv_match(type=mtype, blocking=True, timeout=0.2)
@@ -33,7 +33,7 @@ def _wait(conn, mtype: str, cond=lambda m: True, timeout_s: float = 60.0):  # no
     raise AssertionError(f"no {mtype} within {timeout_s} s")
 
 
-def _mavutil():  # noqa: ANN202
+def _mavutil():
     """pymavlink's mavutil on MAVLink 2 (it signs only there; the dialect is chosen when
     it is first imported, so set it again here)."""
     os.environ["MAVLINK20"] = "1"

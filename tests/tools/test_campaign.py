@@ -30,7 +30,7 @@ SLOW_ENV = "AAR_TEST_RUN_SLEEP_S"  # fake_runner sleeps this long per run (when 
 KILL_ENV = "AAR_TEST_KILL_AT"  # fake_runner's worker dies (os._exit) at this run index
 
 
-def fake_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
+def fake_runner(draw, controller: str, **options) -> RunResult:
     """Stands in for the closed loop *only* to exercise the campaign's file logic: a
     deterministic function of (draw, controller) shaped like a RunResult with histories. It
     is no model of the docking; the real closed loop is tested elsewhere. The workers inherit
@@ -73,7 +73,7 @@ def fake_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
     )
 
 
-def _cfg(out: Path, runner: str = "fake_runner", **kw) -> CampaignConfig:  # noqa: ANN003
+def _cfg(out: Path, runner: str = "fake_runner", **kw) -> CampaignConfig:
     base = dict(
         runs=5,
         seed=11,
@@ -306,7 +306,7 @@ def test_resume_skips_complete_runs(
     assert _tree(out) == _tree(ref_out)
 
 
-def failing_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
+def failing_runner(draw, controller: str, **options) -> RunResult:
     """fake_runner, but run STOP_AT of the probe controller raises an ordinary error."""
     if draw.index == STOP_AT and controller == "probe":
         raise ValueError("trim did not converge")

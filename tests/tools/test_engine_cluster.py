@@ -53,7 +53,7 @@ WITHOUT_PACKAGE = (
 )
 
 
-def _start_cluster(  # noqa: ANN202
+def _start_cluster(
     tmp: Path, n_workers: int, env: dict[str, str] | None = None, without_package: bool = False
 ):
     """(address, scheduler process, worker processes): a scheduler and ``n_workers``

@@ -24,7 +24,7 @@ from fcs.probe import rot_body_to_ned, rot_ddot
 from plant_sim.contact import detect_docking
 from plant_sim.plant import PlantConfig, PlantCore, PlantStepInfo
 from plant_sim.runs import draw_run
-from plant_sim.uh60 import states as S  # noqa: N812
+from plant_sim.uh60 import states as S
 from plant_sim.uh60.model import UH60Model
 from tools import closed_loop
 from tools.closed_loop import make_fcs
@@ -59,7 +59,7 @@ def test_formation_trim_builds_no_jacobian(monkeypatch: pytest.MonkeyPatch) -> N
     sizes: list[int] = []
     orig = trim_mod._avg_batch
 
-    def counted(X, *args):  # noqa: ANN001, ANN202
+    def counted(X, *args):
         sizes.append(X.shape[0])
         return orig(X, *args)
 
@@ -147,7 +147,7 @@ vec = st.tuples(*[st.floats(-3.0, 3.0)] * 3)
     vec,
     vec,
 )
-def test_scalar_rdd_xbar(euler, w, wd, xbar) -> None:  # noqa: ANN001
+def test_scalar_rdd_xbar(euler, w, wd, xbar) -> None:
     """R'' xbar in scalars (fcs.core) equals rot_ddot(euler, w, wd) @ xbar: 1e-12 of the
     terms' scale (round-off of a few products of O(10) numbers)."""
     ref = rot_ddot(euler, w, wd) @ np.array(xbar)

@@ -19,7 +19,7 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 REPO = Path(__file__).resolve().parents[2]
 
 
-def tiny_runner(draw, controller: str, **options) -> RunResult:  # noqa: ANN001
+def tiny_runner(draw, controller: str, **options) -> RunResult:
     """Stands in for the closed loop *only* to produce result files to plot: deterministic in
     (draw, controller), no model of the docking (the real closed loop is tested elsewhere)."""
     g = 1.0 if controller == "standard" else 0.5
