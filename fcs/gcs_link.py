@@ -97,8 +97,8 @@ DROGUE_TIMEOUT_MAX_S = 1.0  # link.settings: a link is lost after at most 1 s
 
 MAX_RX_PER_S = 1000
 MAX_RX_PER_POLL = 32
-#: and at most this many bytes per poll: the frame split of a 4 KB datagram of junk costs
-#: ~0.25 ms (measured), so a poll stays near 1 ms whatever arrives
+#: and at most this many bytes per poll: splitting junk into frames costs time per byte
+#: (``aar bench link hostile`` prints it), so a poll stays bounded whatever arrives
 MAX_RX_BYTES_PER_POLL = 16384
 PARAM_BURST = 10
 PARAM_LIST_MIN_S = 0.5

@@ -378,7 +378,8 @@ class DrogueSubscriber(_Subscriber):
     Samples wait in zenoh's queue (a ring of ``DROGUE_QUEUE``) and are decoded by whoever
     asks (:meth:`latest`, :meth:`wait_newer`, :attr:`counts`): no Python callback on zenoh's
     thread, so no hand-over of the interpreter lock between that thread and the FCS loop
-    (measured in lockstep SIL: 0.1-0.15 ms per drogue sample). ``rx_mono_ns`` is therefore
+    (that hand-over cost a noticeable part of each drogue sample's step in lockstep SIL:
+    ``aar bench sil --only lockstep``). ``rx_mono_ns`` is therefore
     the instant the sample was taken from the queue (at most the drogue age)."""
 
     def __init__(self, settings: ZenohSettings, session: zenoh.Session | None = None) -> None:

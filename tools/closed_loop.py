@@ -222,7 +222,7 @@ def fly_docking(
 def _rdd_xbar(plant: PlantCore, xbar: np.ndarray, wdot: np.ndarray | None) -> np.ndarray:
     """R'' xbar = R ([wdot]x + [w]x [w]x) xbar (NED) from the plant's true state; ``wdot``
     (body, rad/s^2) given, or the instantaneous one when None. Scalar arithmetic: np.cross
-    costs ~10 us a call on 3-vectors, and this runs every FCS step."""
+    costs more than the arithmetic on 3-vectors, and this runs every FCS step."""
     from plant_sim.uh60 import states as S
 
     x, xd = plant.x, plant.k1x
@@ -254,6 +254,6 @@ def _rdd_xbar(plant: PlantCore, xbar: np.ndarray, wdot: np.ndarray | None) -> np
 
 
 def _norm3(v: np.ndarray) -> float:
-    """||v|| of a 3-vector (np.linalg.norm costs ~3 us a call)."""
+    """||v|| of a 3-vector (scalar arithmetic: np.linalg.norm's call overhead dominates)."""
     a, b, c = float(v[0]), float(v[1]), float(v[2])
     return math.sqrt(a * a + b * b + c * c)

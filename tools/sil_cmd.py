@@ -59,14 +59,14 @@ from tools.sil_launch import (
 HELP = "launch plant and FCS processes and fly one docking"
 
 _TLOG_STAMP = struct.Struct(">Q")
-#: realtime default: both processes under SCHED_FIFO 10 where permitted. Measured here
-#: with a foreign process loading one core: FCS period jitter p99 0.33 ms (FIFO) against
-#: 1.6-3.6 ms (normal scheduling). Processes that are not permitted carry on normally.
+#: realtime default: both processes under SCHED_FIFO 10 where permitted (it cuts the FCS
+#: period jitter when another process loads a core: ``aar bench sil --only realtime``
+#: prints it). Processes that are not permitted carry on normally.
 RT_PRIORITY = 10
 # ``--cpu N`` puts both processes (and their zenoh threads) on one CPU; they then block
-# instead of busy-polling (``link.udp.spin_allowed``). Measured here in lockstep (aar bench
-# sil --only lockstep, medians of 4): 9.7x with both on any CPU and no busy-polling, 12.8x
-# on one CPU, 15x on any CPU busy-polling (the default). Useful when the other CPU is busy.
+# instead of busy-polling (``link.udp.spin_allowed``): slower than busy-polling on two CPUs,
+# faster than blocking on two (``aar bench sil --only lockstep --cpu N`` against without).
+# Useful when the other CPU is busy.
 
 
 class SilError(RuntimeError):
