@@ -774,9 +774,7 @@ class PlantCore:
         if self.done:
             raise RuntimeError("the run has ended; reset() first")
         u = np.array([cmd.lat_pct, cmd.lon_pct, cmd.col_pct, cmd.ped_pct, cmd.throttle_pct])
-        np.clip(u, 0.0, 100.0, out=u)
-        if cmd.throttle_pct <= 0.0:
-            u[S.UTHR] = 100.0  # a command without a throttle channel keeps the governor on
+        np.clip(u, 0.0, 100.0, out=u)  # the throttle too: 0 % is a throttle at idle, not "unset"
         self.u = u
         cfg = self.config
         t0 = self.t_s
