@@ -1,8 +1,8 @@
 """MAVLink 2 codecs (common dialect): pure ``message <-> bytes`` functions and a robust
-stream decoder. The only place MAVLink wire scaling lives (STYLE.md §7).
+stream decoder. The only place MAVLink wire scaling lives (docs/frames.md, Units).
 
 References: MAVLink common.xml (message and enum definitions, as shipped in pymavlink
-2.4.x); mavlink_zenoh.md §1.1 (PX4 HIL lockstep convention), §1.5 (heartbeat, params,
+2.4.x); docs/mavlink_zenoh.md §1.1 (PX4 HIL lockstep convention), §1.5 (heartbeat, params,
 FTP fallback), §1.8 (ground station). Field-by-field layout, units and precision: docs/ICD.md
 (generated from :mod:`link.registry`).
 
@@ -54,15 +54,15 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-# pymavlink reads these at import time (mavutil): MAVLink 2, common dialect (mavlink_zenoh.md
+# pymavlink reads these at import time (mavutil): MAVLink 2, common dialect (docs/mavlink_zenoh.md
 # TL;DR). The codec itself imports the v20 common module directly.
 os.environ["MAVLINK20"] = "1"
 os.environ["MAVLINK_DIALECT"] = "common"
 
-from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+from pymavlink.dialects.v20 import common as mavlink
 
-from link.messages import ActuatorCommand, DockingEvent, OwnShipState, RefuelPhase  # noqa: E402
-from link.settings import GeoReference  # noqa: E402
+from link.messages import ActuatorCommand, DockingEvent, OwnShipState, RefuelPhase
+from link.settings import GeoReference
 
 Vec3 = tuple[float, float, float]
 
@@ -1138,7 +1138,7 @@ class MavlinkDecoder:
         except mavlink.MAVError as exc:
             c["bad_crc" if "CRC" in str(exc.message) else "malformed"] += 1
             return False
-        except Exception:  # noqa: BLE001 - a decoder must never raise on wire input
+        except Exception:
             c["malformed"] += 1
             return False
         if isinstance(msg, mavlink.MAVLink_unknown):

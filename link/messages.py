@@ -44,7 +44,7 @@ class DrogueState:
 
 @dataclass(frozen=True, slots=True)
 class ActuatorCommand:
-    """Stick positions in percent of travel (uh60.md section 2.7 convention; collective
+    """Stick positions in percent of travel (docs/uh60.md §2.7 convention; collective
     0 = full down) and throttle in percent (100 = governor reference). ``step`` echoes the
     plant step the command answers (lockstep)."""
 
@@ -65,7 +65,6 @@ class RefuelPhase(enum.IntEnum):
     APPROACH = 2
     CONTACT = 3
     BREAKAWAY = 4
-    DONE = 5
 
 
 @dataclass(frozen=True, slots=True)

@@ -2,7 +2,7 @@
 
 Frozen dataclasses loaded strictly (``link.params``) from ``link/data/link.toml``; each field
 has a default, a unit, bounds and a doc. ``load_settings()`` also checks what the loader
-cannot: rates that are integer multiples of one another (DESIGN.md "Time"), zenoh endpoint
+cannot: rates that are integer multiples of one another (docs/design.md "Time"), zenoh endpoint
 and key-expression syntax, and the FCS/plant/GCS ids being distinct. Any violation raises
 :class:`link.params.ParamError` naming the field.
 
@@ -17,6 +17,7 @@ Typical use::
 from __future__ import annotations
 
 import ipaddress
+import os
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
@@ -46,7 +47,7 @@ class GeoReference:
 class OwnShipWire:
     """Wire-precision choices of the own-ship encoding."""
 
-    origin_N_m: tuple[float, float, float] = field(  # noqa: N815 - frame letter in the name
+    origin_N_m: tuple[float, float, float] = field(
         default=(0.0, 0.0, 0.0),
         metadata=spec("m", -1e6, 1e6, "NED origin of the float32 ODOMETRY positions"),
     )
@@ -245,7 +246,7 @@ def is_loopback(host: str) -> bool:
 
 
 def remote_endpoints(s: LinkSettings) -> list[tuple[str, str]]:
-    """(setting, value) of every host or endpoint that is not loopback (issue 13: the links
+    """(setting, value) of every host or endpoint that is not loopback (docs/FAILSAFE.md: the links
     belong to the processes of one host unless the user opts in)."""
     out = []
     for name in ("host", "gcs_host"):
@@ -292,8 +293,6 @@ def validate(s: LinkSettings) -> LinkSettings:
     check_endpoint("zenoh.tanker_listen", z.tanker_listen)
     check_endpoint("zenoh.fcs_connect", z.fcs_connect)
     if z.credentials_file:
-        from link.zenoh_link import read_credentials  # zenoh is imported only when used
-
         read_credentials(z.credentials_file)
     check_key_expr("zenoh.drogue_key", z.drogue_key)
     check_key_expr("zenoh.event_key", z.event_key)
@@ -345,3 +344,29 @@ def load_settings(
     if overrides:
         table = _merge(table, overrides)
     return validate(load_dataclass(LinkSettings, table, "link"))
+
+
+def read_credentials(path: str) -> list[tuple[str, str]]:
+    """``user:password`` lines of a credentials file (zenoh's usrpwd dictionary format);
+    ParamError naming ``zenoh.credentials_file`` if it cannot be read, has no valid line, or
+    is readable by other users (it holds a secret)."""
+    where = "zenoh.credentials_file"
+    try:
+        st = os.stat(path)
+        if st.st_mode & 0o077:
+            raise ParamError(where, f"{path}: readable by other users (chmod 600)")
+        with open(path, encoding="utf-8") as f:
+            lines = [ln.strip() for ln in f.read(65536).splitlines()]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParamError(where, f"{path}: {exc.__class__.__name__}") from None
+    pairs = []
+    for ln in lines:
+        if not ln or ln.startswith("#"):
+            continue
+        user, sep, pw = ln.partition(":")
+        if not sep or not user or not pw:
+            raise ParamError(where, f"{path}: a line is not user:password")
+        pairs.append((user, pw))
+    if not pairs:
+        raise ParamError(where, f"{path}: no user:password line")
+    return pairs

@@ -33,7 +33,7 @@ end (own-ship and drogue telemetry) are exact derivative values, not differences
 The acceleration-dependent rotor loads take the previous stage's derivative
 (``uh60.model`` docstring).
 
-Start (DESIGN.md, "The paper's scenario"): the hose at its static equilibrium in the run's
+Start (docs/design.md, "The paper's scenario"): the hose at its static equilibrium in the run's
 steady air (crosswind and tanker wake); the helicopter trimmed in formation -- in the air it
 flies through at its hub, fuselage and tail (crosswind and wake), at the tanker's ground
 velocity, so both crab into the crosswind and hold the northbound track -- with its probe
@@ -43,16 +43,17 @@ each axis (``PlantCore.reset``).
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
 
 from link.messages import ActuatorCommand, DockingEvent, DrogueState, OwnShipState
 from link.params import ParamError, load_dataclass, read_toml, spec
+from link.settings import RateSettings
 from plant_sim import hose as H
 from plant_sim import tanker as TK
 from plant_sim.atmosphere import isa
@@ -61,8 +62,12 @@ from plant_sim.runs import RunDraw
 from plant_sim.scenario import Scenario, load_scenario
 from plant_sim.uh60 import states as S
 from plant_sim.uh60.model import D_THRUST, N_DIAG, UH60Model, uh60_deriv
-from plant_sim.wind.bow_wave import N_HELI
-from plant_sim.wind.field import W_TDEV, make_hold, pack_wind, wind_at, wind_at_held
+from plant_sim.wind.bow_wave import HS_P, HS_PSI, HS_THRUST, HS_V, HS_VALID, HS_VI, N_HELI
+from plant_sim.wind.field import make_hold, pack_wind, wind_at, wind_at_held
+from plant_sim.wind.layout import W_TDEV
+
+if TYPE_CHECKING:
+    from plant_sim.equilibrium import Equilibrium
 
 _TWO_PI = 2.0 * math.pi
 KT = 1852.0 / 3600.0
@@ -80,11 +85,11 @@ class PlantConfig:
 
     scenario: str = field(default="paper", metadata=spec(doc="scenario name (aar drogue)"))
     weight_lb: float = field(
-        default=16000.0, metadata=spec("lb", 12000.0, 22000.0, "gross weight (uh60.md §2.1)")
+        default=16000.0, metadata=spec("lb", 12000.0, 22000.0, "gross weight (docs/uh60.md §2.1)")
     )
     probe_B_m: tuple[float, float, float] = field(
         default=(9.4, 0.8, -0.1),
-        metadata=spec("m", -20.0, 20.0, "probe tip from the CG, body FRD (uh60.md §6.4, EST)"),
+        metadata=spec("m", -20.0, 20.0, "probe tip from the CG, body FRD (docs/uh60.md §6.4, EST)"),
     )
     start_gap_m: float = field(
         default=5.0, metadata=spec("m", 0.5, 100.0, "probe tip behind the drogue at t = 0")
@@ -122,9 +127,26 @@ class PlantConfig:
         return self.fcs_rate_hz // self.drogue_rate_hz
 
 
-def load_plant_config(path: str | None = None, **overrides: object) -> PlantConfig:
+#: PlantConfig's rate fields and the link settings' ``rates.*`` they must equal
+RATE_FIELDS = (
+    ("plant_rate_hz", "plant_hz"),
+    ("fcs_rate_hz", "fcs_hz"),
+    ("drogue_rate_hz", "drogue_hz"),
+)
+
+#: The tanker ground track (deg) the FCS flies: its planner runs the planned drogue x_D* along
+#: N's x axis (fcs.planner; docs/design.md, "The paper's scenario"). A plant core refuses a
+#: scenario with another track at start rather than fly it with an FCS that assumes north.
+FCS_TRACK_DEG = 0.0
+
+
+def load_plant_config(
+    path: str | None = None, rates: RateSettings | None = None, **overrides: object
+) -> PlantConfig:
     """PlantConfig from a TOML file (one ``[plant]`` table; anything else in the file is
-    refused, naming it) or the defaults, then ``overrides``."""
+    refused, naming it) or the defaults, then ``overrides``. ``rates`` (the link settings'):
+    the one source of the three rates; a file that sets one to another value is refused,
+    naming it."""
     table: dict[str, object] = {}
     if path is not None:
         doc = read_toml(path)
@@ -133,7 +155,29 @@ def load_plant_config(path: str | None = None, **overrides: object) -> PlantConf
                 raise ParamError(key, f"unknown in {path}: a plant file holds one [plant] table")
         table = dict(doc.get("plant", {}))
     table.update({k: v for k, v in overrides.items() if v is not None})
+    if rates is not None:
+        for key, link_key in RATE_FIELDS:
+            hz = getattr(rates, link_key)
+            if key in table and table[key] != hz:
+                raise ParamError(
+                    f"plant.{key}",
+                    f"{table[key]} Hz against rates.{link_key} = {hz} Hz of the link settings "
+                    "(the rates are set there only)",
+                )
+            table[key] = hz
     return load_dataclass(PlantConfig, table, "plant")
+
+
+def check_rates(config: PlantConfig, rates: RateSettings) -> None:
+    """ParamError naming the first of the link settings' rates that a core built with
+    ``config`` would not keep (it steps, stamps and publishes by its own copy)."""
+    for key, link_key in RATE_FIELDS:
+        if getattr(config, key) != getattr(rates, link_key):
+            raise ParamError(
+                f"rates.{link_key}",
+                f"{getattr(rates, link_key)} Hz, but the plant core runs {key} = "
+                f"{getattr(config, key)} Hz: build it from the link settings' rates",
+            )
 
 
 # ---------------------------------------------------------------------------------------
@@ -141,8 +185,22 @@ def load_plant_config(path: str | None = None, **overrides: object) -> PlantConf
 # ---------------------------------------------------------------------------------------
 
 
+# The workspace tuple of make_workspace: tow point p, v, a (3); C_NB (3, 3); the helicopter's
+# wind sample points (hub, fuselage, tail; 3, 3) and their wind; the helicopter as the bow-wave
+# model sees it and the same flagged off (N_HELI, plant_sim.wind.bow_wave layout); hose node
+# positions and velocities (n + 1, 3); hose wind points and their wind (n + 1, 3); contact
+# force (3); the wind holds of the hose points and of the helicopter's (plant_sim.wind.field).
+(WS_TOW_P, WS_TOW_V, WS_TOW_A, WS_C, WS_PTS_H, WS_W_H, WS_BW, WS_BW_OFF, WS_P_NODES,
+ WS_V_NODES, WS_PTS_HOSE, WS_W_HOSE, WS_F_CONTACT, WS_W_HOLD, WS_W_HOLD_H) = range(15)  # fmt: skip
+N_WS = 15
+
+# A step record of full_rk4_steps (one row per RK4 step): time (s), then NED vectors of 3
+REC_T, REC_P_PROBE, REC_V_PROBE, REC_P_DROGUE, REC_V_DROGUE, REC_A_DROGUE = 0, 1, 4, 7, 10, 13
+N_REC = 16
+
+
 @njit(cache=True)
-def _rot(phi, theta, psi, c):
+def _rot(phi: float, theta: float, psi: float, c: np.ndarray) -> None:
     """C_NB (v_N = C v_B), 3-2-1 Euler angles, into ``c`` (3, 3)."""
     sf, cf = math.sin(phi), math.cos(phi)
     st, ct = math.sin(theta), math.cos(theta)
@@ -160,25 +218,25 @@ def _rot(phi, theta, psi, c):
 
 @njit(cache=True, inline="always")
 def full_deriv(
-    t,
-    x,
-    xh,
-    u,
-    xdot_prev,
-    cfg,
-    tp,
-    wind_steady,
-    traj,
-    r_pts_B,
-    xd_out,
-    xhd_out,
-    dg,
-    hdg,
-    ws,
-    heli_packed,
-    hose_packed,
-    wind_packed,
-):
+    t: float,
+    x: np.ndarray,
+    xh: np.ndarray,
+    u: np.ndarray,
+    xdot_prev: np.ndarray,
+    cfg: np.ndarray,
+    tp: np.ndarray,
+    wind_steady: np.ndarray,
+    traj: np.ndarray,
+    r_pts_B: np.ndarray,
+    xd_out: np.ndarray,
+    xhd_out: np.ndarray,
+    dg: np.ndarray,
+    hdg: np.ndarray,
+    ws: tuple[np.ndarray, ...],
+    heli_packed: tuple[Any, ...],
+    hose_packed: tuple[np.ndarray, ...],
+    wind_packed: tuple[np.ndarray, ...],
+) -> None:
     """Joint derivative (module docstring for the order). ``cfg`` = [rho_hose, nu_hose];
     ``r_pts_B`` (3, 3): hub, fuselage reference, tail from the CG (body FRD); ``ws``: the
     workspace tuple of :func:`make_workspace`. Fills xd_out (28), xhd_out (4N+2), dg, hdg."""
@@ -214,12 +272,12 @@ def full_deriv(
     uh60_deriv(x, u, w_h, xdot_prev, rho, a_sound, xd_out, dg, *heli_packed)
     # helicopter as seen by the bow-wave model (plant_sim.wind.bow_wave layout)
     for i in range(3):
-        bw[i] = x[S.IX + i]
-        bw[3 + i] = c[i, 0] * x[S.IU] + c[i, 1] * x[S.IV] + c[i, 2] * x[S.IW]
-    bw[6] = x[S.IPSI]
-    bw[7] = dg[D_THRUST]
-    bw[8] = 0.0
-    bw[9] = 1.0
+        bw[HS_P + i] = x[S.IX + i]
+        bw[HS_V + i] = c[i, 0] * x[S.IU] + c[i, 1] * x[S.IV] + c[i, 2] * x[S.IW]
+    bw[HS_PSI] = x[S.IPSI]
+    bw[HS_THRUST] = dg[D_THRUST]
+    bw[HS_VI] = 0.0
+    bw[HS_VALID] = 1.0
     H.hose_nodes(xh, tow_p, tow_v, p_nodes, v_nodes, *hose_packed)
     for j in range(n):
         for i in range(3):
@@ -244,7 +302,23 @@ def full_deriv(
 
 
 @njit(cache=True, inline="always")
-def _stage(t, x, xh, a, kx, kh, xs, hs, u, out_x, out_h, dg, hdg, args, packs):
+def _stage(
+    t: float,
+    x: np.ndarray,
+    xh: np.ndarray,
+    a: float,
+    kx: np.ndarray,
+    kh: np.ndarray,
+    xs: np.ndarray,
+    hs: np.ndarray,
+    u: np.ndarray,
+    out_x: np.ndarray,
+    out_h: np.ndarray,
+    dg: np.ndarray,
+    hdg: np.ndarray,
+    args: tuple[np.ndarray, ...],
+    packs: tuple[Any, ...],
+) -> None:
     """One RK4 stage: the derivative at (x + a kx, xh + a kh), kx passed as xdot_prev."""
     for i in range(x.shape[0]):
         xs[i] = x[i] + a * kx[i]
@@ -258,32 +332,32 @@ def _stage(t, x, xh, a, kx, kh, xs, hs, u, out_x, out_h, dg, hdg, args, packs):
 
 @njit(cache=True)
 def full_rk4_steps(
-    t0,
-    dt,
-    n_steps,
-    x,
-    xh,
-    k1x,
-    k1h,
-    u,
-    cfg,
-    tp,
-    wind_steady,
-    traj,
-    r_pts_B,
-    probe_B,
-    rec,
-    dg,
-    hdg,
-    ws,
-    heli_packed,
-    hose_packed,
-    wind_packed,
-):
+    t0: float,
+    dt: float,
+    n_steps: int,
+    x: np.ndarray,
+    xh: np.ndarray,
+    k1x: np.ndarray,
+    k1h: np.ndarray,
+    u: np.ndarray,
+    cfg: np.ndarray,
+    tp: np.ndarray,
+    wind_steady: np.ndarray,
+    traj: np.ndarray,
+    r_pts_B: np.ndarray,
+    probe_B: np.ndarray,
+    rec: np.ndarray,
+    dg: np.ndarray,
+    hdg: np.ndarray,
+    ws: tuple[np.ndarray, ...],
+    heli_packed: tuple[Any, ...],
+    hose_packed: tuple[np.ndarray, ...],
+    wind_packed: tuple[np.ndarray, ...],
+) -> None:
     """Advance (x, xh) ``n_steps`` RK4 steps of ``dt`` in place. ``k1x``/``k1h`` hold the
     derivative at the current state (in) and at the new state (out); ``dg``/``hdg`` the
-    diagnostics there. ``rec`` (n_steps, 16) gets, at each step end: t, probe tip p (3) and
-    v (3) NED, drogue p (3), v (3), a (3)."""
+    diagnostics there. ``rec`` (n_steps, N_REC) gets, at each step end (``REC_*`` columns): t, probe
+    tip p (3) and v (3) NED, drogue p (3), v (3), a (3)."""
     nx = x.shape[0]
     nh = xh.shape[0]
     xs = np.empty(nx)
@@ -294,9 +368,9 @@ def full_rk4_steps(
     k2h = np.empty(nh)
     k3h = np.empty(nh)
     k4h = np.empty(nh)
-    p_nodes = ws[8]
-    v_nodes = ws[9]
-    c = ws[3]
+    p_nodes = ws[WS_P_NODES]
+    v_nodes = ws[WS_V_NODES]
+    c = ws[WS_C]
     n = p_nodes.shape[0] - 1
     h2 = 0.5 * dt
     t = t0
@@ -317,23 +391,23 @@ def full_rk4_steps(
         full_deriv(t, x, xh, u, k4x, cfg, tp, wind_steady, traj, r_pts_B, k1x, k1h, dg, hdg,
                    ws, heli_packed, hose_packed, wind_packed)  # fmt: skip
         # record: probe tip (c holds C_NB at the new state after full_deriv)
-        rec[s, 0] = t
+        rec[s, REC_T] = t
         om0, om1, om2 = x[S.IP], x[S.IQ], x[S.IR]
         wx = om1 * probe_B[2] - om2 * probe_B[1]
         wy = om2 * probe_B[0] - om0 * probe_B[2]
         wz = om0 * probe_B[1] - om1 * probe_B[0]
         for i in range(3):
             rp = c[i, 0] * probe_B[0] + c[i, 1] * probe_B[1] + c[i, 2] * probe_B[2]
-            rec[s, 1 + i] = x[S.IX + i] + rp
+            rec[s, REC_P_PROBE + i] = x[S.IX + i] + rp
             vb = c[i, 0] * (x[S.IU] + wx) + c[i, 1] * (x[S.IV] + wy) + c[i, 2] * (x[S.IW] + wz)
-            rec[s, 4 + i] = vb
-            rec[s, 7 + i] = p_nodes[n, i]
-            rec[s, 10 + i] = v_nodes[n, i]
-            rec[s, 13 + i] = hdg[H.DG_A_DR + i]
+            rec[s, REC_V_PROBE + i] = vb
+            rec[s, REC_P_DROGUE + i] = p_nodes[n, i]
+            rec[s, REC_V_DROGUE + i] = v_nodes[n, i]
+            rec[s, REC_A_DROGUE + i] = hdg[H.DG_A_DR + i]
 
 
 @njit(cache=True)
-def _own_ship_into(x, xd, wind_fus_N, out):
+def _own_ship_into(x: np.ndarray, xd: np.ndarray, wind_fus_N: np.ndarray, out: np.ndarray) -> None:
     """Own-ship vectors into ``out`` (9,): CG velocity NED, CG acceleration NED
     (C (vdot_B + omega x v_B)), air-relative body velocity C^T (v_N - wind at the fuselage)."""
     c = np.empty((3, 3))
@@ -354,7 +428,8 @@ def _own_ship_into(x, xd, wind_fus_N, out):
 
 
 def make_workspace(n_links: int) -> tuple[np.ndarray, ...]:
-    """Scratch arrays of :func:`full_deriv` (a tuple, so numba sees fixed types)."""
+    """Scratch arrays of :func:`full_deriv` (a tuple, so numba sees fixed types), in the
+    order of the ``WS_*`` indices."""
     return (
         np.zeros(3), np.zeros(3), np.zeros(3), np.zeros((3, 3)),
         np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(N_HELI), np.zeros(N_HELI),
@@ -387,13 +462,6 @@ def _model_cached(weight_lb: float) -> UH60Model:
     return UH60Model.load(weight_lb=weight_lb)
 
 
-def scenario_for(name: str, draw: RunDraw | None) -> Scenario:
-    sc = load_scenario(name)
-    if draw is not None:
-        sc = sc.with_overrides(crosswind_kt=draw.crosswind_kt)
-    return sc
-
-
 # ---------------------------------------------------------------------------------------
 # the plant core (pure step function; the process shell owns time and I/O)
 # ---------------------------------------------------------------------------------------
@@ -412,6 +480,20 @@ class PlantStepInfo:
     slack: bool
 
 
+def _record_fields(
+    r: np.ndarray,
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A step record's row as PlantStepInfo's first fields (t, probe p, v, drogue p, v, a)."""
+    return (
+        float(r[REC_T]),
+        r[REC_P_PROBE : REC_P_PROBE + 3].copy(),
+        r[REC_V_PROBE : REC_V_PROBE + 3].copy(),
+        r[REC_P_DROGUE : REC_P_DROGUE + 3].copy(),
+        r[REC_V_DROGUE : REC_V_DROGUE + 3].copy(),
+        r[REC_A_DROGUE : REC_A_DROGUE + 3].copy(),
+    )
+
+
 class PlantCore:
     """The whole plant as a step function at the FCS rate.
 
@@ -424,6 +506,12 @@ class PlantCore:
     def __init__(self, config: PlantConfig | None = None, scenario: Scenario | None = None):
         self.config = config or PlantConfig()
         self._scenario_override = scenario
+        track = (scenario or load_scenario(self.config.scenario)).tanker.track_deg
+        if track != FCS_TRACK_DEG:
+            raise ParamError(
+                "tanker.track_deg",
+                f"{track} deg: the FCS flies a north ground track ({FCS_TRACK_DEG} deg) only",
+            )
         self.model = _model_cached(self.config.weight_lb)
         self.done = False
         self.event: DockingEvent | None = None
@@ -431,8 +519,20 @@ class PlantCore:
 
     # -- set-up -------------------------------------------------------------------------
     def reset(self, draw: RunDraw) -> tuple[OwnShipState, DrogueState]:
-        from plant_sim.equilibrium import solve_scenario
+        """Start run ``draw``: the scenario's air and tanker, the hose at its static
+        equilibrium, the helicopter trimmed in formation behind the drogue, the joint
+        derivative at the start, the step records and the drogue telemetry's streams."""
+        sc = self._reset_air_and_tanker(draw)
+        eq = self._reset_hose(sc)
+        x, u = self._trim_in_formation(sc, eq, draw)
+        self._reset_state(x, u)
+        self._reset_records()
+        self._reset_telemetry(sc, draw)
+        return self.own_ship(), self.drogue_state()
 
+    def _reset_air_and_tanker(self, draw: RunDraw) -> Scenario:
+        """The run's scenario (its crosswind drawn), the packed air (turbulence from the run's
+        seed) and the tanker's parameters and trajectory."""
         cfg = self.config
         sc = self._scenario_override or load_scenario(cfg.scenario)
         sc = sc.with_overrides(crosswind_kt=draw.crosswind_kt)
@@ -451,6 +551,13 @@ class PlantCore:
             self.tp[TK.TP_HT] = h_tab
         else:
             self.traj = TK.no_trajectory()
+        return sc
+
+    def _reset_hose(self, sc: Scenario) -> Equilibrium:
+        """The hose and drogue packed for the kernels and started at their static
+        equilibrium (in still air for a crosswind onset)."""
+        from plant_sim.equilibrium import solve_scenario
+
         psi_t, _vg = TK.heading_and_ground_speed(self.tp, self.wind_steady)
         axis = np.array([math.cos(psi_t), math.sin(psi_t), 0.0])
         lengths = sc.hose.lengths()
@@ -464,7 +571,13 @@ class PlantCore:
         self.n_links = len(lengths)
         self.ws = make_workspace(self.n_links)
         self.track_N = track_unit(self.tp[TK.TP_TRACK])
+        return eq
 
+    def _trim_in_formation(
+        self, sc: Scenario, eq: Equilibrium, draw: RunDraw
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The helicopter's trimmed state (placed) and controls (see the comment below)."""
+        cfg = self.config
         # helicopter: trimmed in formation -- in the air it flies through at the start (the
         # crosswind and the tanker's wake at its hub, fuselage and tail), at the tanker's
         # ground velocity, with the probe tip start_gap_m behind the drogue. Seeded by the
@@ -531,17 +644,22 @@ class PlantCore:
             x, u, jac = tr.x.copy(), tr.u.copy(), tr.jacobian
         p_cg, w_pts = place(x)
         self.formation_residual = float(tr.residual)
+        self.probe_B = probe
         x[S.IX : S.IZ + 1] = p_cg
+        return x, u
+
+    def _reset_state(self, x: np.ndarray, u: np.ndarray) -> None:
+        """The state, the controls, the step buffers and the derivative at the start."""
+        cfg = self.config
         u_tr = u
         self.x = x
         self.u = u_tr.copy()
         self.u_trim = u_tr.copy()
-        self.probe_B = probe
         self.k1x = np.zeros(S.N_X)
         self.k1h = np.zeros(len(self.xh))
         self.dg = np.zeros(N_DIAG)
         self.hdg = np.zeros(H.n_diag(self.n_links))
-        self.rec = np.zeros((cfg.substeps, 16))
+        self.rec = np.zeros((cfg.substeps, N_REC))
         self._own = np.zeros(9)
         # derivative at the start (two passes for the acceleration-dependent loads)
         for _ in range(2):
@@ -566,17 +684,23 @@ class PlantCore:
                 self.hose_packed,
                 self.wind_packed,
             )
+
+    def _reset_records(self) -> None:
+        """Step count, docking state and the step record at the start."""
         self.k = 0
         self.done = False
         self.event = None
-        p_n, v_n = self.ws[8], self.ws[9]
+        p_n, v_n = self.ws[WS_P_NODES], self.ws[WS_V_NODES]
         n = self.n_links
         rec0 = self._record_now(p_n[n].copy(), v_n[n].copy(), self.hdg[0:3].copy())
         self.info = rec0
         self._prev = rec0
         self._s_prev = float(np.dot(rec0.p_probe_N - rec0.p_drogue_N, self.track_N))
-        # drogue telemetry as the tanker sends it (scenario [telemetry]): its own stream of
-        # draws, so the other draws of a run do not depend on the noise settings
+
+    def _reset_telemetry(self, sc: Scenario, draw: RunDraw) -> None:
+        """Drogue telemetry as the tanker sends it (scenario [telemetry]): its own stream of
+        draws, so the other draws of a run do not depend on the noise settings."""
+        cfg = self.config
         tl = sc.telemetry
         self._tel_noise = (tl.pos_noise_m, tl.vel_noise_m_s, tl.acc_noise_m_s2)
         self._tel_rng = np.random.default_rng(
@@ -584,9 +708,8 @@ class PlantCore:
         )
         self._tel_lag = int(round(tl.latency_s * 1e6 / cfg.fcs_period_us))
         self._truth_hist: list[DrogueState] = [self._drogue_truth()]
-        return self.own_ship(), self.drogue_state()
 
-    def _record_now(self, p_d, v_d, a_d) -> PlantStepInfo:
+    def _record_now(self, p_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> PlantStepInfo:
         C = np.empty((3, 3))
         x = self.x
         _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
@@ -606,7 +729,7 @@ class PlantCore:
     # -- outputs -------------------------------------------------------------------------
     def own_ship(self) -> OwnShipState:
         o = self._own
-        _own_ship_into(self.x, self.k1x, self.ws[5][1], o)
+        _own_ship_into(self.x, self.k1x, self.ws[WS_W_H][S.WIND_FUS], o)
         x = self.x
         return OwnShipState(
             time_us=self.t_us,
@@ -651,9 +774,7 @@ class PlantCore:
         if self.done:
             raise RuntimeError("the run has ended; reset() first")
         u = np.array([cmd.lat_pct, cmd.lon_pct, cmd.col_pct, cmd.ped_pct, cmd.throttle_pct])
-        np.clip(u, 0.0, 100.0, out=u)
-        if cmd.throttle_pct <= 0.0:
-            u[S.UTHR] = 100.0  # a command without a throttle channel keeps the governor on
+        np.clip(u, 0.0, 100.0, out=u)  # the throttle too: 0 % is a throttle at idle, not "unset"
         self.u = u
         cfg = self.config
         t0 = self.t_s
@@ -691,9 +812,9 @@ class PlantCore:
         # far above the round-off of the two ways of computing it
         tr = self.track_N
         s_end = (
-            (rec[:n_sub, 1] - rec[:n_sub, 7]) * tr[0]
-            + (rec[:n_sub, 2] - rec[:n_sub, 8]) * tr[1]
-            + (rec[:n_sub, 3] - rec[:n_sub, 9]) * tr[2]
+            (rec[:n_sub, REC_P_PROBE] - rec[:n_sub, REC_P_DROGUE]) * tr[0]
+            + (rec[:n_sub, REC_P_PROBE + 1] - rec[:n_sub, REC_P_DROGUE + 1]) * tr[1]
+            + (rec[:n_sub, REC_P_PROBE + 2] - rec[:n_sub, REC_P_DROGUE + 2]) * tr[2]
         )
         s_prev = self._s_prev
         for i in range(n_sub):
@@ -701,12 +822,7 @@ class PlantCore:
             if event is None and s_prev < _CROSS_MARGIN_M and s_now >= -_CROSS_MARGIN_M:
                 r = rec[i]
                 cur = PlantStepInfo(
-                    float(r[0]),
-                    r[1:4].copy(),
-                    r[4:7].copy(),
-                    r[7:10].copy(),
-                    r[10:13].copy(),
-                    r[13:16].copy(),
+                    *_record_fields(r),
                     False,
                 )
                 event = detect_docking(
@@ -728,12 +844,7 @@ class PlantCore:
             elif i == n_sub - 1 or (event is None and s_end[i + 1] >= -_CROSS_MARGIN_M):
                 r = rec[i]
                 prev = PlantStepInfo(
-                    float(r[0]),
-                    r[1:4].copy(),
-                    r[4:7].copy(),
-                    r[7:10].copy(),
-                    r[10:13].copy(),
-                    r[13:16].copy(),
+                    *_record_fields(r),
                     False,
                 )
             s_prev = s_now
@@ -759,7 +870,3 @@ class PlantCore:
 
 def _t3(a: np.ndarray) -> tuple[float, float, float]:
     return (float(a[0]), float(a[1]), float(a[2]))
-
-
-def replace_config(cfg: PlantConfig, **kw: object) -> PlantConfig:
-    return dataclasses.replace(cfg, **kw)  # type: ignore[arg-type]

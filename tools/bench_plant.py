@@ -1,5 +1,5 @@
 """``aar bench plant [--seconds S] [--json]``: the UH-60 alone, trimmed at 110 kt and 1000 m
-(the design point, DESIGN.md), flown open loop (sticks held at trim, no wind) with the RK4
+(the design point, docs/design.md), flown open loop (sticks held at trim, no wind) with the RK4
 integrator at 200 Hz. Prints sim_s, wall_s, real_time_factor, step_hz. Compilation (numba
 cache) and the trim are done before the clock starts; the steps run in chunks of one
 simulated second per numba call (``plant_sim.integrator.uh60_rk4_steps``).
@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
         return _run_full(args)
     from plant_sim.atmosphere import isa
     from plant_sim.integrator import uh60_rk4_steps
-    from plant_sim.uh60 import states as S  # noqa: N812
+    from plant_sim.uh60 import states as S
     from plant_sim.uh60.model import UH60Model
     from plant_sim.uh60.trim import TrimError, trim
 

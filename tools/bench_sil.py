@@ -1,5 +1,5 @@
-"""``aar bench sil``: the SIL timing figures of issue 5, each from one docking of run 0 of
-``--seed``, every link on free loopback ports.
+"""``aar bench sil``: the SIL timing figures (docs/mavlink_zenoh.md §2.5), each from one
+docking of run 0 of ``--seed``, every link on free loopback ports.
 
 - lockstep: real-time factor (simulation time / wall time of the flight; target >= 5x,
   goal 20x), with the per-step HIL round trip;
@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import platform
 import sys
+from typing import Any
 
 from tools.common import int_at_least, print_json
 
@@ -29,7 +30,7 @@ def register(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _fig(res: dict) -> dict:
+def _fig(res: dict[str, Any]) -> dict[str, Any]:
     return {
         "docked": res["docked"],
         "docking_error_m": res["docking_error_m"],
@@ -53,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_cpu(args.cpu)  # bad CPU: one line, exit 2
 
-    out: dict = {"seed": args.seed, "controller": args.controller, "cpus": _cpus()}
+    out: dict[str, Any] = {"seed": args.seed, "controller": args.controller, "cpus": _cpus()}
     modes = [args.only] if args.only else ["lockstep", "realtime"]
     try:
         for mode in modes:

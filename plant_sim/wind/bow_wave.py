@@ -1,21 +1,21 @@
 """Bow wave of the approaching helicopter: forebody source plus rotor upwash.
 
-References: drogue.md §5.6. No published helicopter model exists [NF]; this is the
+References: docs/drogue.md §5.6. No published helicopter model exists [NF]; this is the
 recommended physics there, all parameters ESTIMATES:
 
 1. Forebody: a 3-D Rankine source Q = pi R_eq^2 V (V = helicopter airspeed) placed R_eq/2
    behind the nose (so the stagnation point is at the nose); induced velocity
    dv = Q r / (4 pi |r|^3) (core-regularised at R_eq/2): about V R_eq^2 / (4 r^2) ahead of the
-   nose, i.e. 0.9-1.6 m/s outward 3-4 m ahead (drogue.md §5.6).
+   nose, i.e. 0.9-1.6 m/s outward 3-4 m ahead (docs/drogue.md §5.6).
 2. Rotor: the disc as a lifting line through the hub with elliptic loading (horseshoe of span
    pi R / 2, Gamma_r = T / (rho V b_r)), trailing legs along the wake skew
    (-V, 0, v_i) / |.| in heading axes; ahead of the disc this gives upwash of order
-   0.1-0.3 v_i (drogue.md §5.6 item 2). v_i: the induced velocity the plant passes, or
+   0.1-0.3 v_i (docs/drogue.md §5.6 item 2). v_i: the induced velocity the plant passes, or
    T / (2 rho pi R^2 V) (Glauert, high speed) if it passes 0.
 
 Heading axes: x forward along the helicopter heading, y right, z down (attitude other than
 heading is neglected: level flight at 110 kt). The superposition on the tanker wake is
-linear (drogue.md §5.6 item 3).
+linear (docs/drogue.md §5.6 item 3).
 
 ``heli_state`` layout (float64, N_HELI): 0-2 CG position NED (m), 3-5 CG velocity NED (m/s),
 6 heading (rad), 7 main-rotor thrust (N), 8 rotor induced velocity (m/s, <= 0: momentum
@@ -26,7 +26,9 @@ sample points).
 from __future__ import annotations
 
 import math
+from typing import Any
 
+import numpy as np
 from numba import njit
 
 from plant_sim.wind.wake import horseshoe_sc
@@ -36,7 +38,9 @@ N_HELI = 10
 
 
 @njit(cache=True)
-def bow_wave_frame(heli, wind_N, rho, r_eq, rotor_r):  # noqa: ANN001, ANN201
+def bow_wave_frame(
+    heli: np.ndarray, wind_N: np.ndarray, rho: float, r_eq: float, rotor_r: float
+) -> tuple[Any, ...]:
     """What the bow wave at any point shares (one helicopter state), as a tuple for
     :func:`bow_wave_sc`: (on, cos psi, sin psi, CG NED (3), source strength Q, rotor on,
     rotor circulation, vortex spacing b_r, trailing direction x and z). ``on`` False: no
@@ -64,7 +68,17 @@ def bow_wave_frame(heli, wind_N, rho, r_eq, rotor_r):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def bow_wave_sc(px, py, pz, fr, r_eq, nose_x, hub_B, rotor_core, scale):  # noqa: ANN001, ANN201
+def bow_wave_sc(
+    px: float,
+    py: float,
+    pz: float,
+    fr: tuple[Any, ...],
+    r_eq: float,
+    nose_x: float,
+    hub_B: np.ndarray,
+    rotor_core: float,
+    scale: float,
+) -> tuple[float, ...]:
     """The bow-wave velocity (NED, m/s) at point (px, py, pz) as a 3-tuple, from the
     helicopter's :func:`bow_wave_frame` ``fr``: the operations of
     :func:`bow_wave_velocity` in the same order (the same numbers bit for bit), with what
@@ -99,7 +113,18 @@ def bow_wave_sc(px, py, pz, fr, r_eq, nose_x, hub_B, rotor_core, scale):  # noqa
 
 @njit(cache=True)
 def bow_wave_velocity(
-    p, heli, wind_N, rho, r_eq, nose_x, hub_B, rotor_r, rotor_core, scale, tmp, out
+    p: np.ndarray,
+    heli: np.ndarray,
+    wind_N: np.ndarray,
+    rho: float,
+    r_eq: float,
+    nose_x: float,
+    hub_B: np.ndarray,
+    rotor_r: float,
+    rotor_core: float,
+    scale: float,
+    tmp: np.ndarray,
+    out: np.ndarray,
 ) -> None:
     """Add the bow-wave velocity (NED, m/s) at point p (3,) to out (3,). tmp: (3,) scratch
     (unused; kept for the callers)."""

@@ -2,10 +2,10 @@
 Hallock–Burnham core; the trailing pair gives the vortex-pair flow and, with the bound
 vortex, the downwash behind the wing.
 
-References: drogue.md §5.5. Strength (elliptic loading) Gamma_0 = W g / (rho V b_0),
+References: docs/drogue.md §5.5. Strength (elliptic loading) Gamma_0 = W g / (rho V b_0),
 b_0 = (pi/4) b; core r_c = 0.05 b_0 [MEM]; descent of the pair Gamma_0 / (2 pi b_0) (the
 trailing legs are tilted down by that rate over V). Hallock–Burnham regularised Biot–Savart
-segment (drogue.md §5.5, Dogan et al. 2005 form):
+segment (docs/drogue.md §5.5, Dogan et al. 2005 form):
 
     v = Gamma/(4 pi) (r1 x r2) / (|r1 x r2|^2 + r_c^2 |r0|^2) * r0.(r1/|r1| - r2/|r2|)
 
@@ -15,18 +15,19 @@ and for a semi-infinite leg from A along the unit vector d:
 
 The bound vortex gets its own core, of the order of the mean chord (ESTIMATE: a line vortex
 at the quarter chord would give about 14 deg of downwash 3 m behind it, where the pod's hose
-exits; spreading it over the 4.0 m mean chord, 162.1 m^2 / 40.41 m from drogue.md §4.2,
-gives about 8 deg there, within the 5-9 deg of drogue.md §5.5).
+exits; spreading it over the 4.0 m mean chord, 162.1 m^2 / 40.41 m from docs/drogue.md §4.2,
+gives about 8 deg there, within the 5-9 deg of docs/drogue.md §5.5).
 
 Axes of the model: the tanker body axes (FRD, level flight), origin at the wing
 quarter-chord reference point; the far-wake downwash on the centreline is
-2 Gamma_0 / (pi b_0) (about 6 deg at 60 t, drogue.md §5.5 range 5-9 deg).
+2 Gamma_0 / (pi b_0) (about 6 deg at 60 t, docs/drogue.md §5.5 range 5-9 deg).
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from plant_sim.hose import G0
@@ -35,13 +36,28 @@ _INV_4PI = 1.0 / (4.0 * math.pi)
 
 
 def wake_strength(mass_kg: float, rho: float, v: float, span_m: float) -> tuple[float, float]:
-    """(Gamma_0 m^2/s, b_0 m) for elliptic loading (drogue.md §5.5)."""
+    """(Gamma_0 m^2/s, b_0 m) for elliptic loading (docs/drogue.md §5.5)."""
     b0 = math.pi / 4.0 * span_m
     return mass_kg * G0 / (rho * v * b0), b0
 
 
 @njit(cache=True)
-def segment_sc(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, o0, o1, o2):  # noqa: ANN001, ANN201
+def segment_sc(
+    px: float,
+    py: float,
+    pz: float,
+    ax: float,
+    ay: float,
+    az: float,
+    bx: float,
+    by: float,
+    bz: float,
+    gam: float,
+    rc: float,
+    o0: float,
+    o1: float,
+    o2: float,
+) -> tuple[float, ...]:
     """(o0, o1, o2) plus the velocity induced at P by the vortex segment A->B (circulation
     gam), as scalars (no array: the caller's loop keeps them in registers). The formula of
     the module docstring with r0 . (r1/|r1| - r2/|r2|) as (r0.r1)/|r1| - (r0.r2)/|r2| and
@@ -65,7 +81,22 @@ def segment_sc(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, o0, o1, o2):  # noqa
 
 
 @njit(cache=True)
-def semi_infinite_sc(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, o0, o1, o2):  # noqa: ANN001, ANN201
+def semi_infinite_sc(
+    px: float,
+    py: float,
+    pz: float,
+    ax: float,
+    ay: float,
+    az: float,
+    dx: float,
+    dy: float,
+    dz: float,
+    gam: float,
+    rc: float,
+    o0: float,
+    o1: float,
+    o2: float,
+) -> tuple[float, ...]:
     """(o0, o1, o2) plus the velocity induced at P by a semi-infinite vortex from A along
     unit d, as scalars."""
     r1x, r1y, r1z = px - ax, py - ay, pz - az
@@ -81,7 +112,21 @@ def semi_infinite_sc(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, o0, o1, o2):  
 
 
 @njit(cache=True)
-def horseshoe_sc(px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, o0, o1, o2):  # noqa: ANN001, ANN201
+def horseshoe_sc(
+    px: float,
+    py: float,
+    pz: float,
+    gam: float,
+    span: float,
+    rc: float,
+    rc_bound: float,
+    dx: float,
+    dy: float,
+    dz: float,
+    o0: float,
+    o1: float,
+    o2: float,
+) -> tuple[float, ...]:
     """(o0, o1, o2) plus the horseshoe's velocity at P (see :func:`horseshoe_velocity`), as
     scalars."""
     h = 0.5 * span
@@ -91,23 +136,19 @@ def horseshoe_sc(px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, o0, o1, o2):  
 
 
 @njit(cache=True)
-def segment_velocity(px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out) -> None:
-    """Add the velocity induced at P by the vortex segment A->B (circulation gam) to out."""
-    out[0], out[1], out[2] = segment_sc(
-        px, py, pz, ax, ay, az, bx, by, bz, gam, rc, out[0], out[1], out[2]
-    )
-
-
-@njit(cache=True)
-def semi_infinite_velocity(px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, out) -> None:
-    """Add the velocity induced at P by a semi-infinite vortex from A along unit d."""
-    out[0], out[1], out[2] = semi_infinite_sc(
-        px, py, pz, ax, ay, az, dx, dy, dz, gam, rc, out[0], out[1], out[2]
-    )
-
-
-@njit(cache=True)
-def horseshoe_velocity(px, py, pz, gam, span, rc, rc_bound, dx, dy, dz, out) -> None:
+def horseshoe_velocity(
+    px: float,
+    py: float,
+    pz: float,
+    gam: float,
+    span: float,
+    rc: float,
+    rc_bound: float,
+    dx: float,
+    dy: float,
+    dz: float,
+    out: np.ndarray,
+) -> None:
     """Velocity (body axes, added to out) at body point P of a horseshoe: bound vortex from
     (0, -span/2, 0) to (0, +span/2, 0) (lift up for gam > 0 in a flow from ahead), trailing
     legs from the tips along the unit d (aft, possibly tilted). rc: core of the trailing legs;

@@ -47,7 +47,7 @@ def test_future_stamped_sample_is_rejected_and_changes_nothing():
     for k in range(10):
         g.check(_truth(k), k * P)
     ref = g.state.ref
-    # the attack: one sample stamped far ahead (it had hidden ~1,670 real ones)
+    # the attack: one sample stamped far ahead (it had hidden ~1,670 real ones)
     far = dataclasses.replace(_truth(10), time_us=10**12)
     assert g.check(far, 10 * P).verdict is GateVerdict.FUTURE
     assert g.state.ref == ref
@@ -137,7 +137,7 @@ def test_the_plants_own_drogue_samples_all_pass(monkeypatch, scenario, index):
     seen: list[DrogueState] = []
     real_step = PlantCore.step
 
-    def step(self, cmd):  # noqa: ANN001, ANN202
+    def step(self, cmd):
         own, drogue, ev = real_step(self, cmd)
         if drogue is not None:
             seen.append(drogue)

@@ -1,4 +1,4 @@
-"""The drogue feed under attack (issue 13), lockstep SIL against the in-process reference:
+"""The drogue feed under attack (docs/FAILSAFE.md), lockstep SIL against the in-process reference:
 a man in the middle that relays the tanker's zenoh feed at the FCS's endpoint (the case the
 gate is for: a rogue peer elsewhere never reaches the FCS, gossip being off) and adds
 
@@ -25,7 +25,7 @@ from tools.sil_launch import free_port, parse_overrides
 pytestmark = pytest.mark.sil
 
 
-def _relay(stop: threading.Event, z, rogue_ep: str, mode: str, sent: list[int]) -> None:  # noqa: ANN001
+def _relay(stop: threading.Event, z, rogue_ep: str, mode: str, sent: list[int]) -> None:
     """Subscribe to the tanker, republish at ``rogue_ep`` (where the FCS connects) with the
     attack of ``mode``."""
     import zenoh
@@ -52,7 +52,7 @@ def _relay(stop: threading.Event, z, rogue_ep: str, mode: str, sent: list[int]) 
         p = (st.p_N_m[0], st.p_N_m[1] + 2.0, st.p_N_m[2])
         return encode_drogue(DrogueState(st.time_us + dt_us, p, st.v_N_m_s, st.a_N_m_s2), 0)
 
-    def on(sample) -> None:  # noqa: ANN001
+    def on(sample) -> None:
         data = sample.payload.to_bytes()
         st, _ = decode_drogue(data)
         if mode == "fake_before":
@@ -78,7 +78,7 @@ def _relay(stop: threading.Event, z, rogue_ep: str, mode: str, sent: list[int]) 
         sent.append(state["n"])
 
 
-def _fly_attacked(tmp_path, ports, mode):  # noqa: ANN001, ANN202
+def _fly_attacked(tmp_path, ports, mode):
     from link.settings import load_settings
 
     z = load_settings(overrides=parse_overrides(ports)).zenoh
@@ -99,7 +99,7 @@ def _fly_attacked(tmp_path, ports, mode):  # noqa: ANN001, ANN202
 
 
 @pytest.fixture(scope="module")
-def reference():  # noqa: ANN201
+def reference():
     from plant_sim.runs import draw_run
     from tools.closed_loop import fly_docking
 
@@ -113,7 +113,7 @@ def test_fake_drogue_after_each_real_sample_never_moves_the_probe(tmp_path, port
     assert sent > 200 and gate["jump"] >= gate["accept"] - 2, (sent, gate)
     assert gate["breakaways"] == 0 and sil["docked"]
     # the probe moved 0 m: the docking error equals the reference's (lockstep = in-process
-    # within 1 mm, DESIGN.md); the issue's target is 0.05 m
+    # within 1 mm, docs/design.md); the acceptance target is 0.05 m
     assert abs(sil["docking_error_m"] - reference.error_m) < 1e-3
 
 

@@ -1,5 +1,5 @@
 """Link loss: killing the FCS mid-run makes the plant stop with a clear message within 1 s,
-and the reverse (issue 5, "Faults"), in realtime (where "mid-run" is seconds long) and, for
+and the reverse (docs/FAILSAFE.md), in realtime (where "mid-run" is seconds long) and, for
 the plant's missing-frame timeout, in lockstep. The link-loss time is
 ``mavlink.link_loss_timeout_s`` (0.5 s by default, link.toml)."""
 
@@ -15,7 +15,7 @@ from tools.sil_cmd import GcsTap
 from tools.sil_launch import Child, aar_argv, parse_overrides
 
 
-def _start_pair(tmp_path, ports, mode="realtime"):  # noqa: ANN001, ANN202
+def _start_pair(tmp_path, ports, mode="realtime"):
     from link.settings import load_settings
 
     settings = load_settings(overrides=parse_overrides(ports))

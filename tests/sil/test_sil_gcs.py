@@ -1,5 +1,5 @@
 """The FCS's ground-station protocol, spoken by the test as a ground station would
-(common.xml semantics, mavlink_zenoh.md section 1.5): HEARTBEAT identity, the parameter
+(common.xml semantics, docs/mavlink_zenoh.md §1.5): HEARTBEAT identity, the parameter
 protocol with bounds enforced, COMMAND_LONG with COMMAND_ACK, MAVLink-FTP answered by a NAK,
 MISSION_REQUEST_LIST by MISSION_COUNT 0 (not decoded here: no typed record for it)."""
 
@@ -48,7 +48,7 @@ def test_parameters_commands_and_ftp(tmp_path, ports) -> None:
     enc, dec = MavlinkEncoder(255, 190), MavlinkDecoder()
     got: list[object] = []
 
-    def pump(until, timeout_s: float = 20.0):  # noqa: ANN001, ANN202
+    def pump(until, timeout_s: float = 20.0):
         t_end = time.monotonic() + timeout_s
         while time.monotonic() < t_end:
             data = gcs.recv(0.05)
