@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit
 
 from plant_sim import hose as hm
 
@@ -97,10 +98,22 @@ def _state(lengths: np.ndarray, th: np.ndarray, ps: np.ndarray) -> np.ndarray:
     return xh
 
 
+@njit(cache=True)
 def _positions(lengths: np.ndarray, th: np.ndarray, ps: np.ndarray) -> np.ndarray:
-    p = np.zeros((len(lengths) + 1, 3))
-    for i in range(len(lengths)):
-        p[i + 1] = p[i] - lengths[i] * _e(th[i], ps[i])
+    """Node positions from the tow point (0) along the links, p_(i+1) = p_i - l_i e(th_i,
+    ps_i) (:func:`_e`). Compiled: the Newton iteration of :func:`static_equilibrium` calls it
+    ~250 times per run (the same numbers as the array form, bit for bit)."""
+    n = lengths.shape[0]
+    p = np.zeros((n + 1, 3))
+    for i in range(n):
+        cp = np.cos(ps[i])
+        e0 = np.cos(th[i]) * cp
+        e1 = np.sin(ps[i])
+        e2 = -np.sin(th[i]) * cp
+        li = lengths[i]
+        p[i + 1, 0] = p[i, 0] - li * e0
+        p[i + 1, 1] = p[i, 1] - li * e1
+        p[i + 1, 2] = p[i, 2] - li * e2
     return p
 
 

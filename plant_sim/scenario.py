@@ -12,6 +12,7 @@ has that length and the rest share the remainder equally (docs/drogue.md §4.1: 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
@@ -318,8 +319,16 @@ def known_scenarios() -> list[str]:
 
 
 def load_scenario_file(path: str | Path, name: str | None = None) -> Scenario:
-    """Load a scenario TOML strictly; errors name ``<name>.<table>.<key>``."""
-    p = Path(path)
+    """Load a scenario TOML strictly; errors name ``<name>.<table>.<key>``. The parsed
+    scenario (frozen) is reused while the file keeps its size and modification time: a
+    campaign's runs read it twice each."""
+    p = Path(path).resolve()
+    st = p.stat()
+    return _load_scenario_cached(p, st.st_mtime_ns, st.st_size, name)
+
+
+@lru_cache(maxsize=32)
+def _load_scenario_cached(p: Path, _mtime_ns: int, _size: int, name: str | None) -> Scenario:
     where = name or p.stem
     table = read_toml(p)
     table.setdefault("name", where)
