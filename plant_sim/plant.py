@@ -60,7 +60,8 @@ from plant_sim.contact import detect_docking, track_unit
 from plant_sim.runs import RunDraw
 from plant_sim.scenario import Scenario, load_scenario
 from plant_sim.uh60 import states as S
-from plant_sim.uh60.model import D_THRUST, N_DIAG, UH60Model, uh60_deriv
+from plant_sim.uh60.model import D_THRUST, D_VEQ, N_DIAG, UH60Model, uh60_deriv
+from plant_sim.uh60.pba import PitchBiasActuator
 from plant_sim.wind.bow_wave import N_HELI
 from plant_sim.wind.field import W_TDEV, make_hold, pack_wind, wind_at, wind_at_held
 
@@ -536,6 +537,12 @@ class PlantCore:
         self.x = x
         self.u = u_tr.copy()
         self.u_trim = u_tr.copy()
+        # pitch-bias actuator (uh60.pba): at the formation trim's steady position; the
+        # stick the airframe sees is the pilot's (self.u) plus its position (self.u_eff)
+        self.pba = PitchBiasActuator(self.model.pba)
+        self.pba.reset(float(x[S.ITHETA]), float(x[S.IQ]), float(tr.diag["veq_m_s"]))
+        self.u_eff = u_tr.copy()
+        self.u_eff[S.ULON] += self.pba.value_pct
         self.probe_B = probe
         self.k1x = np.zeros(S.N_X)
         self.k1h = np.zeros(len(self.xh))
@@ -550,7 +557,7 @@ class PlantCore:
                 0.0,
                 self.x,
                 self.xh,
-                self.u,
+                self.u_eff,
                 xd_prev,
                 self.cfg_arr,
                 self.tp,
@@ -657,6 +664,13 @@ class PlantCore:
         self.u = u
         cfg = self.config
         t0 = self.t_s
+        u_eff = u.copy()
+        if self.pba.enabled:  # held over the period, from the state at its start
+            x = self.x
+            u_eff[S.ULON] += self.pba.step(
+                cfg.fcs_period_us, float(x[S.ITHETA]), float(x[S.IQ]), float(self.dg[D_VEQ])
+            )
+        self.u_eff = u_eff
         full_rk4_steps(
             t0,
             cfg.dt_s,
@@ -665,7 +679,7 @@ class PlantCore:
             self.xh,
             self.k1x,
             self.k1h,
-            u,
+            u_eff,
             self.cfg_arr,
             self.tp,
             self.wind_steady,

@@ -1,5 +1,6 @@
-"""``aar linearize --speed-kt V [--alt-m H] [--weight-lb W] --json``: full-order A, B about a
-level-flight trim, their eigenvalues, and the quasi-static 8-state model with its stability
+"""``aar linearize --speed-kt V [--alt-m H] [--weight-lb W] [--cg-fs IN] [--pba on|off]
+--json``: full-order A, B about a level-flight trim (with the pitch-bias actuator, when on,
+closed around the airframe at its steady law), their eigenvalues, and the quasi-static 8-state model with its stability
 and control derivatives (:mod:`plant_sim.uh60.linearize`)."""
 
 from __future__ import annotations
@@ -8,30 +9,30 @@ import argparse
 
 import numpy as np
 
-from tools.common import float_in, print_json
+from tools.common import print_json
+from tools.uh60_args import add_condition_args, load_model
 
 HELP = "linearize the UH-60 about a level-flight trim"
 
 
 def register(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--speed-kt", type=float_in("speed_kt", 0.0, 140.0), required=True)
-    p.add_argument("--alt-m", type=float_in("alt_m", 0.0, 4000.0), default=0.0)
-    p.add_argument("--weight-lb", type=float_in("weight_lb", 12000.0, 22000.0), default=16000.0)
+    add_condition_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def run(args: argparse.Namespace) -> int:
     from plant_sim.uh60.linearize import linearize
-    from plant_sim.uh60.model import UH60Model
     from plant_sim.uh60.trim import TrimError, trim
 
-    model = UH60Model.load(weight_lb=args.weight_lb)
+    model = load_model(args, "linearize")
+    if model is None:
+        return 2
     try:
         tr = trim(model, args.speed_kt, args.alt_m)
     except TrimError as exc:
         print(f"aar linearize: trim did not converge: {exc}")
         return 1
-    lin = linearize(model, tr.x, tr.u, alt_m=args.alt_m)
+    lin = linearize(model, tr.x, tr.u, alt_m=args.alt_m, pba=model.pba.enabled)
     ev = sorted(lin.eigenvalues, key=lambda z: (abs(z), z.imag))
     out = {
         "speed_kt": args.speed_kt,

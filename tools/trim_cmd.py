@@ -1,31 +1,30 @@
-"""``aar trim --speed-kt V [--alt-m H] [--weight-lb W] --json``: level-flight trim of the
-UH-60 (:func:`plant_sim.uh60.trim.trim`). Prints the keys of issue 2 §3; a trim that does
-not converge exits 1 with one line saying how far it got; bad arguments exit 2."""
+"""``aar trim --speed-kt V [--alt-m H] [--weight-lb W] [--cg-fs IN] [--pba on|off] --json``:
+level-flight trim of the UH-60 (:func:`plant_sim.uh60.trim.trim`). Prints the keys of issue 2
+§3 (the sticks are the pilot's, with the pitch-bias actuator acting; ``pba_pct`` its share);
+a trim that does not converge exits 1 with one line saying how far it got; bad arguments
+(a speed outside 0-160 kt, a CG outside the envelope) exit 2."""
 
 from __future__ import annotations
 
 import argparse
 
-from tools.common import float_in, print_json
+from tools.common import print_json
+from tools.uh60_args import add_condition_args, load_model
 
 HELP = "trim the UH-60 in level flight"
 
 
 def register(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--speed-kt", type=float_in("speed_kt", 0.0, 140.0), required=True,
-                   help="true airspeed, 0-140 kt")  # fmt: skip
-    p.add_argument("--alt-m", type=float_in("alt_m", 0.0, 4000.0), default=0.0,
-                   help="altitude (ISA), m (default 0)")  # fmt: skip
-    p.add_argument("--weight-lb", type=float_in("weight_lb", 12000.0, 22000.0),
-                   default=16000.0, help="gross weight, lb (default 16000)")  # fmt: skip
+    add_condition_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def run(args: argparse.Namespace) -> int:
-    from plant_sim.uh60.model import UH60Model
     from plant_sim.uh60.trim import TrimError, trim
 
-    model = UH60Model.load(weight_lb=args.weight_lb)
+    model = load_model(args, "trim")
+    if model is None:
+        return 2
     try:
         tr = trim(model, args.speed_kt, args.alt_m)
     except TrimError as exc:
@@ -41,6 +40,6 @@ def run(args: argparse.Namespace) -> int:
         f"pitch {tr.pitch_deg:.2f} deg, "
         f"roll {tr.roll_deg:.2f} deg, sideslip {tr.sideslip_deg:.2f} deg; sticks lat "
         f"{c['lat']:.1f} lon {c['lon']:.1f} col {c['col']:.1f} ped {c['ped']:.1f} %; power "
-        f"{tr.power_kw:.0f} kW; stabilator {tr.stabilator_deg:.1f} deg; residual {tr.residual:.2g}"
+        f"{tr.power_kw:.0f} kW; PBA {tr.pba_pct:.2f} %; stabilator {tr.stabilator_deg:.1f} deg; residual {tr.residual:.2g}"
     )
     return 0

@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from link.params import ParamError, load_dataclass, read_toml, spec
+from plant_sim.uh60.pba import PBAParams
 from plant_sim.uh60.rotor_data import RotorData, load_rotor
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
@@ -59,6 +60,9 @@ class MassParams:
     iyy_slugft2: float = field(metadata=spec("slug ft^2", 0.0, None, "pitch inertia"))
     izz_slugft2: float = field(metadata=spec("slug ft^2", 0.0, None, "yaw inertia"))
     ixz_slugft2: float = field(metadata=spec("slug ft^2", None, None, "product of inertia"))
+    fs_cg_envelope_in: tuple[float, float] = field(
+        default=(341.0, 365.0), metadata=spec("in", 0.0, 1000.0, "longitudinal CG envelope, FS")
+    )
 
 
 @dataclass(frozen=True)
@@ -157,6 +161,7 @@ class AirframeParams:
     stabilator: StabilatorParams
     controls: ControlParams
     engine: EngineParams
+    pba: PBAParams = field(default_factory=PBAParams)
 
 
 # ----------------------------------------------------------------------------- SI model
@@ -188,21 +193,37 @@ def load_params(path: str | Path | None = None) -> AirframeParams:
     return load_dataclass(AirframeParams, table, "uh60")
 
 
-def load_airframe(path: str | Path | None = None, weight_lb: float | None = None) -> Airframe:
+def load_airframe(
+    path: str | Path | None = None,
+    weight_lb: float | None = None,
+    fs_cg_in: float | None = None,
+    wl_cg_in: float | None = None,
+    pba: bool | None = None,
+) -> Airframe:
     """Load the airframe data in SI. ``weight_lb`` overrides the gross weight (CG and
-    inertias kept, as GenHel does)."""
+    inertias kept, as GenHel does); ``fs_cg_in``/``wl_cg_in`` the CG station (inertias
+    kept; the FS must lie in ``mass.fs_cg_envelope_in``); ``pba`` switches the pitch-bias
+    actuator (``[pba] enabled``)."""
     prm = load_params(path)
     if weight_lb is not None:
         if not (1000.0 <= weight_lb <= 40000.0) or weight_lb != weight_lb:
             raise ParamError("weight_lb", f"{weight_lb!r} is outside [1000, 40000]")
-        prm = AirframeParams(
-            mass=MassParams(**{**prm.mass.__dict__, "weight_lb": float(weight_lb)}),
-            stations=prm.stations,
-            tail_rotor=prm.tail_rotor,
-            stabilator=prm.stabilator,
-            controls=prm.controls,
-            engine=prm.engine,
+        prm = dataclasses.replace(
+            prm, mass=dataclasses.replace(prm.mass, weight_lb=float(weight_lb))
         )
+    if fs_cg_in is not None:
+        lo, hi = prm.mass.fs_cg_envelope_in
+        if not (lo <= fs_cg_in <= hi):
+            raise ParamError(
+                "cg_fs", f"{fs_cg_in!r} in is outside the CG envelope FS {lo:g}-{hi:g} in"
+            )
+        prm = dataclasses.replace(prm, mass=dataclasses.replace(prm.mass, fs_cg_in=fs_cg_in))
+    if wl_cg_in is not None:
+        if not (200.0 <= wl_cg_in <= 300.0):
+            raise ParamError("cg_wl", f"{wl_cg_in!r} in is outside WL 200-300 in")
+        prm = dataclasses.replace(prm, mass=dataclasses.replace(prm.mass, wl_cg_in=wl_cg_in))
+    if pba is not None:
+        prm = dataclasses.replace(prm, pba=dataclasses.replace(prm.pba, enabled=bool(pba)))
     m = prm.mass
     st = prm.stations
     with TABLES_JSON.open() as fh:

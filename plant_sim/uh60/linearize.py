@@ -13,6 +13,11 @@ residualised (their derivatives set to zero), leaving u v w p q r phi theta driv
 four sticks; heading and position do not feed back and are dropped. Derivatives
 ``Lp ... Nr`` (1/s) and the control sensitivities ``L_lat, M_lon, N_ped`` (rad/s^2 per %)
 are read from its rows.
+
+Pitch-bias actuator (``plant_sim.uh60.pba``, on by default): the inputs are the pilot's
+sticks and the actuator is closed around the airframe at its steady law (pitch attitude,
+pitch rate and, above 80 kt, airspeed feedback into the longitudinal input); its hold, lag
+(0.1 s) and rate limit are not states of the linear model.
 """
 
 from __future__ import annotations
@@ -53,8 +58,14 @@ class LinearModel:
     derivatives: dict[str, float]
 
 
-def _avg_deriv(model, x, u, xdot, wind_N, alt_m, azimuths) -> np.ndarray:
+def _avg_deriv(model, x, u, xdot, wind_N, alt_m, azimuths, pba=False) -> np.ndarray:
     acc = np.zeros(S.N_X)
+    if pba:  # the pitch-bias actuator at its steady law, on the state (module docstring)
+        from plant_sim.atmosphere import isa
+        from plant_sim.uh60.trim import pba_lon_pct
+
+        u = u.copy()
+        u[S.ULON] += pba_lon_pct(model, x, wind_N, isa(float(alt_m))[0])
     for az in azimuths:
         xa = x.copy()
         xa[S.IAZ] = az
@@ -72,15 +83,21 @@ def linearize(
     naz: int = 10,
     rel_step: float = 0.01,
     n_blades: int = 4,
+    pba: bool | None = None,
 ) -> LinearModel:
-    """Linearise ``model`` (``deriv(x, u, wind_N, xdot_prev, alt_m)``) about (x0, u0)."""
+    """Linearise ``model`` (``deriv(x, u, wind_N, xdot_prev, alt_m)``) about (x0, u0);
+    ``u0`` is the pilot's stick. ``pba`` (default: the model's ``pba.enabled``, off for a
+    model without one): the pitch-bias actuator acts at its steady law."""
+    if pba is None:
+        pb = getattr(model, "pba", None)
+        pba = bool(pb is not None and pb.enabled)
     x0 = np.asarray(x0, dtype=float)
     u0 = np.asarray(u0, dtype=float)
     azimuths = np.arange(naz) * (2.0 * np.pi / n_blades) / naz
-    xdot0 = _avg_deriv(model, x0, u0, np.zeros(S.N_X), wind_N, alt_m, azimuths)
+    xdot0 = _avg_deriv(model, x0, u0, np.zeros(S.N_X), wind_N, alt_m, azimuths, pba)
     # fixed point for the acceleration-dependent loads
     for _ in range(3):
-        xdot0 = _avg_deriv(model, x0, u0, xdot0, wind_N, alt_m, azimuths)
+        xdot0 = _avg_deriv(model, x0, u0, xdot0, wind_N, alt_m, azimuths, pba)
     n = S.N_DYN
     Fx = np.zeros((n, n))
     Fxd = np.zeros((n, n))
@@ -90,22 +107,22 @@ def linearize(
         xp, xm = x0.copy(), x0.copy()
         xp[j] += h
         xm[j] -= h
-        fp = _avg_deriv(model, xp, u0, xdot0, wind_N, alt_m, azimuths)
-        fm = _avg_deriv(model, xm, u0, xdot0, wind_N, alt_m, azimuths)
+        fp = _avg_deriv(model, xp, u0, xdot0, wind_N, alt_m, azimuths, pba)
+        fm = _avg_deriv(model, xm, u0, xdot0, wind_N, alt_m, azimuths, pba)
         Fx[:, j] = (fp[:n] - fm[:n]) / (2 * h)
         dp, dm = xdot0.copy(), xdot0.copy()
         dp[j] += h
         dm[j] -= h
-        fp = _avg_deriv(model, x0, u0, dp, wind_N, alt_m, azimuths)
-        fm = _avg_deriv(model, x0, u0, dm, wind_N, alt_m, azimuths)
+        fp = _avg_deriv(model, x0, u0, dp, wind_N, alt_m, azimuths, pba)
+        fm = _avg_deriv(model, x0, u0, dm, wind_N, alt_m, azimuths, pba)
         Fxd[:, j] = (fp[:n] - fm[:n]) / (2 * h)
     for j in range(S.N_U):
         h = rel_step * _USCALE[j] * 10.0  # 0.1 % of travel
         up, um = u0.copy(), u0.copy()
         up[j] += h
         um[j] -= h
-        fp = _avg_deriv(model, x0, up, xdot0, wind_N, alt_m, azimuths)
-        fm = _avg_deriv(model, x0, um, xdot0, wind_N, alt_m, azimuths)
+        fp = _avg_deriv(model, x0, up, xdot0, wind_N, alt_m, azimuths, pba)
+        fm = _avg_deriv(model, x0, um, xdot0, wind_N, alt_m, azimuths, pba)
         Fu[:, j] = (fp[:n] - fm[:n]) / (2 * h)
     M = np.eye(n) - Fxd
     A = np.linalg.solve(M, Fx)

@@ -38,7 +38,8 @@ acc_S      (3,)   inertial acceleration of the hub minus gravity, S axes (m/s^2)
 theta0..   -      swashplate blade pitch before the phase angle (rad)
 rho, a_sound      air density (kg/m^3), speed of sound (m/s)
 out        (24,)  filled, see below
-packed...         ``RotorData.packed`` (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, tables)
+packed...         ``RotorData.packed`` (geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                  seg_lift, tables)
 =========  =====  ===================================================================
 
 ``out`` (24,):
@@ -224,7 +225,7 @@ def section_coeffs(
 def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
                       v_S, w_S, wdot_S, acc_S, theta0, theta1c, theta1s,
                       rho, a_sound, out,
-                      geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                      geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift,
                       cl_s, cd_s, cl_f, cd_f):  # fmt: skip
     """Main-rotor loads, flap accelerations and inflow rates (module docstring)."""
     r = main_rotor_loads(beta[0], beta[1], beta[2], beta[3],
@@ -233,7 +234,7 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
                          v_S[0], v_S[1], v_S[2], w_S[0], w_S[1], w_S[2],
                          wdot_S[0], wdot_S[1], wdot_S[2], acc_S[0], acc_S[1], acc_S[2],
                          theta0, theta1c, theta1s, rho, a_sound,
-                         geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                         geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift,
                          cl_s, cd_s, cl_f, cd_f)  # fmt: skip
     for i in range(N_OUT - 1):
         out[i] = r[i]
@@ -244,7 +245,7 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
 def main_rotor_loads(b0, b1c, b1s, bd, db0, db1c, db1s, dbd, l0, l1s, l1c, psi1, omega,
                      omega_dot, vx, vy, vz, wx, wy, wz, dwx, dwy, dwz, ax, ay, az,
                      theta0, theta1c, theta1s, rho, a_sound,
-                     geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                     geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift,
                      cl_s, cd_s, cl_f, cd_f):  # fmt: skip
     """The kernel on scalars (no arrays in or out, for the plant's derivative): the
     entries of beta, beta_dot, lam, v_S, w_S, wdot_S, acc_S in order; returns ``out[0:23]``
@@ -444,6 +445,7 @@ def main_rotor_loads(b0, b1c, b1s, bd, db0, db1c, db1s, dbd, l0, l1s, l1c, psi1,
                 else:
                     cd = cd_f[i0] + tx * (cd_f[i0 + 1] - cd_f[i0])
             cd = cd + dcd
+            cl = cl * seg_lift[j]  # tip loss: no lift outboard of B R (rotor_data)
             k = half_rho_c * seg_dr[j] * utot
             sgn_ut = 1.0 if ut >= 0.0 else -1.0
             f_n = k * (cl * sgn_ut * utr + cd * up)  # along e_n (up)

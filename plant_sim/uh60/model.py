@@ -97,6 +97,7 @@ from plant_sim.uh60.empennage import stabilator_deg, surface_loads_sc, tail_flow
 from plant_sim.uh60.engine import engine_deriv_sc
 from plant_sim.uh60.fuselage import fuselage_loads_sc, wake_interference_sc
 from plant_sim.uh60.main_rotor import main_rotor_loads
+from plant_sim.uh60.pba import PBAParams
 from plant_sim.uh60.rigid_body import G0, dcm_sc, rigid_body_deriv_sc
 from plant_sim.uh60.rotor_data import G_R, RotorData, load_rotor
 from plant_sim.uh60.tail_rotor import tail_rotor_sc
@@ -344,10 +345,25 @@ class UH60Model:
     packed: tuple
 
     @classmethod
-    def load(cls, weight_lb: float | None = None, path: str | None = None) -> UH60Model:
-        af = load_airframe(path, weight_lb=weight_lb)
+    def load(
+        cls,
+        weight_lb: float | None = None,
+        path: str | None = None,
+        *,
+        fs_cg_in: float | None = None,
+        wl_cg_in: float | None = None,
+        pba: bool | None = None,
+    ) -> UH60Model:
+        """The shipped data (or ``path``), with the overrides of ``load_airframe``."""
+        af = load_airframe(path, weight_lb=weight_lb, fs_cg_in=fs_cg_in, wl_cg_in=wl_cg_in,
+                           pba=pba)  # fmt: skip
         rt = load_rotor()
         return cls(airframe=af, rotor=rt, packed=(pack_airframe(af, rt), rt.packed))
+
+    @property
+    def pba(self) -> PBAParams:
+        """The pitch-bias actuator's data (``pba.enabled``: in the control path)."""
+        return self.airframe.params.pba
 
     @property
     def omega_ref(self) -> float:

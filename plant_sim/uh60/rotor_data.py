@@ -8,14 +8,18 @@ Sources: ``plant_sim/data/uh60_rotor.toml`` (every number tagged, uh60.md sectio
 ``load_rotor(path=None) -> RotorData``; ``RotorData.packed`` is the tuple passed as the
 trailing arguments of :func:`plant_sim.uh60.main_rotor.main_rotor_kernel`::
 
-    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, cl_small, cd_small, cl_full, cd_full)
+    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift, cl_small, cd_small, cl_full,
+              cd_full)
 
 - ``geom`` (float64, ``N_GEOM``): scalars, SI, indices ``G_*`` below.
 - ``seg_r`` (N,): segment mid radius r/R measured from the shaft (equal annulus area
   from (e + spar)/R to 1, mid point at the area centre); ``seg_dr`` (N,): widths (of R);
   ``seg_twist`` (N,): twist at ``seg_r`` (rad; at ``seg_r - e/R`` with the option
   ``twist_from_hinge``); ``seg_dt_mode`` (N,): elastic-twist mode
-  shape 0.28 + 0.72 sin(pi/2 (r - e)/R) [JGH] (tip twist x mode = segment twist).
+  shape 0.28 + 0.72 sin(pi/2 (r - e)/R) [JGH] (tip twist x mode = segment twist);
+  ``seg_lift`` (N,): the tip loss, the fraction of each segment's span inboard of B R
+  (GenHel's tip-loss factor B, NASA CR-166309 section 5.1.5: no lift outboard of B R; the
+  profile drag acts over the whole span) [EST reading of how B applies].
 - ``cl_small``/``cd_small`` (11, 33): rows Mach 0..1 step 0.1, columns alpha -32..32 deg
   step 2; ``cl_full``/``cd_full`` (181,): alpha -180..180 deg step 2. The grid origins and
   steps are in ``geom`` (checked uniform on load).
@@ -146,6 +150,9 @@ class MainRotorParams:
     )
     dyn_twist_mode: tuple[float, float] = field(
         default=(0.28, 0.72), metadata=spec("", -2.0, 2.0, "mode a + b sin(pi/2 (r - e)/R)")
+    )
+    tip_loss: float = field(
+        default=1.0, metadata=spec("", 0.9, 1.0, "tip-loss factor B: no lift outboard of B R")
     )
     twist_from_hinge: bool = field(
         default=False,
@@ -356,5 +363,9 @@ def load_rotor(path: str | Path | None = None, tables: str | Path | None = None)
     a_m, b_m = p.dyn_twist_mode
     seg_dt_mode = a_m + b_m * np.sin(0.5 * math.pi * (seg_r - e / R))
 
-    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, cl_s, cd_s, cl_f, cd_f)
+    # tip loss: the share of each segment's span inboard of B R carries lift
+    edges = np.sqrt(r0 * r0 + np.arange(p.n_segments + 1) * (1.0 - r0 * r0) / p.n_segments)
+    seg_lift = np.clip((p.tip_loss - edges[:-1]) / np.diff(edges), 0.0, 1.0)
+
+    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift, cl_s, cd_s, cl_f, cd_f)
     return RotorData(params=p, packed=packed)

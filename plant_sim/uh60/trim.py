@@ -44,7 +44,7 @@ from numba import njit
 
 from plant_sim.atmosphere import isa
 from plant_sim.uh60 import states as S  # noqa: N812
-from plant_sim.uh60.airframe_data import KT, p_index
+from plant_sim.uh60.airframe_data import KT, RHO_SL, p_index
 from plant_sim.uh60.model import (
     D_POWER,
     D_STAB,
@@ -134,6 +134,8 @@ class TrimResult:
     tail_pitch_eff_deg: float
     diag: dict[str, float] = field(repr=False)
     jacobian: np.ndarray | None = field(default=None, repr=False, compare=False)
+    pba_pct: float = 0.0  # pitch-bias actuator, % of longitudinal travel (+ aft); 0 if off
+    fs_cg_in: float = 358.0  # CG station of the trim
 
     def to_json(self) -> dict[str, object]:
         """The keys of issue 2 §3, in order."""
@@ -150,7 +152,36 @@ class TrimResult:
             "power_kw": self.power_kw,
             "rotor_speed_rad_s": self.rotor_speed_rad_s,
             "residual": self.residual,
+            "pba_pct": self.pba_pct,
+            "weight_lb": self.weight_lb,
+            "cg_fs_in": self.fs_cg_in,
         }
+
+
+def pba_lon_pct(
+    model: UH60Model, x: np.ndarray, wind_N: np.ndarray | None, rho: float, *, q: float | None = None
+) -> float:
+    """Steady pitch-bias actuator position (% of longitudinal travel, + aft) at state ``x``:
+    pitch attitude, pitch rate (``q`` overrides it) and the equivalent airspeed of the
+    fuselage's air-relative velocity, as ``model.uh60_deriv`` forms it (D_VEQ)."""
+    from plant_sim.uh60.pba import pba_steady_pct
+
+    vb = x[S.IU : S.IW + 1]
+    if wind_N is not None:
+        sf, cf = math.sin(x[S.IPHI]), math.cos(x[S.IPHI])
+        st, ct = math.sin(x[S.ITHETA]), math.cos(x[S.ITHETA])
+        sp, cp = math.sin(x[S.IPSI]), math.cos(x[S.IPSI])
+        c = np.array(
+            [
+                [ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
+                [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
+                [-st, sf * ct, cf * ct],
+            ]
+        )
+        vb = vb - c.T @ np.asarray(wind_N)[S.WIND_FUS]
+    veq = float(np.linalg.norm(vb)) * math.sqrt(rho / RHO_SL)
+    qq = float(x[S.IQ]) if q is None else q
+    return pba_steady_pct(model.pba, float(x[S.ITHETA]), qq, veq)
 
 
 def state_scales(model: UH60Model) -> np.ndarray:
@@ -201,6 +232,7 @@ def trim(
     wind_N: np.ndarray | None = None,
     v_ground_N: np.ndarray | None = None,
     jacobian0: np.ndarray | None = None,
+    pba: bool | None = None,
 ) -> TrimResult:
     """Trim in level flight at ``speed_kt`` (true airspeed, heading north, no wind).
     Raises :class:`TrimError` (with the residual reached) if it does not converge.
@@ -215,7 +247,11 @@ def trim(
 
     ``jacobian0`` ((26, 26), optional): a starting Jacobian of the scaled residual with
     respect to the trim variables, e.g. ``TrimResult.jacobian`` of a nearby trim (module
-    doc); the result carries the Jacobian the iteration ended with."""
+    doc); the result carries the Jacobian the iteration ended with.
+
+    ``pba`` (default: the model's ``[pba] enabled``): the pitch-bias actuator at its steady
+    position acts in the control path (:func:`pba_lon_pct`), so ``u`` and ``controls_pct``
+    are the pilot's sticks and ``pba_pct`` the actuator's share of the longitudinal input."""
     rho, _, _, a_sound, _ = isa(alt_m)
     x, u = initial_guess(model, speed_kt, alt_m)
     if x0 is not None:
@@ -259,11 +295,15 @@ def trim(
         uu[uvars] = z[len(xvars) :]
         return xx, uu
 
+    pba_on = model.pba.enabled if pba is None else bool(pba)
+
     def evaluate(zs: np.ndarray) -> np.ndarray:
         X = np.empty((zs.shape[0], S.N_X))
         U = np.empty((zs.shape[0], S.N_U))
         for j in range(zs.shape[0]):
             X[j], U[j] = unpack(zs[j])
+            if pba_on:
+                U[j, S.ULON] += pba_lon_pct(model, X[j], wind, rho)
         XD = np.empty_like(X)
         _avg_batch(X, U, wind, xp, rho, a_sound, NAZ, XD, *pk)
         return (XD[:, targets] - tdes[targets]) / tscale
@@ -328,7 +368,10 @@ def trim(
     x[S.IAZ] = 0.0
     xd = np.zeros(S.N_X)
     dg = np.zeros(N_DIAG)
-    uh60_deriv_avg(x, u, wind, xp, rho, a_sound, NAZ, xd, dg, *pk)
+    pba_pct = pba_lon_pct(model, x, wind, rho) if pba_on else 0.0
+    u_eff = u.copy()
+    u_eff[S.ULON] += pba_pct
+    uh60_deriv_avg(x, u_eff, wind, xp, rho, a_sound, NAZ, xd, dg, *pk)
     vair = math.sqrt(x[S.IU] ** 2 + x[S.IV] ** 2 + x[S.IW] ** 2)
     beta = math.asin(x[S.IV] / vair) if vair > 1e-6 else 0.0
     return TrimResult(
@@ -368,4 +411,6 @@ def trim(
         tail_pitch_eff_deg=math.degrees(dg[D_THETA_TR_EFF]),
         diag={n: float(v) for n, v in zip(DIAG_NAMES, dg, strict=True)},
         jacobian=None if J is None else J.copy(),
+        pba_pct=float(pba_pct),
+        fs_cg_in=float(model.airframe.station_cg_in[0]),
     )
