@@ -1,7 +1,7 @@
 """``aar linearize --speed-kt V [--alt-m H] [--weight-lb W] [--cg-fs IN] [--pba on|off]
 --json``: full-order A, B about a level-flight trim (with the pitch-bias actuator, when on,
-closed around the airframe at its steady law), their eigenvalues, and the quasi-static 8-state model with its stability
-and control derivatives (:mod:`plant_sim.uh60.linearize`)."""
+closed around the airframe at its steady law), their eigenvalues, and the quasi-static
+8-state model with its stability and control derivatives (:mod:`plant_sim.uh60.linearize`)."""
 
 from __future__ import annotations
 

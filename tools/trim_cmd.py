@@ -40,6 +40,7 @@ def run(args: argparse.Namespace) -> int:
         f"pitch {tr.pitch_deg:.2f} deg, "
         f"roll {tr.roll_deg:.2f} deg, sideslip {tr.sideslip_deg:.2f} deg; sticks lat "
         f"{c['lat']:.1f} lon {c['lon']:.1f} col {c['col']:.1f} ped {c['ped']:.1f} %; power "
-        f"{tr.power_kw:.0f} kW; PBA {tr.pba_pct:.2f} %; stabilator {tr.stabilator_deg:.1f} deg; residual {tr.residual:.2g}"
+        f"{tr.power_kw:.0f} kW; PBA {tr.pba_pct:.2f} %; stabilator {tr.stabilator_deg:.1f} deg; "
+        f"residual {tr.residual:.2g}"
     )
     return 0

@@ -37,8 +37,12 @@ def add_condition_args(p: argparse.ArgumentParser, *, speed_required: bool = Tru
                    "envelope is mass.fs_cg_envelope_in of uh60.toml)")  # fmt: skip
     p.add_argument("--cg-wl", type=float_in("cg_wl", 0.0, 1000.0), default=None,
                    help="CG water line, in (default: the data's WL 248.2)")  # fmt: skip
-    p.add_argument("--pba", type=on_off("pba"), default=None,
-                   help="pitch-bias actuator on|off (default: the data's [pba] enabled, on)")
+    p.add_argument(
+        "--pba",
+        type=on_off("pba"),
+        default=None,
+        help="pitch-bias actuator on|off (default: the data's [pba] enabled, on)",
+    )
 
 
 def load_model(args: argparse.Namespace, cmd: str):  # noqa: ANN201

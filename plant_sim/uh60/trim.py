@@ -159,7 +159,12 @@ class TrimResult:
 
 
 def pba_lon_pct(
-    model: UH60Model, x: np.ndarray, wind_N: np.ndarray | None, rho: float, *, q: float | None = None
+    model: UH60Model,
+    x: np.ndarray,
+    wind_N: np.ndarray | None,
+    rho: float,
+    *,
+    q: float | None = None,
 ) -> float:
     """Steady pitch-bias actuator position (% of longitudinal travel, + aft) at state ``x``:
     pitch attitude, pitch rate (``q`` overrides it) and the equivalent airspeed of the
