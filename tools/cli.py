@@ -22,6 +22,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("tools.demo_cmd", "the README's main job: fly one SIL docking (or trim + bench)"),
     "trim": ("tools.trim_cmd", "trim the UH-60 in level flight"),
     "linearize": ("tools.linearize_cmd", "linearize the UH-60 about a level-flight trim"),
+    "response": ("tools.response", "open-loop stick step from a level-flight trim of the UH-60"),
+    "validate": ("tools.validate", "the UH-60 against flight test: trim, power, Bode, report"),
     "schedule": ("tools.schedule_cmd", "regenerate the FCS gain-schedule data file"),
     "drogue": ("tools.drogue_cmd", "hose-drogue static equilibrium and lowest modes"),
     "bound": ("tools.bound_cmd", "the paper's docking-error bound (eq. 16)"),

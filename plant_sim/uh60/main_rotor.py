@@ -39,7 +39,7 @@ theta0..   -      swashplate blade pitch before the phase angle (rad)
 rho, a_sound      air density (kg/m^3), speed of sound (m/s)
 out        (24,)  filled, see below
 packed...         ``RotorData.packed`` (geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
-                  seg_lift, tables)
+                  tables, seg_lift)
 =========  =====  ===================================================================
 
 ``out`` (24,):
@@ -225,8 +225,8 @@ def section_coeffs(
 def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
                       v_S, w_S, wdot_S, acc_S, theta0, theta1c, theta1s,
                       rho, a_sound, out,
-                      geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift,
-                      cl_s, cd_s, cl_f, cd_f):  # fmt: skip
+                      geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                      cl_s, cd_s, cl_f, cd_f, seg_lift):  # fmt: skip
     """Main-rotor loads, flap accelerations and inflow rates (module docstring)."""
     r = main_rotor_loads(beta[0], beta[1], beta[2], beta[3],
                          beta_dot[0], beta_dot[1], beta_dot[2], beta_dot[3],
@@ -234,8 +234,8 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
                          v_S[0], v_S[1], v_S[2], w_S[0], w_S[1], w_S[2],
                          wdot_S[0], wdot_S[1], wdot_S[2], acc_S[0], acc_S[1], acc_S[2],
                          theta0, theta1c, theta1s, rho, a_sound,
-                         geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift,
-                         cl_s, cd_s, cl_f, cd_f)  # fmt: skip
+                         geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                         cl_s, cd_s, cl_f, cd_f, seg_lift)  # fmt: skip
     for i in range(N_OUT - 1):
         out[i] = r[i]
     out[N_OUT - 1] = 0.0
@@ -245,8 +245,8 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
 def main_rotor_loads(b0, b1c, b1s, bd, db0, db1c, db1s, dbd, l0, l1s, l1c, psi1, omega,
                      omega_dot, vx, vy, vz, wx, wy, wz, dwx, dwy, dwz, ax, ay, az,
                      theta0, theta1c, theta1s, rho, a_sound,
-                     geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift,
-                     cl_s, cd_s, cl_f, cd_f):  # fmt: skip
+                     geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
+                     cl_s, cd_s, cl_f, cd_f, seg_lift):  # fmt: skip
     """The kernel on scalars (no arrays in or out, for the plant's derivative): the
     entries of beta, beta_dot, lam, v_S, w_S, wdot_S, acc_S in order; returns ``out[0:23]``
     as a tuple (``main_rotor_kernel`` is this, unpacked into ``out``)."""

@@ -8,8 +8,8 @@ Sources: ``plant_sim/data/uh60_rotor.toml`` (every number tagged, uh60.md sectio
 ``load_rotor(path=None) -> RotorData``; ``RotorData.packed`` is the tuple passed as the
 trailing arguments of :func:`plant_sim.uh60.main_rotor.main_rotor_kernel`::
 
-    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift, cl_small, cd_small, cl_full,
-              cd_full)
+    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, cl_small, cd_small, cl_full, cd_full,
+              seg_lift)
 
 - ``geom`` (float64, ``N_GEOM``): scalars, SI, indices ``G_*`` below.
 - ``seg_r`` (N,): segment mid radius r/R measured from the shaft (equal annulus area
@@ -367,5 +367,5 @@ def load_rotor(path: str | Path | None = None, tables: str | Path | None = None)
     edges = np.sqrt(r0 * r0 + np.arange(p.n_segments + 1) * (1.0 - r0 * r0) / p.n_segments)
     seg_lift = np.clip((p.tip_loss - edges[:-1]) / np.diff(edges), 0.0, 1.0)
 
-    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, seg_lift, cl_s, cd_s, cl_f, cd_f)
+    packed = (geom, seg_r, seg_dr, seg_twist, seg_dt_mode, cl_s, cd_s, cl_f, cd_f, seg_lift)
     return RotorData(params=p, packed=packed)

@@ -137,6 +137,14 @@ class TrimResult:
     pba_pct: float = 0.0  # pitch-bias actuator, % of longitudinal travel (+ aft); 0 if off
     fs_cg_in: float = 358.0  # CG station of the trim
 
+    @property
+    def u_eff(self) -> np.ndarray:
+        """The sticks the airframe sees (5,): the pilot's ``u`` plus the pitch-bias
+        actuator's position on the longitudinal input."""
+        u = self.u.copy()
+        u[S.ULON] += self.pba_pct
+        return u
+
     def to_json(self) -> dict[str, object]:
         """The keys of issue 2 §3, in order."""
         return {

@@ -415,13 +415,14 @@ def test_elastic_twist_option_raises_the_hover_collective(rotor, tmp_path: Path)
     # hover and F_b = W/4 = 4000 lb, i.e. -1.2 deg at the tip; thrust-weighted over the mode
     # shape (0.28 + 0.72 sin, ~0.9 outboard) the collective rises by about 1.1 deg. The band
     # 0.8-1.4 deg allows for the mode weighting (r^2 versus the actual lift distribution).
+    # (on by default since issue 10: the rotor without it is the modified copy)
     text = (resources.files("plant_sim") / "data" / "uh60_rotor.toml").read_text()
-    toml = tmp_path / "rotor_dt.toml"
-    toml.write_text(text.replace("dynamic_twist = false", "dynamic_twist = true"))
-    rotor_dt = load_rotor(toml)
-    assert rotor_dt.params.dynamic_twist and not rotor.params.dynamic_twist
-    th_off = _hover_trim(rotor, 1.225)[0]
-    th_on = _hover_trim(rotor_dt, 1.225)[0]
+    toml = tmp_path / "rotor_no_dt.toml"
+    toml.write_text(text.replace("dynamic_twist = true", "dynamic_twist = false"))
+    rotor_off = load_rotor(toml)
+    assert rotor.params.dynamic_twist and not rotor_off.params.dynamic_twist
+    th_off = _hover_trim(rotor_off, 1.225)[0]
+    th_on = _hover_trim(rotor, 1.225)[0]
     assert 0.8 <= math.degrees(th_on - th_off) <= 1.4
 
 
@@ -439,11 +440,13 @@ def test_twist_reference_option_reads_the_table_from_the_hinge(rotor, tmp_path: 
     expect = np.radians(np.interp(seg_r - e_r, tw["r_over_R"], tw["twist_deg"]))
     assert np.allclose(rotor_h.packed[3], expect, rtol=0.0, atol=1e-12)
     # between 0.5 and 0.9 R the table falls about 17-18 deg per R, so the shift by e/R =
-    # 0.047 gives 0.55-0.9 deg more pitch (kinks of the table make it uneven); at the tip
+    # 0.047 gives 0.55-0.9 deg more pitch (kinks of the table make it uneven; since the root
+    # cut-out moved to 0.189 R (issue 10) a segment sits on the kink at 0.85 R: 0.5498 deg,
+    # hence the lower bound 0.5); at the tip
     # segment the table turns (wash-in from 0.95 to 1.0 R) and the shift takes pitch away
     d_tw = np.degrees(rotor_h.packed[3] - rotor.packed[3])
     mid = (seg_r > 0.5) & (seg_r < 0.9)
-    assert np.all((d_tw[mid] > 0.55) & (d_tw[mid] < 0.9))
+    assert np.all((d_tw[mid] > 0.5) & (d_tw[mid] < 0.9))
     assert d_tw[-1] < 0.0
     # so the isolated hover rotor needs less collective: about 0.55 deg at the root (the
     # full-plant trim: 16.94 -> 16.38 deg); 0.4-0.75 deg allows for the thrust weighting

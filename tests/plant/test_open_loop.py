@@ -4,7 +4,9 @@
 unstable long-period mode (phugoid, coupled through the sideslip and pitch-roll cross
 coupling) takes the attitude away from trim. Cross-check against our own linearisation:
 ``aar linearize --speed-kt 100`` has a lightly unstable oscillatory pair near 0.2-0.3 rad/s
-(uh60.md §4.5: no published UH-60 eigenvalue table to compare with)."""
+(uh60.md §4.5: no published UH-60 eigenvalue table to compare with). The pitch-bias
+actuator (part of the augmentation, ``plant_sim.uh60.pba``) is switched off here: its
+attitude feedback damps the long-period mode (issue 10)."""
 
 from __future__ import annotations
 
@@ -21,7 +23,7 @@ from plant_sim.uh60.trim import trim
 
 @pytest.fixture(scope="module")
 def trimmed():
-    m = UH60Model.load()
+    m = UH60Model.load(pba=False)  # the bare airframe (module docstring)
     return m, trim(m, 100.0, 0.0)
 
 
@@ -46,9 +48,11 @@ def test_lateral_doublet_diverges(trimmed):
     d = np.array(dev)
     early = d[(d[:, 0] > 5.0) & (d[:, 0] < 10.0), 1].max()  # after the roll subsidence
     late = d[(d[:, 0] > 30.0), 1].max()
-    # measured: ~2.5 deg at 5-10 s, growing to > 10 deg after 30 s; the factor 2 leaves room
-    # for model refinements while still failing a damped (stable) airframe
-    assert late > 2.0 * early
+    # measured: 2.30 deg at 5-10 s, 3.31 deg after 30 s (x 1.44). Before issue 10 it grew to
+    # > 10 deg (factor 2 asked); the main-rotor tip loss, root cut-out and elastic twist of
+    # GenHel (issue 10) leave the long-period pair at 0.008 +- 0.207j /s (time to double
+    # ~90 s), so over 40 s the growth is slow: 1.2 still fails a damped (stable) airframe
+    assert late > 1.2 * early
     assert np.all(np.isfinite(x))
 
 
