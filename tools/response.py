@@ -19,11 +19,16 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tools.common import float_in, print_json
 from tools.uh60_args import add_condition_args, load_model
+
+if TYPE_CHECKING:
+    from plant_sim.uh60.model import UH60Model
+    from plant_sim.uh60.trim import TrimResult
 
 HELP = "open-loop stick step from a level-flight trim of the UH-60"
 INPUTS = ("lat", "lon", "col", "ped")
@@ -36,8 +41,8 @@ class StepError(ValueError):
 
 
 def step_response(
-    model,
-    tr,
+    model: UH60Model,
+    tr: TrimResult,
     channel: str,
     step_pct: float,
     *,

@@ -6,13 +6,18 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from tools.common import float_in
+
+if TYPE_CHECKING:
+    from plant_sim.uh60.model import UH60Model
 
 SPEED_MAX_KT = 160.0  # the trim's speed range (issue 10): 0-160 kt
 
 
-def on_off(name: str):  # noqa: ANN201
+def on_off(name: str) -> Callable[[str], bool]:
     """argparse type: ``on`` or ``off`` -> bool, anything else one line naming ``name``."""
 
     def parse(text: str) -> bool:
@@ -45,7 +50,7 @@ def add_condition_args(p: argparse.ArgumentParser, *, speed_required: bool = Tru
     )
 
 
-def load_model(args: argparse.Namespace, cmd: str):  # noqa: ANN201
+def load_model(args: argparse.Namespace, cmd: str) -> UH60Model | None:
     """The UH-60 model for the parsed arguments, or None after printing one line (the
     caller exits 2) when the data refuse them (a CG outside the envelope)."""
     from link.params import ParamError

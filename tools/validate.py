@@ -220,6 +220,14 @@ def validate_b1() -> dict[str, Any]:
             "points": rows,
             **_stats([r["error"] for r in rows]),
         }
+        # against the Sikorsky GenHel curve of the same figure, every 10 kt from 50 to 140 kt
+        gh = [(v, y) for v, y in data["genhel"].get(q, []) if 50.0 <= v <= 140.0]
+        if gh:
+            eg = []
+            for v, y in gh:
+                m = float(np.interp(v, speeds, model_v))
+                eg.append(100.0 * (m / y - 1.0) if unit == "hp" else m - y)
+            out.setdefault("genhel", {})[q] = _stats(eg)
     return out
 
 
@@ -495,9 +503,15 @@ def report_md(s: dict[str, Any]) -> str:
             pts = qs[q]["points"]
             cells.append(f"{pts[i]['model']:.2f} / {pts[i]['flight']:.2f}" if i < len(pts) else "")
         L.append("| " + " | ".join(cells) + " |")
-    L += ["", "| quantity | max abs error | RMS error |", "|---|---|---|"]
+    L += [
+        "",
+        "| quantity | max abs error | RMS error | against the B1 GenHel curve, max / RMS |",
+        "|---|---|---|---|",
+    ]
     for q, d in qs.items():
-        L.append(f"| {q} ({d['unit']}) | {d['max_abs']:.2f} | {d['rms']:.2f} |")
+        g = s["b1"].get("genhel", {}).get(q)
+        gtxt = f"{g['max_abs']:.2f} / {g['rms']:.2f}" if g else ""
+        L.append(f"| {q} ({d['unit']}) | {d['max_abs']:.2f} | {d['rms']:.2f} | {gtxt} |")
     L += [
         "",
         "## Trim against GenHel (TM-85890 Table 4: 16,400 lb, CG FS 360.4, sea level)",
@@ -592,6 +606,7 @@ def compact(summary: dict[str, Any]) -> dict[str, Any]:
     return {
         "targets": summary["targets"],
         "b1_flight_test": b1,
+        "b1_genhel": summary["b1"].get("genhel", {}),
         "tm85890": tm,
         "power": summary["power"],
         "bode": bode,
