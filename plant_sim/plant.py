@@ -12,7 +12,9 @@ loads or derivatives, only the integrator (:func:`full_rk4_steps`) advances the 
    there is evaluated every 10 ms and extrapolated in between
    (``wind.field.wind_at_held``), the turbulence at every stage;
 4. the UH-60 (``uh60.model.uh60_deriv``: controls, main rotor, tail rotor, engine,
-   fuselage, empennage, rigid body);
+   fuselage, empennage, rigid body); its longitudinal input is the commanded (pilot's) stick
+   plus the pitch-bias actuator's position (``uh60.pba``, when ``[pba] enabled``), which
+   ``PlantCore.step`` holds over each FCS period and moves once per period;
 5. wind at the hose link midpoints and the drogue, now including the helicopter's bow wave
    (its position, velocity, heading and rotor thrust from step 4); the wake and bow wave
    there are evaluated every 10 ms and extrapolated in between
