@@ -108,9 +108,20 @@ def test_roll_frequency_response(summary, name):
     assert r["phase_deg"]["rms"] <= 15.0
 
 
-@pytest.mark.xfail(strict=True, reason="q/delta_lon at 80 kt: 2.31 dB, 36.3 deg RMS")
-def test_pitch_frequency_response(summary):
-    r = summary["bode"]["responses"]["q_lon_80kt"]
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(
+            "q_lon_hover", marks=pytest.mark.xfail(strict=True, reason="3.39 dB, 25.2 deg")
+        ),
+        pytest.param(
+            "q_lon_80kt", marks=pytest.mark.xfail(strict=True, reason="2.31 dB, 36.3 deg")
+        ),
+    ],
+)
+def test_pitch_frequency_response(summary, name):
+    # Fletcher 1995, 1-10 rad/s, RMS (docs/validation.md: no servos, SAS or stick dynamics)
+    r = summary["bode"]["responses"][name]
     assert r["magnitude_db"]["rms"] <= 2.0 and r["phase_deg"]["rms"] <= 15.0
 
 
