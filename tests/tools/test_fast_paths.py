@@ -56,7 +56,9 @@ def test_formation_trim_builds_no_jacobian(monkeypatch: pytest.MonkeyPatch) -> N
     40 single points. Before issue 10: no Jacobian, 23-26 points for runs 2-5 of seed 0; with
     the pitch-bias actuator in the trim (issue 10) the Broyden iteration stalls once and
     rebuilds it: one 52-point Jacobian and 28-29 single points (measured for runs 2-5; the
-    same plant with the actuator off: none and 24; the cause of the stall was not traced)."""
+    same plant with the actuator off: none and 24). Traced for run 2: in the first pass the
+    first full Newton step (scaled residual 5.1e-3) raises the engine-torque residual to
+    6.5e-3, so the Broyden Jacobian is rebuilt once, after which one step converges."""
     core = PlantCore(PlantConfig())
     core.reset(draw_run(0, 0))
     sizes: list[int] = []
