@@ -98,6 +98,10 @@ class PlantConfig:
     max_time_s: float = field(
         default=60.0, metadata=spec("s", 1.0, 3600.0, "end of a run without contact")
     )
+    pba: bool = field(
+        default=True,
+        metadata=spec(doc="pitch-bias actuator in the control path (uh60.pba; off: bare path)"),
+    )
 
     def __post_init__(self) -> None:
         if self.plant_rate_hz % self.fcs_rate_hz:
@@ -374,20 +378,20 @@ def make_workspace(n_links: int) -> tuple[np.ndarray, ...]:
 
 @functools.lru_cache(maxsize=8)
 def _trim_cached(
-    speed_kt: float, alt_m: float, weight_lb: float
+    speed_kt: float, alt_m: float, weight_lb: float, pba: bool = True
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Still-air trim: state, controls and the trim's last Jacobian (the formation trims
     start from all three; callers copy before changing them)."""
     from plant_sim.uh60.trim import trim
 
-    model = _model_cached(weight_lb)
+    model = _model_cached(weight_lb, pba)
     tr = trim(model, speed_kt, alt_m)
     return tr.x.copy(), tr.u.copy(), None if tr.jacobian is None else tr.jacobian.copy()
 
 
 @functools.lru_cache(maxsize=4)
-def _model_cached(weight_lb: float) -> UH60Model:
-    return UH60Model.load(weight_lb=weight_lb)
+def _model_cached(weight_lb: float, pba: bool = True) -> UH60Model:
+    return UH60Model.load(weight_lb=weight_lb, pba=pba)
 
 
 def scenario_for(name: str, draw: RunDraw | None) -> Scenario:
@@ -427,7 +431,7 @@ class PlantCore:
     def __init__(self, config: PlantConfig | None = None, scenario: Scenario | None = None):
         self.config = config or PlantConfig()
         self._scenario_override = scenario
-        self.model = _model_cached(self.config.weight_lb)
+        self.model = _model_cached(self.config.weight_lb, self.config.pba)
         self.done = False
         self.event: DockingEvent | None = None
         self.info: PlantStepInfo | None = None
@@ -482,7 +486,7 @@ class PlantCore:
         from plant_sim.uh60.trim import trim
 
         x_tr, u_tr, jac = _trim_cached(
-            float(sc.tanker.tas_kt), float(sc.tanker.alt_m), float(cfg.weight_lb)
+            float(sc.tanker.tas_kt), float(sc.tanker.alt_m), float(cfg.weight_lb), cfg.pba
         )
         probe = np.asarray(cfg.probe_B_m, dtype=float)
         af = self.model.packed[0][0]

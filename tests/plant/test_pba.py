@@ -106,3 +106,30 @@ def test_aar_response_json_and_bad_input(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["response", "--speed-kt", "80", "--input", "yaw", "--step-pct", "1"])
     assert exc.value.code == 2
+
+
+@pytest.mark.parametrize("pba", [True, False])
+def test_plant_core_adds_the_actuator_to_the_commanded_stick(pba):
+    # the plant process's setting (PlantConfig.pba): the airframe's longitudinal input is the
+    # commanded stick plus the actuator, which starts at the formation trim's steady position
+    # and, with the trim's sticks held for 0.5 s, stays within 0.05 % of it
+    from link.messages import ActuatorCommand
+    from plant_sim.plant import PlantConfig, PlantCore
+    from plant_sim.runs import draw_run
+
+    core = PlantCore(PlantConfig(pba=pba))
+    core.reset(draw_run(0, 0))
+    u = core.u_trim
+    p0 = core.pba.value_pct
+    assert core.u_eff[1] - u[1] == pytest.approx(p0, abs=1e-12)
+    if pba:
+        assert -6.0 < p0 < -3.0  # about -4.9 + 0.0525 (Veq - 80) - 0.375 theta near 110 kt
+    else:
+        assert p0 == 0.0
+    for k in range(50):
+        cmd = ActuatorCommand(k * 10_000, k, u[0], u[1], u[2], u[3], 100.0)
+        core.step(cmd)
+        assert core.u_eff[1] - core.u[1] == pytest.approx(
+            core.pba.value_pct if pba else 0.0, abs=0.05
+        )
+    assert abs(core.pba.value_pct - p0) < 0.05
