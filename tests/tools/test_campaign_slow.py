@@ -7,8 +7,9 @@ imply. Source of the comparison: Jayarathne, Paternain, Mishra, Table I (standar
 
 One target is not asserted as stated: "success rate at least 1.5x the standard's". With the
 helicopter trimmed in formation (in the crosswind and wake it flies through) both laws dock
-within 0.2 m on every run of this scenario (measured, seed 0: standard 0.114 +- 0.014 m,
-100 %; probe-aware 0.015 +- 0.007 m, 100 %): steady air, and the start offsets and crosswind
+within 0.2 m on every run of this scenario (measured, seed 0, with the UH-60 of issue 10:
+standard 0.076 +- 0.013 m, 100 %; probe-aware 0.021 +- 0.012 m, 100 %; before it 0.114 and
+0.015 m): steady air, and the start offsets and crosswind
 are planned out before contact, so the runs differ by centimetres and 1.5 x 100 % cannot
 hold. The test asserts instead that the probe-aware law is never the less successful one,
 and the mean-error ratio carries the comparison. (A still-air trim released in the wake made
