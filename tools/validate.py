@@ -11,9 +11,9 @@ publication and who digitised it):
 - NASA TM-85890 (Hilbert 1984) Table 4: GenHel's trim, 16,400 lb, CG FS 360.4 / WL 247.2 in,
   sea level (``tm85890_table4.csv``);
 - USAAEFA reports 77-17 and 83-24: hover (OGE) and level-flight power coefficients
-  (``usaaefa_power.csv``); compared with the plant's main- plus tail-rotor shaft power (the
-  flight C_P is the engines' output, which also carries the transmission and accessories,
-  not modelled);
+  (``usaaefa_power.csv``); the flight C_P is the engines' output, compared with the plant's
+  main- plus tail-rotor shaft power plus the drive-train losses of NASA TM-88360 App. A
+  (gearbox damping and accessories, which the plant does not carry; also reported without);
 - Fletcher, ERF 1995, Figs. 3 and 4: on-axis frequency responses identified from flight at
   hover and 80 kt (``fletcher_1995.csv``); the plant's from its full-order linearisation
   (``plant_sim.uh60.linearize``, pitch-bias actuator at its steady law), 16,000 lb, sea
@@ -57,6 +57,13 @@ TM_WEIGHT_LB, TM_CG_FS, TM_CG_WL = 16400.0, 360.4, 247.2
 # USAAEFA level-flight table row used: C_T = 65e-4 (sea level: 18,340 lb)
 UA_CT = 65e-4
 UA_MU = (0.14, 0.18, 0.22, 0.26, 0.30, 0.32)
+# Drive-train losses of the UH-60A in NASA TM-88360 App. A "Drive Train Constants" (transcribed
+# by jgaston93/eyas, data/uh60a/ballin_t700/drive_train_constants.txt): gearbox viscous damping
+# DAMPBX = 50 ft lbf s at the rotor speed (HPDBX = DAMPBX Omega^2 / 550, eq. A5) and the nominal
+# accessory load ACCHP = 40 hp. The plant carries neither; the USAAEFA C_P is the engines'
+# output, so the comparison adds them to the plant's rotor shaft power.
+GEARBOX_DAMPING_NMS = 50.0 * 1.3558179483314004  # ft lbf s -> N m s
+ACCESSORY_W = 40.0 * 745.69987158227
 # Fletcher conditions [EST]: the plant's nominal weight at sea level
 FL_WEIGHT_LB, FL_ALT_M = 16000.0, 0.0
 PCT_PER_IN = {"p_lat": 10.0, "q_lon": 10.0}  # 10 in of stick travel (CR-166309 Fig. 6.3.1)
@@ -267,17 +274,23 @@ def validate_power() -> dict[str, Any]:
     out: dict[str, Any] = {}
     model = UH60Model.load(weight_lb=TM_WEIGHT_LB)
     tr = trim(model, 0.0, 0.0)
+    loss_w = GEARBOX_DAMPING_NMS * m0.omega_ref**2 + ACCESSORY_W
     ct = TM_WEIGHT_LB * LB_N / (rho * area * vt * vt)
     cp_flight = c0 + k * ct**1.5
-    cp_model = tr.power_kw * 1e3 / norm
+    cp_shaft = tr.power_kw * 1e3 / norm
+    cp_model = cp_shaft + loss_w / norm
+    out["drive_train_loss_kw"] = loss_w / 1e3
     out["hover"] = {
         "weight_lb": TM_WEIGHT_LB,
         "ct": ct,
         "cp_flight": cp_flight,
         "cp_model": cp_model,
+        "cp_model_shaft": cp_shaft,
         "power_flight_kw": cp_flight * norm / 1e3,
-        "power_model_kw": tr.power_kw,
+        "power_model_kw": cp_model * norm / 1e3,
+        "power_shaft_kw": tr.power_kw,
         "error_pct": 100.0 * (cp_model / cp_flight - 1.0),
+        "error_shaft_pct": 100.0 * (cp_shaft / cp_flight - 1.0),
     }
     w_lb = UA_CT * rho * area * vt * vt / LB_N
     model = UH60Model.load(weight_lb=w_lb)
@@ -287,7 +300,8 @@ def validate_power() -> dict[str, Any]:
         v_kt = mu * vt / KT
         tr = trim(model, v_kt, 0.0, x0=x, u0=u)
         x, u = tr.x, tr.u
-        cpm = tr.power_kw * 1e3 / norm
+        cps = tr.power_kw * 1e3 / norm
+        cpm = cps + loss_w / norm
         cpf = level[round(UA_CT, 6)][mu]
         rows.append(
             {
@@ -295,7 +309,9 @@ def validate_power() -> dict[str, Any]:
                 "speed_kt": v_kt,
                 "cp_flight": cpf,
                 "cp_model": cpm,
+                "cp_model_shaft": cps,
                 "error_pct": 100.0 * (cpm / cpf - 1.0),
+                "error_shaft_pct": 100.0 * (cps / cpf - 1.0),
             }
         )
     out["level"] = {
@@ -539,19 +555,21 @@ def report_md(s: dict[str, Any]) -> str:
         "",
         f"Hover OGE, {h['weight_lb']:.0f} lb, sea level: C_T {h['ct']:.5f}; flight C_P "
         f"{h['cp_flight']:.4e} ({h['power_flight_kw']:.0f} kW, engine output), plant C_P "
-        f"{h['cp_model']:.4e} ({h['power_model_kw']:.0f} kW, main + tail rotor): "
-        f"{_fmt(h['error_pct'], 1)} %.",
+        f"{h['cp_model']:.4e} ({h['power_model_kw']:.0f} kW: main + tail rotor "
+        f"{h['power_shaft_kw']:.0f} kW plus the drive-train losses of TM-88360 App. A, "
+        f"{pw['drive_train_loss_kw']:.0f} kW): {_fmt(h['error_pct'], 1)} % "
+        f"(rotors alone {_fmt(h['error_shaft_pct'], 1)} %).",
         "",
         f"Level flight, C_T {pw['level']['ct']:.4f} ({pw['level']['weight_lb']:.0f} lb, sea "
         "level):",
         "",
-        "| mu | kt | C_P flight | C_P plant | error % |",
-        "|---|---|---|---|---|",
+        "| mu | kt | C_P flight | C_P plant (with losses) | error % | rotors alone, error % |",
+        "|---|---|---|---|---|---|",
     ]
     for r in pw["level"]["points"]:
         L.append(
             f"| {r['mu']:.2f} | {r['speed_kt']:.1f} | {r['cp_flight']:.3e} | "
-            f"{r['cp_model']:.3e} | {_fmt(r['error_pct'], 1)} |"
+            f"{r['cp_model']:.3e} | {_fmt(r['error_pct'], 1)} | {_fmt(r['error_shaft_pct'], 1)} |"
         )
     L += [
         "",

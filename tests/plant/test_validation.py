@@ -80,16 +80,25 @@ def test_tm85890_pitch(summary):
     assert summary["targets"]["tm_pitch_max"]["value"] <= 1.5
 
 
-@pytest.mark.xfail(strict=True, reason="hover OGE power -12.4 % of the USAAEFA engine output")
+@pytest.mark.xfail(strict=True, reason="hover OGE power -6.9 % (rotors + TM-88360 drive train)")
 def test_usaaefa_hover_power(summary):
+    # the plant's rotor shaft power plus TM-88360 App. A's gearbox damping and accessories
+    # (79 kW) against the USAAEFA engine output; the rotors alone: -12.4 %
     assert abs(summary["power"]["hover"]["error_pct"]) <= 5.0
 
 
+@pytest.mark.xfail(strict=True, reason="level flight 94-137 kt: max +6.1 % (94 kt)")
 def test_usaaefa_level_power(summary):
-    # C_T 65e-4, 94-137 kt (mu 0.22-0.32): measured max 4.6 % (low); main + tail rotor
-    # against the engines' output, which also carries the transmission (not modelled)
+    # C_T 65e-4, 94-137 kt (mu 0.22-0.32), with the drive-train losses: +6.1, +5.7, +3.4, +0.7 %
     assert summary["power"]["level"]["max_abs"] <= 5.0
-    assert all(p["error_pct"] < 0.0 for p in summary["power"]["level"]["points"])
+
+
+def test_usaaefa_power_brackets(summary):
+    # the rotors' shaft power alone stays below the engines' output at every speed (it
+    # carries neither the gearbox nor the accessories): measured -1.8 to -12.4 %
+    pw = summary["power"]
+    assert pw["hover"]["error_shaft_pct"] < 0.0
+    assert all(p["error_shaft_pct"] < 0.0 for p in pw["level"]["points"])
 
 
 def test_roll_damping_and_control_at_80_kt(summary):
