@@ -12,7 +12,9 @@ loads or derivatives, only the integrator (:func:`full_rk4_steps`) advances the 
    there is evaluated every 10 ms and extrapolated in between
    (``wind.field.wind_at_held``), the turbulence at every stage;
 4. the UH-60 (``uh60.model.uh60_deriv``: controls, main rotor, tail rotor, engine,
-   fuselage, empennage, rigid body);
+   fuselage, empennage, rigid body); its longitudinal input is the commanded (pilot's) stick
+   plus the pitch-bias actuator's position (``uh60.pba``, when ``[pba] enabled``), which
+   ``PlantCore.step`` holds over each FCS period and moves once per period;
 5. wind at the hose link midpoints and the drogue, now including the helicopter's bow wave
    (its position, velocity, heading and rotor thrust from step 4); the wake and bow wave
    there are evaluated every 10 ms and extrapolated in between
@@ -61,7 +63,8 @@ from plant_sim.contact import detect_docking, track_unit
 from plant_sim.runs import RunDraw
 from plant_sim.scenario import Scenario, load_scenario
 from plant_sim.uh60 import states as S
-from plant_sim.uh60.model import D_THRUST, N_DIAG, UH60Model, uh60_deriv
+from plant_sim.uh60.model import D_THRUST, D_VEQ, N_DIAG, UH60Model, uh60_deriv
+from plant_sim.uh60.pba import PitchBiasActuator
 from plant_sim.wind.bow_wave import HS_P, HS_PSI, HS_THRUST, HS_V, HS_VALID, HS_VI, N_HELI
 from plant_sim.wind.field import make_hold, pack_wind, wind_at, wind_at_held
 from plant_sim.wind.layout import W_TDEV
@@ -99,6 +102,10 @@ class PlantConfig:
     drogue_rate_hz: int = field(default=50, metadata=spec("Hz", 1, 1000, "drogue telemetry"))
     max_time_s: float = field(
         default=60.0, metadata=spec("s", 1.0, 3600.0, "end of a run without contact")
+    )
+    pba: bool = field(
+        default=True,
+        metadata=spec(doc="pitch-bias actuator in the control path (uh60.pba; off: bare path)"),
     )
 
     def __post_init__(self) -> None:
@@ -446,20 +453,20 @@ def make_workspace(n_links: int) -> tuple[np.ndarray, ...]:
 
 @functools.lru_cache(maxsize=8)
 def _trim_cached(
-    speed_kt: float, alt_m: float, weight_lb: float
+    speed_kt: float, alt_m: float, weight_lb: float, pba: bool = True
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Still-air trim: state, controls and the trim's last Jacobian (the formation trims
     start from all three; callers copy before changing them)."""
     from plant_sim.uh60.trim import trim
 
-    model = _model_cached(weight_lb)
+    model = _model_cached(weight_lb, pba)
     tr = trim(model, speed_kt, alt_m)
     return tr.x.copy(), tr.u.copy(), None if tr.jacobian is None else tr.jacobian.copy()
 
 
 @functools.lru_cache(maxsize=4)
-def _model_cached(weight_lb: float) -> UH60Model:
-    return UH60Model.load(weight_lb=weight_lb)
+def _model_cached(weight_lb: float, pba: bool = True) -> UH60Model:
+    return UH60Model.load(weight_lb=weight_lb, pba=pba)
 
 
 # ---------------------------------------------------------------------------------------
@@ -512,7 +519,7 @@ class PlantCore:
                 "tanker.track_deg",
                 f"{track} deg: the FCS flies a north ground track ({FCS_TRACK_DEG} deg) only",
             )
-        self.model = _model_cached(self.config.weight_lb)
+        self.model = _model_cached(self.config.weight_lb, self.config.pba)
         self.done = False
         self.event: DockingEvent | None = None
         self.info: PlantStepInfo | None = None
@@ -592,7 +599,7 @@ class PlantCore:
         from plant_sim.uh60.trim import trim
 
         x_tr, u_tr, jac = _trim_cached(
-            float(sc.tanker.tas_kt), float(sc.tanker.alt_m), float(cfg.weight_lb)
+            float(sc.tanker.tas_kt), float(sc.tanker.alt_m), float(cfg.weight_lb), cfg.pba
         )
         probe = np.asarray(cfg.probe_B_m, dtype=float)
         af = self.model.packed[0][0]
@@ -644,6 +651,7 @@ class PlantCore:
             x, u, jac = tr.x.copy(), tr.u.copy(), tr.jacobian
         p_cg, w_pts = place(x)
         self.formation_residual = float(tr.residual)
+        self._veq_start_m_s = float(tr.diag["veq_m_s"])  # the pitch-bias actuator's start
         self.probe_B = probe
         x[S.IX : S.IZ + 1] = p_cg
         return x, u
@@ -655,6 +663,12 @@ class PlantCore:
         self.x = x
         self.u = u_tr.copy()
         self.u_trim = u_tr.copy()
+        # pitch-bias actuator (uh60.pba): at the formation trim's steady position; the
+        # stick the airframe sees is the pilot's (self.u) plus its position (self.u_eff)
+        self.pba = PitchBiasActuator(self.model.pba)
+        self.pba.reset(float(x[S.ITHETA]), float(x[S.IQ]), self._veq_start_m_s)
+        self.u_eff = u_tr.copy()
+        self.u_eff[S.ULON] += self.pba.value_pct
         self.k1x = np.zeros(S.N_X)
         self.k1h = np.zeros(len(self.xh))
         self.dg = np.zeros(N_DIAG)
@@ -668,7 +682,7 @@ class PlantCore:
                 0.0,
                 self.x,
                 self.xh,
-                self.u,
+                self.u_eff,
                 xd_prev,
                 self.cfg_arr,
                 self.tp,
@@ -778,6 +792,13 @@ class PlantCore:
         self.u = u
         cfg = self.config
         t0 = self.t_s
+        u_eff = u.copy()
+        if self.pba.enabled:  # held over the period, from the state at its start
+            x = self.x
+            u_eff[S.ULON] += self.pba.step(
+                cfg.fcs_period_us, float(x[S.ITHETA]), float(x[S.IQ]), float(self.dg[D_VEQ])
+            )
+        self.u_eff = u_eff
         full_rk4_steps(
             t0,
             cfg.dt_s,
@@ -786,7 +807,7 @@ class PlantCore:
             self.xh,
             self.k1x,
             self.k1h,
-            u,
+            u_eff,
             self.cfg_arr,
             self.tp,
             self.wind_steady,
