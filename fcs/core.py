@@ -105,6 +105,9 @@ TURN_COORD_MAX_RAD = math.radians(4.0)
 # power the vertical channel needed: the aircraft sank 20 m and was lost; at 4 deg light
 # turbulence docked 87 % first pass, at 8 deg 91 %, 100 runs)
 STEER_MAX_RAD = math.radians(8.0)
+# the predictive law's bank at most 25 deg (docs/turbulence.md: in moderate turbulence the
+# trim estimate plus the 20 deg tilt asked 30 deg, 15 % more thrust than level flight)
+MAX_BANK_RAD = math.radians(25.0)
 # ... with full authority up to 6 deg, tapered to none at 8 (a taper from 0 deg took half the
 # steering away 4 deg off: moderate turbulence 22/30 -> 24/30 with the late taper)
 STEER_TAPER_RAD = math.radians(2.0)
@@ -145,6 +148,10 @@ def predictive_command(
     a0, a1 = fwd * c - lat * s, fwd * s + lat * c
     a2 = min(max(a2, -max_zddot), max_zddot)
     theta_c, phi_c = attitude_from_acceleration(a0, a1, psi_c, theta_bar, phi_bar, G_M_S2)
+    # the bank itself limited, not only its share above the trim estimate (which follows the
+    # gusts with a 1 s filter): 30 deg of bank in moderate turbulence asked 15 % more thrust
+    # than level flight, the collective hit its stop, the rotor drooped and the aircraft sank
+    phi_c = min(max(phi_c, -MAX_BANK_RAD), MAX_BANK_RAD)
     return OuterCommand(phi_c, theta_c, a2, 0.0, (a0, a1, a2))
 
 
@@ -622,6 +629,14 @@ class FcsCore:
                     c_dot[0] - (vx - dv0), c_dot[1] - (vy - dv1), c_dot[2] - (vz - dv2)
                 )  # fmt: skip
             e_law = e
+            # the tip steering (below): closing on the drogue only, not while stopping,
+            # retreating or holding (a brake's pitch-up lifted the tip 2.9 m above the drogue
+            # and the steering's dive that followed lost 40 m of height)
+            steering = (
+                kc.predictive
+                and st.phase == RefuelPhase.APPROACH
+                and -(p_P[0] - dp0) < prm.predictive.steer_m
+            )
             if kc.predictive:
                 if st.abort_stage:  # stopping the closure: the along-track loop stiffer
                     kp = (prm.predictive.brake_kp_x, kp[1], kp[2])
@@ -650,7 +665,7 @@ class FcsCore:
                     r_tc *= max(0.0, 1.0 - abs(dpsi) / TURN_COORD_MAX_RAD)
                 r_yaw = r_tc + kc.k_psi * dpsi
                 ky = prm.predictive.yaw_steer_1_s
-                if ky > 0.0 and -(p_P[0] - dp0) < prm.predictive.steer_m:
+                if ky > 0.0 and steering:
                     # steer the probe tip with the nose: a yaw of e / xbar_x moves the tip by
                     # e, through the yaw loop's faster response
                     # across the tanker's track (north, as the drogue plane): across the
@@ -667,7 +682,7 @@ class FcsCore:
                 oc = replace(oc, psidot_c_rad_s=r_yaw)
             theta_ff_c = oc.theta_c_rad
             ksp = prm.predictive.pitch_steer
-            if kc.predictive and ksp > 0.0 and -(p_P[0] - dp0) < prm.predictive.steer_m:
+            if kc.predictive and ksp > 0.0 and steering:
                 # steer the probe tip vertically with the pitch attitude (a nose-down pitch
                 # of e_z / xbar_x moves the tip down by e_z); the tip's pitch feed-forward to
                 # the vertical channel sees only the along-track loop's pitch

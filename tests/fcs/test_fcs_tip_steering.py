@@ -95,3 +95,16 @@ def test_pitch_steering_points_the_tip_at_the_drogue_within_its_limit() -> None:
     up_free = _steps(_core(pitch_steer=0.0), (3.0, 0.0, -1.0), 0.0)
     lim = math.radians(load_params().predictive.pitch_steer_max_deg)
     assert up.theta_c_rad - up_free.theta_c_rad == pytest.approx(lim)
+
+
+def test_predictive_bank_is_limited_whatever_the_trim_estimate() -> None:
+    from fcs.core import MAX_BANK_RAD, predictive_command
+
+    # a 5 m lateral error with a trim-attitude estimate already 10 deg banked: the tilt above
+    # the estimate (20 deg) would give 30 deg; the bank itself stops at 25
+    oc = predictive_command(
+        (0.0, 0.0, 0.0), (0.0, 5.0, 0.0), (0.0, 0.0, 0.0), (0.41, 2.0, 35.0), (0.75, 2.8, 8.8),
+        0.0, 0.0, math.radians(10.0), math.radians(20.0), 5.0,
+    )  # fmt: skip
+    assert oc.phi_c_rad == pytest.approx(MAX_BANK_RAD)
+    assert math.degrees(MAX_BANK_RAD) == pytest.approx(25.0)
