@@ -20,26 +20,7 @@ TEXT = (".py", ".toml", ".md", ".txt", ".cfg")
 SKIP_DIRS = {".git", "__pycache__", "build", "dist", "figures"}
 
 #: Files whose citations wait for the rewrite of their module (see the module doc).
-PENDING = frozenset(
-    {
-        "plant_sim/data/uh60.toml",
-        "plant_sim/data/uh60_rotor.toml",
-        "plant_sim/uh60/airframe_data.py",
-        "plant_sim/uh60/controls.py",
-        "plant_sim/uh60/empennage.py",
-        "plant_sim/uh60/engine.py",
-        "plant_sim/uh60/fuselage.py",
-        "plant_sim/uh60/linearize.py",
-        "plant_sim/uh60/main_rotor.py",
-        "plant_sim/uh60/model.py",
-        "plant_sim/uh60/rigid_body.py",
-        "plant_sim/uh60/rotor_data.py",
-        "plant_sim/uh60/schedule_gen.py",
-        "plant_sim/uh60/states.py",
-        "plant_sim/uh60/tail_rotor.py",
-        "plant_sim/uh60/trim.py",
-    }
-)
+PENDING: frozenset[str] = frozenset()
 
 _DOC = re.compile(r"(?<![\w/.-])((?:[\w-]+/)*[\w-]+\.(?:md|tex))\b")
 _SECTION = re.compile(r"\b(docs/[\w-]+\.md) §(\d+(?:\.\d+)*)")

@@ -1,7 +1,7 @@
 """UH-60A airframe data: ``uh60.toml`` plus the fuselage, empennage and interference tables
 of ``genhel_tables.json``, converted once to SI and packed for the numba kernels.
 
-Sources: uh60.md §2.1-2.8 ([JGH] J-GenHel ``H60_constants.jl`` for the GenHel data set,
+Sources: docs/uh60.md §2.1-2.8 ([JGH] J-GenHel ``H60_constants.jl`` for the GenHel data set,
 [TM85890] for the engine constants); the tables are J-GenHel's (MIT notice in
 ``LICENSE-J-GenHel``). Every block of ``uh60.toml`` cites its own source.
 
@@ -34,7 +34,7 @@ DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 DEFAULT_TOML = DATA_DIR / "uh60.toml"
 TABLES_JSON = DATA_DIR / "genhel_tables.json"
 
-# unit conversions (uh60.md, "Units")
+# unit conversions (docs/uh60.md, "Units")
 FT = 0.3048
 IN = 0.0254
 SLUGFT2 = 1.3558179483314004  # slug ft^2 -> kg m^2
@@ -329,7 +329,7 @@ P_SHAFT_TILT = p_index("SHAFT_TILT")
 
 
 def drive_inertia_kgm2(af: Airframe, rotor: RotorData) -> float:
-    """Drive-train polar inertia about the shaft (kg m^2), uh60.md §2.8 [EST]:
+    """Drive-train polar inertia about the shaft (kg m^2), docs/uh60.md §2.8 [EST]:
     factor * NB (I_beta + 2 e S_beta + e^2 m_b) + NB_TR I_b,TR (Omega_TR/Omega)^2."""
     tr = af.params.tail_rotor
     blades = rotor.polar_inertia_blades
@@ -344,7 +344,7 @@ def pack_airframe(af: Airframe, rotor: RotorData | None = None) -> tuple[np.ndar
 
     The rotor kernel applies the blades' own inertial and gravity shears at the hub, so the
     rigid body carries the mass *without* the blades, about the blade-less CG (as J-GenHel
-    does); the inertias are the [JGH] values (uh60.md §2.1). Returns the tuple in the order
+    does); the inertias are the [JGH] values (docs/uh60.md §2.1). Returns the tuple in the order
     of ``AIRFRAME_PACK_ORDER``."""
     if rotor is None:
         rotor = load_rotor()

@@ -1,5 +1,5 @@
 """Controls chain of the UH-60: stick percent -> inches -> linkage -> mixer -> swashplate
--> blade angles (uh60.md §2.7, [JGH] ``control_mixing.jl``).
+-> blade angles (docs/uh60.md §2.7, [JGH] ``control_mixing.jl``).
 
 Inputs (percent of travel, stick convention of the reference chain; collective 0 = full
 down): ``u[0] lat, u[1] lon, u[2] col, u[3] ped`` (``u[4]`` throttle is not used here).

@@ -1,5 +1,5 @@
 """UH-60 empennage: all-moving stabilator on the GenHel schedule, swept fin, rotor-wake
-downwash/sidewash and tail dynamic-pressure loss (uh60.md §2.6, §3.4; J-GenHel
+downwash/sidewash and tail dynamic-pressure loss (docs/uh60.md §2.6, §3.4; J-GenHel
 ``stabSched.jl`` and ``GenHel.jl`` "HORIZONTAL TAIL" / "VERTICAL TAIL"; tables in
 ``genhel_tables.json`` "empennage" and "rotor_interference").
 

@@ -1,5 +1,5 @@
 """Engine and drive train of the UH-60: rotor speed, governor fuel flow and engine torque,
-a T700-like speed governor (uh60.md §2.8; constants of NASA TM-85890 Table 3 as
+a T700-like speed governor (docs/uh60.md §2.8; constants of NASA TM-85890 Table 3 as
 transcribed there; the governor structure and the drive-train inertia are [EST]).
 
 States (``plant_sim.uh60.states``): 24 ``Omega`` (rad/s), 25 ``fuel_flow`` (kg/s, the
@@ -17,7 +17,7 @@ the characteristic cubic fails the Routh test). The T700 load-demand (collective
 feed-forward is not modelled: the integral action recovers Omega instead. In trim
 dw_f/dt = 0 and dOmega/dt = 0 force Omega = Omega_ref (isochronous governor).
 
-Drive-train inertia J_drive (uh60.md §2.8 [EST]) is derived from the blade data in
+Drive-train inertia J_drive (docs/uh60.md §2.8 [EST]) is derived from the blade data in
 ``airframe_data.drive_inertia_kgm2``.
 """
 

@@ -1,5 +1,5 @@
 """UH-60 fuselage aerodynamics from the GenHel tables, with rotor-wake interference
-(uh60.md §2.5, §2.6, §3.4; J-GenHel ``GenHel.jl`` "ROTOR INTERFERENCE" and "FUSELAGE";
+(docs/uh60.md §2.5, §2.6, §3.4; J-GenHel ``GenHel.jl`` "ROTOR INTERFERENCE" and "FUSELAGE";
 tables in ``genhel_tables.json`` "fuselage" and "rotor_interference", converted to SI
 by ``airframe_data``).
 

@@ -1,6 +1,6 @@
 """Linearisation of the UH-60 about a trim, full order and quasi-static (8 states).
 
-Method (uh60.md section 1, "Linearise", after J-GenHel ``linearize.jl``): the rotor hub
+Method (docs/uh60.md §1, "Linearise", after J-GenHel ``linearize.jl``): the rotor hub
 loads depend on the airframe accelerations, so the model is implicit,
 ``xdot = F(x, xdot, u)``. Central differences give ``F_x``, ``F_xdot`` and ``F_u``; with
 ``M = I - F_xdot`` the linear model is ``A = M^-1 F_x``, ``B = M^-1 F_u``. Each Jacobian is

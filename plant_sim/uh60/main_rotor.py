@@ -1,6 +1,6 @@
 """UH-60A main rotor: individual-blade blade element, rigid flap, Pitt-Peters inflow.
 
-References: uh60.md sections 1, 2.3, 3.1, 3.2 (GenHel, Howlett NASA CR-166309, through
+References: docs/uh60.md sections 1, 2.3, 3.1, 3.2 (GenHel, Howlett NASA CR-166309, through
 J-GenHel [JGH], Saetti & Horn AIAA 2022-2354); Pitt & Peters, Vertica 5 (1981); Peters &
 HaQuang, JAHS 33(4) (1988); Chen, NASA TM-102219. Data: ``rotor_data.load_rotor``.
 
@@ -60,7 +60,7 @@ packed...         ``RotorData.packed`` (geom, seg_r, seg_dr, seg_twist, seg_dt_m
   along -z_S), 21 aerodynamic power Q_aero Omega (W), 22 a1f = -beta1c (rad, disc tilted
   aft > 0), 23 spare (0).
 
-Blade element (per blade, per segment, uh60.md 3.1): the element velocity relative to the
+Blade element (per blade, per segment, docs/uh60.md §3.1): the element velocity relative to the
 air, V = v_S + w_S x p + (e + rho cos beta) Omega e_t + rho beta_dot e_n, and the induced
 velocity lambda Omega R z_S give U_T (along e_t, > 0 for forward flow onto the leading
 edge), U_P (along e_n, > 0 for up-flow) and U_R (along e_b, outward). The yawed-flow angle of
@@ -69,7 +69,7 @@ CL from the small-alpha table (|alpha| <= 32 deg, bilinear in alpha and Mach) or
 deg table; CD likewise on the yawed-flow alpha, plus delta CD. Segment loads follow GenHel's
 yawed-flow form (normal, in-plane drag, radial).
 
-Elastic ("dynamic") twist, GenHel as in [JGH] (uh60.md 2.3, optional there; switch
+Elastic ("dynamic") twist, GenHel as in [JGH] (docs/uh60.md §2.3, optional there; switch
 ``dynamic_twist`` in the TOML, off by default): segment pitch += K(Veq) F_b mode(r),
 K = clamp(1.4e-4 - 4.4e-6 Veq[kt], -5.2e-4, -3e-4) deg/lb, Veq = |v_S| sqrt(rho/1.225),
 mode 0.28 + 0.72 sin(pi/2 (r - e)/R). [JGH] filters the blade load F_b with a 0.05 s lag
@@ -83,7 +83,7 @@ holding the centrifugal, Coriolis and Omega_dot terms; the blade mass is the two
 model of ``rotor_data`` (exact for these integrands). Blade loads on the hub: aerodynamic
 plus -int (a - g) dm, with the moment of both about the hub.
 
-Pitt-Peters (uh60.md 3.2): in wind axes (rotated from S by the hub sideslip atan2(v_y,
+Pitt-Peters (docs/uh60.md §3.2): in wind axes (rotated from S by the hub sideslip atan2(v_y,
 v_x)), lambda_dot = Omega M^-1 ([CT, -CL, -CM] - V Lt^-1 lambda) with M = diag(128/(75 pi),
 16/(45 pi), 16/(45 pi)), V = diag(V_T, V_m, V_m), X = tan(chi/2) clamped to [0, 1] and
 Lt = [[1/2, 0, -15 pi X/64], [0, 2 (1 + X^2), 0], [15 pi X/64, 0, 2 (1 - X^2)]]. In these
@@ -163,7 +163,7 @@ def yawed_alpha_transform(
     ``alpha_deg`` is the yawed-flow angle of attack in (-180, 180], ``cg`` = cos of the
     yaw angle of the flow to the blade-normal plane. Inside [a3, a1] the linear range is
     scaled by cg; outside, the stalled range is stretched so that +-90 and +-180 deg map
-    to themselves (uh60.md 2.3, ACL1..4 = 11, 172, -5, -172 deg).
+    to themselves (docs/uh60.md §2.3, ACL1..4 = 11, 172, -5, -172 deg).
     """
     if alpha_deg >= 90.0:
         ah = 180.0 + (alpha_deg - 180.0) * cg

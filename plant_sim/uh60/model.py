@@ -31,7 +31,7 @@ state derivative supplied by the caller: entries 0-5 (du..dr), 1 (dv, for the st
 lateral-acceleration term) and 24 (dOmega). The integrator passes the previous stage's
 derivative (:mod:`plant_sim.integrator`); trim passes the target derivative (zero); the
 linearizer perturbs ``xdot_prev`` to build the implicit mass matrix
-M = I - d f / d xdot_prev, so that A = M^-1 F and B = M^-1 G (uh60.md §1, "Linearise").
+M = I - d f / d xdot_prev, so that A = M^-1 F and B = M^-1 G (docs/uh60.md §1, "Linearise").
 
 State and input layout: ``plant_sim.uh60.states`` (28 entries, index 27 = blade-1 azimuth,
 d psi/dt = Omega). Inputs u (5,) in percent (lat, lon, col, ped, throttle).

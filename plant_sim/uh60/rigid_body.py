@@ -1,5 +1,5 @@
 """Rigid-body 6-DoF equations of motion: flat earth, NED, Euler angles 3-2-1, body axes FRD,
-full Ixz coupling (uh60.md §3.5; the Gamma = Ixx Izz - Ixz^2 form of J-GenHel ``eqnmot.jl``,
+full Ixz coupling (docs/uh60.md §3.5; the Gamma = Ixx Izz - Ixz^2 form of J-GenHel ``eqnmot.jl``,
 Stevens & Lewis, *Aircraft Control and Simulation*, eqs. 1.7-18 to 1.7-25).
 
 State (first 12 entries of the plant's x, ``plant_sim.uh60.states``):

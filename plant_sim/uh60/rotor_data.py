@@ -1,6 +1,6 @@
 """UH-60A main-rotor data: strict load, SI conversion, packing for the numba kernel.
 
-Sources: ``plant_sim/data/uh60_rotor.toml`` (every number tagged, uh60.md section 2.3) and
+Sources: ``plant_sim/data/uh60_rotor.toml`` (every number tagged, docs/uh60.md §2.3) and
 ``genhel_tables.json`` blocks ``main_rotor_airfoil`` (SC1095-like CL/CD(alpha, Mach) for
 |alpha| <= 32 deg, the +-180 deg table, delta CD, yawed-flow breaks) and ``blade_twist``
 (non-linear twist vs r/R), both [JGH] (J-GenHel, MIT; notice in ``LICENSE-J-GenHel``).

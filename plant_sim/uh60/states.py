@@ -21,7 +21,7 @@ idx   name       meaning
 ====  =========  ==============================================================
 
 Inputs ``u`` (percent of travel, the stick convention of the reference mixing chain,
-uh60.md section 2.7; collective 0 = full down; throttle 100 = governor reference):
+docs/uh60.md §2.7; collective 0 = full down; throttle 100 = governor reference):
 
   0 lat, 1 lon, 2 col, 3 ped, 4 throttle
 """

@@ -1,5 +1,5 @@
 """UH-60 tail rotor: Bailey-type closed-form thrust and torque with cant, delta3, tip loss,
-fin blockage and one dynamic-inflow state (uh60.md §2.4, §3.3; GenHel as ported in
+fin blockage and one dynamic-inflow state (docs/uh60.md §2.4, §3.3; GenHel as ported in
 J-GenHel ``GenHel.jl``; Bailey, NACA Report 716, 1941, for the coefficients).
 
 Frames: the tail-rotor frame T is the body frame rotated about x by (90 deg - cant), so

@@ -1,4 +1,4 @@
-"""Level-flight trim of the UH-60 plant, 0-140 kt (uh60.md §3.6, as J-GenHel ``trimmer.jl``
+"""Level-flight trim of the UH-60 plant, 0-140 kt (docs/uh60.md §3.6, as J-GenHel ``trimmer.jl``
 and ``trimInit.jl``).
 
 Method: Newton iteration on the azimuth-averaged state derivative. The derivative is
@@ -146,7 +146,7 @@ class TrimResult:
         return u
 
     def to_json(self) -> dict[str, object]:
-        """The keys of issue 2 §3, in order."""
+        """The keys ``aar trim --json`` prints, in order."""
         return {
             "speed_kt": self.speed_kt,
             "alt_m": self.alt_m,
