@@ -102,15 +102,15 @@ RETRY_SETTLE_TMO_S = 15.0
 TURN_COORD_MAX_RAD = math.radians(4.0)
 # the yaw steering of the probe tip at most 8 deg off the planned heading (unlimited, a gross
 # lateral offset in moderate turbulence swung the nose 20-30 deg and the sideslip cost the
-# power the vertical channel needed: the aircraft sank 20 m and was lost; at 4 deg light
-# turbulence docked 87 % first pass, at 8 deg 91 %, 100 runs)
+# power the vertical channel needed: the aircraft sank 20 m and was lost; with a linear taper
+# from 0 to 4 deg light turbulence docked 87 % first pass, to 8 deg 91 %, 100 runs)
 STEER_MAX_RAD = math.radians(8.0)
-# the predictive law's bank at most 25 deg (docs/turbulence.md: in moderate turbulence the
-# trim estimate plus the 20 deg tilt asked 30 deg, 15 % more thrust than level flight)
-MAX_BANK_RAD = math.radians(25.0)
 # ... with full authority up to 6 deg, tapered to none at 8 (a taper from 0 deg took half the
 # steering away 4 deg off: moderate turbulence 22/30 -> 24/30 with the late taper)
 STEER_TAPER_RAD = math.radians(2.0)
+# the predictive law's bank at most 25 deg (docs/turbulence.md: in moderate turbulence the
+# trim estimate plus the 20 deg tilt asked 30 deg, 15 % more thrust than level flight)
+MAX_BANK_RAD = math.radians(25.0)
 COMMIT_RAMP_S = 0.5
 
 
@@ -667,10 +667,10 @@ class FcsCore:
                 ky = prm.predictive.yaw_steer_1_s
                 if ky > 0.0 and steering:
                     # steer the probe tip with the nose: a yaw of e / xbar_x moves the tip by
-                    # e, through the yaw loop's faster response
-                    # across the tanker's track (north, as the drogue plane): across the
-                    # planned heading, the along-track plan error leaked into it at a crab
-                    # angle (12 deg: 0.4 m of a 2 m along-track lag)
+                    # e, through the yaw loop's faster response. The error is the one across
+                    # the tanker's track (north, the drogue plane's axis): across the planned
+                    # heading, the along-track plan error leaked into it at a crab angle
+                    # (12 deg: 0.4 m of a 2 m along-track lag)
                     r_st = (ky * e[1] + prm.predictive.yaw_steer_d * e_dot[1]) / (
                         kc.xbar[0] * max(math.cos(psi), 0.5)
                     )
