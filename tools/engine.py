@@ -184,6 +184,7 @@ class Engine:
         """Start the local cluster or connect to the scheduler, and check the workers."""
         if self._client is not None:
             return
+        import dask
         from distributed import Client, LocalCluster
 
         # Dask's own log lines (a worker restarted, a result fetched again, a reconnection
@@ -194,15 +195,20 @@ class Engine:
                 logging.getLogger(name).setLevel(logging.CRITICAL)
         if self.scheduler is None:
             n = self.workers or _cores()
-            self._cluster = LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                scheduler_port=0,
-                dashboard_address="127.0.0.1:0",  # HTTP routes only (no bokeh), loopback
-                silence_logs=logging.ERROR,
-            )
+            # the workers without Dask's statistical profiler: it samples the running task's
+            # stack every 10 ms from the worker's event loop, and each sample takes the GIL
+            # from the flight (`aar bench campaign` prints the figure; the nanny hands this
+            # configuration to the worker processes it starts)
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                self._cluster = LocalCluster(
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    scheduler_port=0,
+                    dashboard_address="127.0.0.1:0",  # HTTP routes only (no bokeh), loopback
+                    silence_logs=logging.ERROR,
+                )
             self._client = Client(self._cluster)
             return
         try:
