@@ -23,10 +23,14 @@ pitch rate and, above 80 kt, airspeed feedback into the longitudinal input); its
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from plant_sim.uh60 import states as S
+
+if TYPE_CHECKING:
+    from plant_sim.uh60.model import UH60Model
 
 # the 27 dynamic states (azimuth excluded)
 DYN = list(range(S.N_DYN))
@@ -58,7 +62,16 @@ class LinearModel:
     derivatives: dict[str, float]
 
 
-def _avg_deriv(model, x, u, xdot, wind_N, alt_m, azimuths, pba=False) -> np.ndarray:
+def _avg_deriv(
+    model: UH60Model,
+    x: np.ndarray,
+    u: np.ndarray,
+    xdot: np.ndarray,
+    wind_N: np.ndarray | None,
+    alt_m: float,
+    azimuths: np.ndarray,
+    pba: bool = False,
+) -> np.ndarray:
     acc = np.zeros(S.N_X)
     if pba:  # the pitch-bias actuator at its steady law, on the state (module docstring)
         from plant_sim.atmosphere import isa
@@ -74,7 +87,7 @@ def _avg_deriv(model, x, u, xdot, wind_N, alt_m, azimuths, pba=False) -> np.ndar
 
 
 def linearize(
-    model,
+    model: UH60Model,
     x0: np.ndarray,
     u0: np.ndarray,
     *,

@@ -184,8 +184,10 @@ def yawed_alpha_transform(
 
 
 @njit(cache=True, fastmath=False, inline="always")
-def _coeffs(alpha_y, cg, mach, a1, a2, a3, a4, amax, ms0, msd, as0, asd, af0, afd, dcd,
-            cl_s, cd_s, cl_f, cd_f):  # fmt: skip
+def _coeffs(alpha_y: float, cg: float, mach: float, a1: float, a2: float, a3: float,
+            a4: float, amax: float, ms0: float, msd: float, as0: float, asd: float,
+            af0: float, afd: float, dcd: float, cl_s: np.ndarray, cd_s: np.ndarray,
+            cl_f: np.ndarray, cd_f: np.ndarray) -> tuple[float, float]:  # fmt: skip
     at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
     m = min(max(mach, 0.0), 1.0)
     if abs(at) <= amax:
@@ -222,11 +224,14 @@ def section_coeffs(
 
 
 @njit(cache=True, fastmath=False)
-def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
-                      v_S, w_S, wdot_S, acc_S, theta0, theta1c, theta1s,
-                      rho, a_sound, out,
-                      geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
-                      cl_s, cd_s, cl_f, cd_f, seg_lift):  # fmt: skip
+def main_rotor_kernel(beta: np.ndarray, beta_dot: np.ndarray, lam: np.ndarray, psi1: float,
+                      omega: float, omega_dot: float, v_S: np.ndarray, w_S: np.ndarray,
+                      wdot_S: np.ndarray, acc_S: np.ndarray, theta0: float, theta1c: float,
+                      theta1s: float, rho: float, a_sound: float, out: np.ndarray,
+                      geom: np.ndarray, seg_r: np.ndarray, seg_dr: np.ndarray,
+                      seg_twist: np.ndarray, seg_dt_mode: np.ndarray, cl_s: np.ndarray,
+                      cd_s: np.ndarray, cl_f: np.ndarray, cd_f: np.ndarray,
+                      seg_lift: np.ndarray) -> None:  # fmt: skip
     """Main-rotor loads, flap accelerations and inflow rates (module docstring)."""
     r = main_rotor_loads(beta[0], beta[1], beta[2], beta[3],
                          beta_dot[0], beta_dot[1], beta_dot[2], beta_dot[3],
@@ -242,11 +247,16 @@ def main_rotor_kernel(beta, beta_dot, lam, psi1, omega, omega_dot,
 
 
 @njit(cache=True, fastmath=False, error_model="numpy")
-def main_rotor_loads(b0, b1c, b1s, bd, db0, db1c, db1s, dbd, l0, l1s, l1c, psi1, omega,
-                     omega_dot, vx, vy, vz, wx, wy, wz, dwx, dwy, dwz, ax, ay, az,
-                     theta0, theta1c, theta1s, rho, a_sound,
-                     geom, seg_r, seg_dr, seg_twist, seg_dt_mode,
-                     cl_s, cd_s, cl_f, cd_f, seg_lift):  # fmt: skip
+def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, db1c: float,
+                     db1s: float, dbd: float, l0: float, l1s: float, l1c: float, psi1: float,
+                     omega: float, omega_dot: float, vx: float, vy: float, vz: float,
+                     wx: float, wy: float, wz: float, dwx: float, dwy: float, dwz: float,
+                     ax: float, ay: float, az: float, theta0: float, theta1c: float,
+                     theta1s: float, rho: float, a_sound: float,
+                     geom: np.ndarray, seg_r: np.ndarray, seg_dr: np.ndarray,
+                     seg_twist: np.ndarray, seg_dt_mode: np.ndarray, cl_s: np.ndarray,
+                     cd_s: np.ndarray, cl_f: np.ndarray, cd_f: np.ndarray,
+                     seg_lift: np.ndarray) -> tuple[float, ...]:  # fmt: skip
     """The kernel on scalars (no arrays in or out, for the plant's derivative): the
     entries of beta, beta_dot, lam, v_S, w_S, wdot_S, acc_S in order; returns ``out[0:23]``
     as a tuple (``main_rotor_kernel`` is this, unpacked into ``out``)."""

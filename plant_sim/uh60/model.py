@@ -74,12 +74,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit
 
 from plant_sim.atmosphere import isa
-from plant_sim.uh60 import states as S  # noqa: N812
+from plant_sim.uh60 import states as S
 from plant_sim.uh60.airframe_data import (
     P_IXX,
     P_IXZ,
@@ -124,12 +125,16 @@ _KT = 1852.0 / 3600.0
 
 
 @njit(cache=True, inline="always")
-def _cross(a0, a1, a2, b0, b1, b2):
+def _cross(
+    a0: float, a1: float, a2: float, b0: float, b1: float, b2: float
+) -> tuple[float, float, float]:
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
 @njit(cache=True, inline="always")
-def _ned_to_body(c00, c01, c02, c10, c11, c12, c20, c21, c22, w_N, k):
+def _ned_to_body(c00: float, c01: float, c02: float, c10: float, c11: float, c12: float,
+                 c20: float, c21: float, c22: float, w_N: np.ndarray,
+                 k: int) -> tuple[float, float, float]:  # fmt: skip
     """C_NB^T w_N[k] (C_NB's entries row by row)."""
     w0, w1, w2 = w_N[k, 0], w_N[k, 1], w_N[k, 2]
     return (c00 * w0 + c10 * w1 + c20 * w2, c01 * w0 + c11 * w1 + c21 * w2,
@@ -137,7 +142,17 @@ def _ned_to_body(c00, c01, c02, c10, c11, c12, c20, c21, c22, w_N, k):
 
 
 @njit(cache=True, error_model="numpy")
-def uh60_deriv(x, u, wind_N, xdot_prev, rho, a_sound, xdot_out, diag_out, *packed):
+def uh60_deriv(
+    x: np.ndarray,
+    u: np.ndarray,
+    wind_N: np.ndarray,
+    xdot_prev: np.ndarray,
+    rho: float,
+    a_sound: float,
+    xdot_out: np.ndarray,
+    diag_out: np.ndarray,
+    *packed: tuple[np.ndarray, ...],
+) -> None:
     """Fill ``xdot_out`` (28,) and ``diag_out`` (N_DIAG,) (module docstring).
     ``packed`` = (airframe pack, rotor pack), ``UH60Model.packed``.
 
@@ -342,7 +357,7 @@ class UH60Model:
 
     airframe: Airframe
     rotor: RotorData
-    packed: tuple
+    packed: tuple[tuple[np.ndarray, ...], tuple[Any, ...]]  # (airframe pack, rotor pack)
 
     @classmethod
     def load(

@@ -43,7 +43,7 @@ import numpy as np
 from numba import njit
 
 from plant_sim.atmosphere import isa
-from plant_sim.uh60 import states as S  # noqa: N812
+from plant_sim.uh60 import states as S
 from plant_sim.uh60.airframe_data import KT, RHO_SL, p_index
 from plant_sim.uh60.model import (
     D_POWER,
@@ -79,7 +79,18 @@ class TrimError(RuntimeError):
 
 
 @njit(cache=True)
-def uh60_deriv_avg(x, u, wind_N, xdot_prev, rho, a_sound, naz, xd_out, dg_out, *packed):
+def uh60_deriv_avg(
+    x: np.ndarray,
+    u: np.ndarray,
+    wind_N: np.ndarray,
+    xdot_prev: np.ndarray,
+    rho: float,
+    a_sound: float,
+    naz: int,
+    xd_out: np.ndarray,
+    dg_out: np.ndarray,
+    *packed: tuple[np.ndarray, ...],
+) -> None:
     """Average of ``uh60_deriv`` over ``naz`` azimuths of blade 1 per blade passage, over
     the whole revolution (psi = k pi / (2 naz), k < 4 naz); ``x[27]`` is ignored."""
     n = x.shape[0]
@@ -101,7 +112,17 @@ def uh60_deriv_avg(x, u, wind_N, xdot_prev, rho, a_sound, naz, xd_out, dg_out, *
 
 
 @njit(cache=True)
-def _avg_batch(X, U, wind_N, xdot_prev, rho, a_sound, naz, XD, *packed):
+def _avg_batch(
+    X: np.ndarray,
+    U: np.ndarray,
+    wind_N: np.ndarray,
+    xdot_prev: np.ndarray,
+    rho: float,
+    a_sound: float,
+    naz: int,
+    XD: np.ndarray,
+    *packed: tuple[np.ndarray, ...],
+) -> None:
     dg = np.empty(N_DIAG)
     xd = np.empty(X.shape[1])
     for j in range(X.shape[0]):
@@ -319,7 +340,8 @@ def trim(
                 U[j, S.ULON] += pba_lon_pct(model, X[j], wind, rho)
         XD = np.empty_like(X)
         _avg_batch(X, U, wind, xp, rho, a_sound, NAZ, XD, *pk)
-        return (XD[:, targets] - tdes[targets]) / tscale
+        res: np.ndarray = (XD[:, targets] - tdes[targets]) / tscale
+        return res
 
     pert = 0.01 * zscale
     pert[len(xvars) :] = 1.0
@@ -332,7 +354,8 @@ def trim(
             zs[2 * j + 1] = z
             zs[2 * j + 1, j] -= pert[j]
         ev = evaluate(zs)
-        return ((ev[0::2] - ev[1::2]) / (2.0 * pert[:, None])).T  # (n_targets, nz)
+        jac: np.ndarray = ((ev[0::2] - ev[1::2]) / (2.0 * pert[:, None])).T  # (n_targets, nz)
+        return jac
 
     z = pack_z(x, u)
     J = None if jacobian0 is None else np.array(jacobian0, dtype=np.float64)
