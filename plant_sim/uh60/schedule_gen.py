@@ -26,7 +26,7 @@ from plant_sim.uh60.trim import trim
 SPEEDS_KT = (0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 110.0, 120.0, 140.0)
 ALT_M = 1000.0  # the refuelling altitude (docs/design.md)
 WEIGHT_LB = 16000.0  # docs/uh60.md §2.1 nominal
-TRIM_TOL = 1e-9  # scaled residual; ~40 Newton iterations, < 1 s per speed
+TRIM_TOL = 1e-9  # scaled residual, ~40 Newton iterations (wall time: `time aar schedule --check`)
 
 
 def _r(a: np.ndarray, digits: int = 10) -> list[float]:
