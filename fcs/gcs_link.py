@@ -1,9 +1,11 @@
 """One ground-station link of the FCS (MAVLink 2 over UDP): what a ground station sees of the
-vehicle and what it may do. :class:`GcsLink` is the protocol side; the FCS process
-(``fcs.service``) owns the links (the user's ground station and the harness's, each with its
-own socket, encoder, sequence numbers and signing stream), feeds them a :class:`VehicleView`
-and steps the core. :class:`ModeArbiter` turns mode commands into core requests and
-acknowledges each one after the step that carried it out (or did not).
+vehicle and what it may do. :class:`GcsLink` is the protocol side of one link;
+:class:`GroundStations` holds the FCS's links (the user's ground station and the harness's,
+each with its own socket, encoder, sequence numbers and signing stream), their
+:class:`ModeArbiter` and the ground-station-lost watch. The FCS process (``fcs.service``)
+owns one, feeds it a :class:`VehicleView` and steps the core. :class:`ModeArbiter` turns mode
+commands into core requests and acknowledges each one after the step that carried it out (or
+did not).
 
 References: MAVLink common.xml (messages, MAV_CMD, MAV_RESULT), the MAVLink command,
 parameter, message-interval, time-sync and signing protocols (mavlink.io guide),
@@ -70,7 +72,7 @@ from link.mavlink_codec import (
 )
 from link.messages import OwnShipState, RefuelPhase
 from link.params import ParamError
-from link.settings import GeoReference
+from link.settings import GeoReference, MavlinkSettings, RateSettings
 from link.udp import UdpEndpoint
 
 CUSTOM_MODE_BASE = 0xAA0000
@@ -846,3 +848,135 @@ class GcsLink:
                 "signed_out": self.signer.count if self.signer else 0,
             }  # fmt: skip
         return out
+
+
+class GroundStations:
+    """The FCS's ground-station side: its :class:`GcsLink` s (the user's, udpout to
+    ``mavlink.gcs_addr``, and the harness's, udpout to ``mavlink.harness_addr`` when set),
+    the :class:`ModeArbiter` their mode commands go through, and the ground-station-lost
+    watch. The FCS process (``fcs.service``) owns one, calls :meth:`tick` whenever it polls
+    (wall-clock duties), :meth:`poll` with the sockets found readable, :meth:`settle` and
+    :meth:`on_step` after each step.
+
+    ``core``: the ``FcsCore`` (params, set_param, state.phase, breakaway); ``view``:
+    callable returning the current :class:`VehicleView`; ``log``: one line to the
+    process's log.
+    """
+
+    def __init__(
+        self,
+        m: MavlinkSettings,
+        r: RateSettings,
+        core: Any,
+        *,
+        view: Callable[[], VehicleView],
+        secret: bytes | None,
+        telemetry_every: int,
+        period_us: int,
+        log: Callable[[str], None],
+    ) -> None:
+        self.core = core
+        self._say = log
+        self.arbiter = ModeArbiter(core)
+        self.links: list[GcsLink] = []
+        ends = [("gcs", m.fcs_gcs_bind_port, m.gcs_addr)]
+        if m.harness_addr is not None:
+            ends.append(("harness", m.fcs_harness_bind_port, m.harness_addr))
+        for link_id, (name, bind, remote) in enumerate(ends, start=1):
+            self.links.append(
+                GcsLink(
+                    name,
+                    UdpEndpoint(m.host, bind, remote=remote),
+                    MavlinkEncoder(m.fcs_system_id, m.fcs_component_id),
+                    params=lambda: self.core.params,
+                    set_param=self.core.set_param,
+                    view=view,
+                    arbiter=self.arbiter,
+                    geo=m.geo,
+                    allowed_ids=m.gcs_allowed_ids,
+                    secret=secret,
+                    link_id=link_id,
+                    heartbeat_hz=r.gcs_heartbeat_hz,
+                    telemetry_every=telemetry_every,
+                    period_us=period_us,
+                    log=log,
+                )
+            )
+        self.lost = False  # the current ground-station silence has been acted on
+        self.losses = 0
+
+    @property
+    def signed(self) -> bool:
+        return self.links[0].signer is not None
+
+    def text(self, text: str, severity: int = R.MAV_SEVERITY_INFO) -> None:
+        """A STATUSTEXT to every ground-station link (sanitised there)."""
+        for link in self.links:
+            link.text(text, severity)
+
+    def sockets(self) -> list[UdpEndpoint]:
+        """The sockets to wait on (each link's, while its receive budget lasts)."""
+        socks: list[UdpEndpoint] = []
+        for link in self.links:
+            socks += link.sockets()
+        return socks
+
+    def poll(self, ready: Sequence[Any]) -> None:
+        """Decode and answer what has arrived on the links whose socket is in ``ready``."""
+        for link in self.links:
+            if link.ep in ready:
+                link.poll()
+
+    def tick(self) -> None:
+        """Wall-clock duties of the links (heartbeats, parameter lists), of mode changes no
+        step has carried, and the ground-station-lost watch."""
+        for link in self.links:
+            link.tick()
+        self.arbiter.expire()
+        self._watch()
+
+    def _watch(self) -> None:
+        """Ground station lost during APPROACH (failsafe table, docs/FAILSAFE.md): a ground
+        station that was heard and has been silent for ``modes.gcs_loss_s`` -> BREAKAWAY (or
+        continue, ``modes.gcs_loss_breakaway = false``); said once per loss."""
+        md = self.core.params.modes
+        heard = [link.gcs_heard_ns for link in self.links if link.gcs_heard_ns is not None]
+        if not heard:
+            return
+        silent = (time.monotonic_ns() - max(heard)) * 1e-9 > md.gcs_loss_s
+        if not silent:
+            self.lost = False
+            return
+        if self.lost or self.core.state.phase != RefuelPhase.APPROACH:
+            return
+        self.lost = True
+        self.losses += 1
+        if md.gcs_loss_breakaway:
+            self._say(f"ground station silent for {md.gcs_loss_s:g} s in APPROACH: BREAKAWAY")
+            self.text("FAILSAFE ground station lost: BREAKAWAY", MAV_SEVERITY_CRITICAL)
+            self.core.breakaway()
+        else:
+            self._say(f"ground station silent for {md.gcs_loss_s:g} s in APPROACH: continuing")
+            self.text("ground station lost: continuing the approach", R.MAV_SEVERITY_WARNING)
+
+    def settle(self) -> None:
+        """After a step: acknowledge the mode change it carried (or not)."""
+        self.arbiter.settle()
+
+    def on_step(self, step: int, view: Callable[[], VehicleView]) -> None:
+        """After FCS step number ``step``: each link's streams due (the view taken once, and
+        only if one is due)."""
+        v = None
+        for link in self.links:
+            if link.due(step):
+                v = v or view()
+                link.on_step(step, v)
+
+    def heartbeat_now(self, view: Callable[[], VehicleView]) -> None:
+        """A HEARTBEAT on every link at once (the state has changed: the HIL link is lost)."""
+        for link in self.links:
+            link.send(link.heartbeat(view()))
+
+    def close(self) -> None:
+        for link in self.links:
+            link.ep.close()

@@ -8,8 +8,9 @@ Links (every endpoint, id and rate from ``link.settings``; wire formats in ``lin
   STATUSTEXT (its docking judgement) is forwarded to the ground station.
 - Drogue telemetry (tanker -> FCS): zenoh ``zenoh.drogue_key`` via
   :class:`link.zenoh_link.DrogueSubscriber`.
-- Ground stations (FCS <-> GCS), one :class:`fcs.gcs_link.GcsLink` each, with its own
-  socket, encoder (sequence numbers) and signing stream: the user's, udpout to
+- Ground stations (FCS <-> GCS): one :class:`fcs.gcs_link.GroundStations` (the links, the
+  mode arbiter, the ground-station-lost watch), one :class:`fcs.gcs_link.GcsLink` each, with
+  its own socket, encoder (sequence numbers) and signing stream: the user's, udpout to
   ``mavlink.gcs_host:gcs_port`` (14550), and the harness's (``aar sil``, ``aar monitor``),
   udpout to ``mavlink.harness_port``; replies come back to each link's source port.
   HEARTBEAT at ``rates.gcs_heartbeat_hz`` (wall clock), the telemetry streams at
@@ -63,8 +64,7 @@ from fcs.gcs_link import (
     MAV_SEVERITY_EMERGENCY,
     MAV_STATE_CRITICAL,
     MAV_STATE_EMERGENCY,
-    GcsLink,
-    ModeArbiter,
+    GroundStations,
     VehicleView,
     sanitize,
 )
@@ -148,7 +148,6 @@ class FcsService:
         self.drogue_period_us = period_us(r.drogue_hz)
         ratio(r.fcs_hz, r.drogue_hz)  # refused unless an integer multiple (docs/design.md "Time")
         self.telemetry_every = ratio(r.fcs_hz, r.telemetry_hz)
-        self.heartbeat_period_ns = NS_PER_S // r.gcs_heartbeat_hz
         self.link_loss_ns = int(m.link_loss_timeout_s * NS_PER_S)
         self.rt_lead_ns = int(rt_lead_ms * 1e6)
         self.rt_drogue_wait_s = rt_drogue_wait_ms * 1e-3
@@ -167,32 +166,17 @@ class FcsService:
         self.hil_dec = MavlinkDecoder(m.ownship.origin_N_m)
         self.ex = Executive(self.period_us)
         self._t0_ns = time.monotonic_ns()
-        self.arbiter = ModeArbiter(core)
-        self.links: list[GcsLink] = []
-        ends = [("gcs", m.fcs_gcs_bind_port, m.gcs_addr)]
-        if m.harness_addr is not None:
-            ends.append(("harness", m.fcs_harness_bind_port, m.harness_addr))
-        for link_id, (name, bind, remote) in enumerate(ends, start=1):
-            self.links.append(
-                GcsLink(
-                    name,
-                    UdpEndpoint(m.host, bind, remote=remote),
-                    MavlinkEncoder(m.fcs_system_id, m.fcs_component_id),
-                    params=lambda: self.core.params,
-                    set_param=self.core.set_param,
-                    view=self._view,
-                    arbiter=self.arbiter,
-                    geo=m.geo,
-                    allowed_ids=m.gcs_allowed_ids,
-                    secret=signing_secret,
-                    link_id=link_id,
-                    heartbeat_hz=r.gcs_heartbeat_hz,
-                    telemetry_every=self.telemetry_every,
-                    period_us=self.period_us,
-                    log=self._say,
-                )
-            )
-        self.gcs = self.links[0].ep  # the user's ground-station socket
+        #: the ground-station side: links, modes, the ground-station-lost watch
+        self.gcs = GroundStations(
+            m,
+            r,
+            core,
+            view=self._view,
+            secret=signing_secret,
+            telemetry_every=self.telemetry_every,
+            period_us=self.period_us,
+            log=self._say,
+        )
         self._home_N_m: tuple[float, float, float] | None = None
         self._failsafe = ""
         self._drogue_sub: Any = None
@@ -203,7 +187,6 @@ class FcsService:
         self._last_step = -1
         self._last_rx_ns = 0
         self._last_step_end_ns = 0
-        self._last_hb_ns = 0
         self._last_drogue_seq = 0
         # a sample may be stamped up to the HIL delay budget ahead of the own-ship state
         # (the drogue feed is not delayed with the HIL link); far ahead is a FUTURE reject
@@ -241,19 +224,12 @@ class FcsService:
         self.exit_reason = ""
         #: the HIL link is lost: HEARTBEAT says MAV_STATE_CRITICAL until the process ends
         self.critical = False
-        self._gcs_lost = False  # the current ground-station silence has been acted on
-        self.gcs_losses = 0
         #: a zenoh close did not return within CLOSE_TIMEOUT_S: end with os._exit
         self.close_timed_out = False
 
     # ------------------------------------------------------------------ I/O helpers
     def _say(self, text: str) -> None:
         print(f"aar fcs: {text}", file=self.log, flush=True)
-
-    def _text_gcs(self, text: str, severity: int = MAV_SEVERITY_INFO) -> None:
-        """A STATUSTEXT to every ground-station link (sanitised there)."""
-        for link in self.links:
-            link.text(text, severity)
 
     def _flying(self) -> bool:
         """The FCS is flying the aircraft: it has answered the plant and the plant is not
@@ -336,7 +312,7 @@ class FcsService:
                         continue
                     self.plant_texts.append(text)
                     self._say(f"plant: {text}")
-                    self._text_gcs(text, max(0, min(7, rec.severity)))
+                    self.gcs.text(text, max(0, min(7, rec.severity)))
                 elif isinstance(rec, StatusText):
                     self.foreign_texts += 1
 
@@ -361,15 +337,11 @@ class FcsService:
         """Block at most ``timeout_s`` for HIL input (busy-polling for ``spin_s`` of it
         first; default: the lockstep spin), then drain it."""
         spin = self.spin_s if spin_s is None else spin_s
-        socks: list[Any] = [self.hil]
-        for link in self.links:
-            socks += link.sockets()
+        socks: list[Any] = [self.hil, *self.gcs.sockets()]
         ready = wait_readable(socks, timeout_s, spin)
         if self.hil in ready:
             self._drain_hil()
-        for link in self.links:
-            if link.ep in ready:
-                link.poll()
+        self.gcs.poll(ready)
 
     def _take_state(self) -> OwnShipState | None:
         """The oldest pending new state (lockstep) / the newest (realtime)."""
@@ -385,46 +357,18 @@ class FcsService:
 
     # ------------------------------------------------------------------ ground station
     def _heartbeat_due(self) -> None:
-        """Wall-clock duties of the ground-station links (heartbeats, parameter lists) and
-        of mode changes no step has carried."""
-        for link in self.links:
-            link.tick()
-        self.arbiter.expire()
-        self._watch_gcs()
-
-    def _watch_gcs(self) -> None:
-        """Ground station lost during APPROACH (failsafe table, docs/FAILSAFE.md): a ground
-        station that was heard and has been silent for ``modes.gcs_loss_s`` -> BREAKAWAY (or
-        continue, ``modes.gcs_loss_breakaway = false``); said once per loss."""
-        md = self.core.params.modes
-        heard = [link.gcs_heard_ns for link in self.links if link.gcs_heard_ns is not None]
-        if not heard:
-            return
-        silent = (time.monotonic_ns() - max(heard)) * 1e-9 > md.gcs_loss_s
-        if not silent:
-            self._gcs_lost = False
-            return
-        if self._gcs_lost or self.core.state.phase != RefuelPhase.APPROACH:
-            return
-        self._gcs_lost = True
-        self.gcs_losses += 1
-        if md.gcs_loss_breakaway:
-            self._say(f"ground station silent for {md.gcs_loss_s:g} s in APPROACH: BREAKAWAY")
-            self._text_gcs("FAILSAFE ground station lost: BREAKAWAY", MAV_SEVERITY_CRITICAL)
-            self.core.breakaway()
-        else:
-            self._say(f"ground station silent for {md.gcs_loss_s:g} s in APPROACH: continuing")
-            self._text_gcs("ground station lost: continuing the approach", MAV_SEVERITY_WARNING)
+        """Wall-clock duties of the ground-station side (``GroundStations.tick``)."""
+        self.gcs.tick()
 
     def _telemetry(self, own: OwnShipState, cmd: ActuatorCommand, tel: FcsTelemetry) -> None:
         if tel.phase != self._last_phase:
-            self._text_gcs(f"FCS phase {tel.phase.name}", MAV_SEVERITY_INFO)
+            self.gcs.text(f"FCS phase {tel.phase.name}", MAV_SEVERITY_INFO)
             stale = tel.drogue_age_s is None or (
                 tel.drogue_age_s > self.core.params.modes.drogue_timeout_s
             )
             if tel.phase == RefuelPhase.BREAKAWAY and stale:
                 self._failsafe = "drogue telemetry lost"
-                self._text_gcs("FAILSAFE drogue telemetry lost: BREAKAWAY", MAV_SEVERITY_CRITICAL)
+                self.gcs.text("FAILSAFE drogue telemetry lost: BREAKAWAY", MAV_SEVERITY_CRITICAL)
             elif tel.phase != RefuelPhase.BREAKAWAY:
                 self._failsafe = ""
             if self._last_phase is not None:
@@ -433,11 +377,7 @@ class FcsService:
                     f"at t={own.time_us * 1e-6:.2f} s"
                 )
             self._last_phase = tel.phase
-        view = None
-        for link in self.links:
-            if link.due(self._steps):
-                view = view or self._view()
-                link.on_step(self._steps, view)
+        self.gcs.on_step(self._steps, self._view)
 
     # ------------------------------------------------------------------ one step
     def _step(self, own: OwnShipState, drogue_sample: Any) -> None:
@@ -478,7 +418,7 @@ class FcsService:
         self._last_step = own.step
         self._last_own, self._last_cmd, self._last_tel = own, cmd, tel
         self._steps += 1
-        self.arbiter.settle()  # acknowledge the mode change this step carried (or not)
+        self.gcs.settle()  # acknowledge the mode change this step carried (or not)
         self._telemetry(own, cmd, tel)
         collect_between_steps(self._steps)  # off the latency path: the actuator frame is out
 
@@ -490,7 +430,7 @@ class FcsService:
         self._overruns_seen = n
         if self._overruns_in_row == OVERRUNS_IN_ROW:
             self._say(f"{OVERRUNS_IN_ROW} overruns in a row: BREAKAWAY")
-            self._text_gcs("FCS overruns: BREAKAWAY", MAV_SEVERITY_WARNING)
+            self.gcs.text("FCS overruns: BREAKAWAY", MAV_SEVERITY_WARNING)
             self.core.breakaway()
 
     def _drogue_rejected(self, r: GateResult, own: OwnShipState) -> None:
@@ -507,7 +447,7 @@ class FcsService:
             if not self._gate_breakaway:  # said once; requested as long as it persists
                 self._gate_breakaway = True
                 self._say("drogue telemetry disagrees with its prediction: BREAKAWAY")
-                self._text_gcs("FCS drogue implausible: BREAKAWAY", MAV_SEVERITY_WARNING)
+                self.gcs.text("FCS drogue implausible: BREAKAWAY", MAV_SEVERITY_WARNING)
             self.core.breakaway()
 
     def _drogue_for(self, own: OwnShipState, wait_s: float) -> Any:
@@ -657,7 +597,7 @@ class FcsService:
                 f"{self.mode}, {self.core.params.outer.controller} controller, "
                 f"{self.s.rates.fcs_hz} Hz; HIL udp "
                 f"{self.s.mavlink.host}:{self.s.mavlink.fcs_port}, "
-                f"GCS {self.s.mavlink.gcs_url}{', signed' if self.links[0].signer else ''}"
+                f"GCS {self.s.mavlink.gcs_url}{', signed' if self.gcs.signed else ''}"
                 + (
                     f", harness udpout:{self.s.mavlink.gcs_host}:{self.s.mavlink.harness_port}"
                     if self.s.mavlink.harness_port
@@ -677,10 +617,9 @@ class FcsService:
             # the ground station hears it at once, and the heartbeat goes on (CRITICAL)
             # until the process ends (CLOSE_TIMEOUT_S at most)
             self.critical = True
-            self._text_gcs("FCS HIL link lost: stopping", MAV_SEVERITY_CRITICAL)
-            self._text_gcs(f"FCS stopping: {exc}", MAV_SEVERITY_EMERGENCY)
-            for link in self.links:
-                link.send(link.heartbeat(self._view()))
+            self.gcs.text("FCS HIL link lost: stopping", MAV_SEVERITY_CRITICAL)
+            self.gcs.text(f"FCS stopping: {exc}", MAV_SEVERITY_EMERGENCY)
+            self.gcs.heartbeat_now(self._view)
             print(f"aar fcs: error: {exc}", file=self.log, flush=True)
             status = EXIT_LINK_LOST
         finally:
@@ -693,8 +632,7 @@ class FcsService:
                 self.close_timed_out = True
                 self._say(f"zenoh did not close within {CLOSE_TIMEOUT_S:g} s: exiting anyway")
             self.hil.close()
-            for link in self.links:
-                link.ep.close()
+            self.gcs.close()
         return status
 
     # ------------------------------------------------------------------ statistics
@@ -739,10 +677,10 @@ class FcsService:
             "drogue_gate": self.gate.summary(),
             "hil_decoder": asdict(self.hil_dec.counts),
             "hil_auth": asdict(self.hil.counts),
-            "gcs_decoder": asdict(self.links[0].dec.counts),
-            "gcs_links": {link.name: link.stats() for link in self.links},
+            "gcs_decoder": asdict(self.gcs.links[0].dec.counts),
+            "gcs_links": {link.name: link.stats() for link in self.gcs.links},
             "foreign_texts": self.foreign_texts,
-            "gcs_losses": self.gcs_losses,
+            "gcs_losses": self.gcs.losses,
             "zenoh": asdict(zc) if zc is not None else None,
             "phase": tel.phase.name if tel is not None else None,
             "contact_error_m": tel.contact_error_m if tel is not None else None,
