@@ -47,7 +47,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
@@ -74,6 +74,9 @@ from link.messages import OwnShipState, RefuelPhase
 from link.params import ParamError
 from link.settings import GeoReference, MavlinkSettings, RateSettings
 from link.udp import UdpEndpoint
+
+if TYPE_CHECKING:
+    from fcs.core import FcsTelemetry
 
 CUSTOM_MODE_BASE = 0xAA0000
 #: phases a ground station may select, and the core request that selects each
@@ -904,6 +907,9 @@ class GroundStations:
             )
         self.lost = False  # the current ground-station silence has been acted on
         self.losses = 0
+        self._last_phase: RefuelPhase | None = None
+        #: a failsafe in force (said in the HEARTBEAT's system status), or ""
+        self.failsafe = ""
 
     @property
     def signed(self) -> bool:
@@ -963,9 +969,29 @@ class GroundStations:
         """After a step: acknowledge the mode change it carried (or not)."""
         self.arbiter.settle()
 
-    def on_step(self, step: int, view: Callable[[], VehicleView]) -> None:
-        """After FCS step number ``step``: each link's streams due (the view taken once, and
-        only if one is due)."""
+    def on_step(
+        self, step: int, own: OwnShipState, tel: FcsTelemetry, view: Callable[[], VehicleView]
+    ) -> None:
+        """After FCS step number ``step`` (``own`` in, ``tel`` out): a phase change said (a
+        BREAKAWAY with stale drogue telemetry is the drogue-lost failsafe, ``failsafe`` until
+        the phase changes again), then each link's streams due (the view taken once, and only
+        if one is due)."""
+        if tel.phase != self._last_phase:
+            self.text(f"FCS phase {tel.phase.name}", R.MAV_SEVERITY_INFO)
+            stale = tel.drogue_age_s is None or (
+                tel.drogue_age_s > self.core.params.modes.drogue_timeout_s
+            )
+            if tel.phase == RefuelPhase.BREAKAWAY and stale:
+                self.failsafe = "drogue telemetry lost"
+                self.text("FAILSAFE drogue telemetry lost: BREAKAWAY", MAV_SEVERITY_CRITICAL)
+            elif tel.phase != RefuelPhase.BREAKAWAY:
+                self.failsafe = ""
+            if self._last_phase is not None:
+                self._say(
+                    f"phase {self._last_phase.name} -> {tel.phase.name} "
+                    f"at t={own.time_us * 1e-6:.2f} s"
+                )
+            self._last_phase = tel.phase
         v = None
         for link in self.links:
             if link.due(step):

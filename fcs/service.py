@@ -178,7 +178,6 @@ class FcsService:
             log=self._say,
         )
         self._home_N_m: tuple[float, float, float] | None = None
-        self._failsafe = ""
         self._drogue_sub: Any = None
 
         self._stop = False
@@ -196,7 +195,6 @@ class FcsService:
                 defer_us=int(m.link_loss_timeout_s * 1e6),
             )
         )
-        self._last_phase: RefuelPhase | None = None
         self._last_tel: FcsTelemetry | None = None
         self._last_own: OwnShipState | None = None
         self._last_cmd: ActuatorCommand | None = None
@@ -251,7 +249,7 @@ class FcsService:
             status = MAV_STATE_CRITICAL
         elif not flying:
             status = MAV_STATE_STANDBY if self._steps == 0 else MAV_STATE_EMERGENCY
-        elif self._failsafe or (phase != RefuelPhase.STANDBY and not drogue_ok):
+        elif self.gcs.failsafe or (phase != RefuelPhase.STANDBY and not drogue_ok):
             status = MAV_STATE_CRITICAL
         else:
             status = MAV_STATE_ACTIVE
@@ -360,25 +358,6 @@ class FcsService:
         """Wall-clock duties of the ground-station side (``GroundStations.tick``)."""
         self.gcs.tick()
 
-    def _telemetry(self, own: OwnShipState, cmd: ActuatorCommand, tel: FcsTelemetry) -> None:
-        if tel.phase != self._last_phase:
-            self.gcs.text(f"FCS phase {tel.phase.name}", MAV_SEVERITY_INFO)
-            stale = tel.drogue_age_s is None or (
-                tel.drogue_age_s > self.core.params.modes.drogue_timeout_s
-            )
-            if tel.phase == RefuelPhase.BREAKAWAY and stale:
-                self._failsafe = "drogue telemetry lost"
-                self.gcs.text("FAILSAFE drogue telemetry lost: BREAKAWAY", MAV_SEVERITY_CRITICAL)
-            elif tel.phase != RefuelPhase.BREAKAWAY:
-                self._failsafe = ""
-            if self._last_phase is not None:
-                self._say(
-                    f"phase {self._last_phase.name} -> {tel.phase.name} "
-                    f"at t={own.time_us * 1e-6:.2f} s"
-                )
-            self._last_phase = tel.phase
-        self.gcs.on_step(self._steps, self._view)
-
     # ------------------------------------------------------------------ one step
     def _step(self, own: OwnShipState, drogue_sample: Any) -> None:
         self.ex.step_begin()
@@ -419,7 +398,7 @@ class FcsService:
         self._last_own, self._last_cmd, self._last_tel = own, cmd, tel
         self._steps += 1
         self.gcs.settle()  # acknowledge the mode change this step carried (or not)
-        self._telemetry(own, cmd, tel)
+        self.gcs.on_step(self._steps, own, tel, self._view)
         collect_between_steps(self._steps)  # off the latency path: the actuator frame is out
 
     def _watch_overruns(self) -> None:
