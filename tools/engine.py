@@ -197,8 +197,9 @@ class Engine:
             n = self.workers or _cores()
             # the workers without Dask's statistical profiler: it samples the running task's
             # stack every 10 ms from the worker's event loop, and each sample takes the GIL
-            # from the flight (`aar bench campaign` prints the figure; the nanny hands this
-            # configuration to the worker processes it starts)
+            # from the flight (measured, 12-run campaigns: no difference on a quiet machine,
+            # half the runs' summed wall time with both cores shared); the nanny hands this
+            # configuration to the worker processes it starts
             with dask.config.set({"distributed.worker.profile.enabled": False}):
                 self._cluster = LocalCluster(
                     n_workers=n,
