@@ -11,6 +11,7 @@ import dataclasses
 import math
 from typing import Any
 
+import numpy as np
 import pytest
 from fcs_testplant import LinearPlant, constant_schedule, helicopter_like_model
 
@@ -35,8 +36,6 @@ def _core(**pred: float) -> FcsCore:
 def _steps(core: FcsCore, offset_N_m: tuple[float, float, float], psi2: float) -> Any:
     """Two steps: the first (heading 0) arms and plans the heading, the second at heading
     ``psi2``; the drogue at ``offset_N_m`` from the probe tip, both at the tanker's speed."""
-    import numpy as np
-
     A, B, x, u = helicopter_like_model()
     xbar = np.array(core.params.probe.xbar_B_m)
     last = LinearPlant(A, B, x, u, np.array([0.0, 0.0, -1000.0]), psi=psi2)
