@@ -140,7 +140,7 @@ def register(p: argparse.ArgumentParser) -> None:
         "--step-pct",
         type=float_in("step_pct", -100.0, 100.0),
         required=True,
-        help="step, % of travel (+ right, aft, up, right pedal)",
+        help="step, %% of travel (+ right, aft, up, right pedal)",
     )
     p.add_argument(
         "--at-s",
