@@ -96,6 +96,13 @@ COMMIT_MIN_HOLD_S = 0.5
 RETRY_SETTLE_M = 0.5
 RETRY_SETTLE_M_S = 0.5
 RETRY_SETTLE_S = 2.0
+# the separation guard (every law with terminal guidance): a probe more than this far across
+# the track from the drogue (radially, measured) while tracking has lost it. The FCS breaks
+# away and the episode is over; no re-attempt. Measured (moderate, 100 runs of seed 7, the
+# predictive law at 1.0 m/s closure): the runs that docked never exceeded 2.7 m vertically,
+# the four that lost the drogue (the tanker climbing or sinking at 4-5 m/s while the
+# aircraft chased the hose; rotor drooping to 71-81 %) went 20-84 m off and one diverged
+SEPARATION_LOST_M = 5.0
 # ... and gives up when it has not within 15 s of the retreat (the paper's laws, 1.5 m rms of
 # lateral station-keeping error in light turbulence, never do)
 RETRY_SETTLE_TMO_S = 15.0
@@ -360,6 +367,7 @@ class FcsState:
     retreat_N_m: Vec3 = _ZERO3  # where a breakaway retreats to (the standoff or pre-contact)
     aborted: bool = False  # the breakaway was the terminal guidance's abort (re-attempt)
     t_settle_s: float | None = None  # post-abort hold: settled at the retreat point since
+    separation_lost: bool = False  # the separation guard tripped: broken away, no re-attempt
     kf: KfState | None = None  # drogue estimate (predictive law)
     dob: DobState = DOB_ZERO  # disturbance observer (predictive law)
 
@@ -405,6 +413,7 @@ def _advance(
         retreat_N_m=st.retreat_N_m,
         aborted=st.aborted,
         t_settle_s=st.t_settle_s,
+        separation_lost=st.separation_lost,
         kf=kf,
         dob=dob,
     )
@@ -437,8 +446,10 @@ class FcsCore:
     def episode_over(self) -> bool:
         """Every attempt has been aborted, or the aircraft has not settled at the retreat
         point within RETRY_SETTLE_TMO_S of an abort: the FCS holds there and will not approach
-        again by itself."""
+        again by itself; or the separation guard has tripped (``SEPARATION_LOST_M``)."""
         st = self.state
+        if st.separation_lost:
+            return True
         if st.phase != RefuelPhase.STATION_KEEP or st.t_hold_s is None:
             return False
         if st.attempts >= self.params.modes.max_attempts:
@@ -897,8 +908,20 @@ class FcsCore:
             st = replace(self._start_approach(st, t_s), auto_approached=True)
         kc = self._consts()
         if kc.terminal and dr is not None and measured_c is not None:
-            st = self._terminal(st, t_s, measured_c, (v_P[0] - dr.v[0], v_P[1] - dr.v[1],
-                                v_P[2] - dr.v[2]), a_D)  # fmt: skip
+            mcd = (v_P[0] - dr.v[0], v_P[1] - dr.v[1], v_P[2] - dr.v[2])
+            if (
+                not st.separation_lost
+                and st.phase
+                in (RefuelPhase.STATION_KEEP, RefuelPhase.APPROACH, RefuelPhase.BREAKAWAY)
+                and math.hypot(measured_c[1], measured_c[2]) > SEPARATION_LOST_M
+            ):
+                # the separation guard: the drogue is lost; break away (or go on breaking
+                # away) and end the episode
+                if st.phase != RefuelPhase.BREAKAWAY:
+                    st = self._start_backoff(st, t_s, measured_c, mcd)
+                st = replace(st, separation_lost=True)
+            else:
+                st = self._terminal(st, t_s, measured_c, mcd, a_D)
 
         # stale or missing drogue telemetry while tracking: break away, backing off from the
         # drogue dead-reckoned at its last velocity (own state only from here on)
@@ -978,6 +1001,7 @@ class FcsCore:
                     t_settle = t_s
             if (
                 st.attempts < prm.modes.max_attempts
+                and not st.separation_lost
                 and t_settle is not None
                 and t_s - t_settle >= RETRY_SETTLE_S
                 and t_s - st.t_hold_s <= RETRY_SETTLE_TMO_S
