@@ -54,9 +54,9 @@ def test_overruns_in_a_row_request_breakaway(svc) -> None:
 
 def test_implausible_own_ship_frames_are_dropped(svc) -> None:
     p = svc.period_us
-    assert svc._plausible(_own(10, 10 * p))
-    assert svc._plausible(_own(11, 11 * p))
-    assert not svc._plausible(_own(10**6, 10**6 * p))  # far ahead: it had ended flights
-    assert not svc._plausible(_own(12, 12 * p + 1))  # time not moving with the step
-    assert svc._plausible(_own(12, 12 * p))  # the reference did not move
-    assert svc._plausible(_own(12 + svc.max_step_jump, (12 + svc.max_step_jump) * p))
+    assert svc.hil.plausible(_own(10, 10 * p))
+    assert svc.hil.plausible(_own(11, 11 * p))
+    assert not svc.hil.plausible(_own(10**6, 10**6 * p))  # far ahead: it had ended flights
+    assert not svc.hil.plausible(_own(12, 12 * p + 1))  # time not moving with the step
+    assert svc.hil.plausible(_own(12, 12 * p))  # the reference did not move
+    assert svc.hil.plausible(_own(12 + svc.hil.max_step_jump, (12 + svc.hil.max_step_jump) * p))
