@@ -602,8 +602,9 @@ class PlantCore:
             float(sc.tanker.tas_kt), float(sc.tanker.alt_m), float(cfg.weight_lb), cfg.pba
         )
         probe = np.asarray(cfg.probe_B_m, dtype=float)
-        af = self.model.packed[0][0]
-        from plant_sim.uh60.airframe_data import p_index
+        from plant_sim.uh60.airframe_data import AF_P, p_index
+
+        af = self.model.packed[0][AF_P]
 
         self.r_pts_B = np.array(
             [[af[p_index(k + "_X") + i] for i in range(3)] for k in ("HUB", "FUS", "TR")]

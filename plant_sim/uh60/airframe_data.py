@@ -338,6 +338,28 @@ def drive_inertia_kgm2(af: Airframe, rotor: RotorData) -> float:
     return af.params.engine.drive_inertia_factor * blades + j_tr
 
 
+#: the airframe pack (:func:`pack_airframe`, ``UH60Model.packed[0]``): the name of each slot
+AIRFRAME_PACK_ORDER = (
+    "P", "ctrl_k", "ctrl_mix", "ctrl_swash", "ctrl_bias",
+    "fus_alpha", "fus_beta", "fus_abs_beta", "fus_tab_alpha", "fus_tab_abs_beta", "fus_tab_beta",
+    "emp_alpha", "emp_cl", "emp_cd", "emp_area", "emp_dihedral",
+    "if_chi", "if_a1f", "if_k",
+    "qloss_h_alpha", "qloss_h", "qloss_v_psi", "qloss_v",
+    "dw_alpha", "dw_eps", "sw_psi", "sw_sig",
+)  # fmt: skip
+#: the slots, named ``AF_`` + the slot's name (kernels index the pack with these:
+#: compile-time ints). ``AF_P``: the scalars (``p_index``); ``AF_CTRL_*``: the controls
+#: chain; the rest: the tables of ``Airframe.tables`` of the same name.
+(AF_P, AF_CTRL_K, AF_CTRL_MIX, AF_CTRL_SWASH, AF_CTRL_BIAS,
+ AF_FUS_ALPHA, AF_FUS_BETA, AF_FUS_ABS_BETA, AF_FUS_TAB_ALPHA, AF_FUS_TAB_ABS_BETA,
+ AF_FUS_TAB_BETA,
+ AF_EMP_ALPHA, AF_EMP_CL, AF_EMP_CD, AF_EMP_AREA, AF_EMP_DIHEDRAL,
+ AF_IF_CHI, AF_IF_A1F, AF_IF_K,
+ AF_QLOSS_H_ALPHA, AF_QLOSS_H, AF_QLOSS_V_PSI, AF_QLOSS_V,
+ AF_DW_ALPHA, AF_DW_EPS, AF_SW_PSI, AF_SW_SIG) = range(27)  # fmt: skip
+N_AF = len(AIRFRAME_PACK_ORDER)
+
+
 def pack_airframe(af: Airframe, rotor: RotorData | None = None) -> tuple[np.ndarray, ...]:
     """Pack for numba, with the main-rotor data ``rotor`` (default: ``load_rotor()``),
     which supplies the hub station, the shaft tilt, the blade mass and the rotor speed.
@@ -433,25 +455,11 @@ def pack_airframe(af: Airframe, rotor: RotorData | None = None) -> tuple[np.ndar
     ctrl_swash = _np(c.swash_gain)
     ctrl_bias = _np(c.swash_bias_deg)
     t = af.tables
-    return (
-        P, ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias,
-        t["fus_alpha"], t["fus_beta"], t["fus_abs_beta"], t["fus_tab_alpha"],
-        t["fus_tab_abs_beta"], t["fus_tab_beta"],
-        t["emp_alpha"], t["emp_cl"], t["emp_cd"], t["emp_area"], t["emp_dihedral"],
-        t["if_chi"], t["if_a1f"], t["if_k"],
-        t["qloss_h_alpha"], t["qloss_h"], t["qloss_v_psi"], t["qloss_v"],
-        t["dw_alpha"], t["dw_eps"], t["sw_psi"], t["sw_sig"],
-    )  # fmt: skip
-
-
-AIRFRAME_PACK_ORDER = (
-    "P", "ctrl_k", "ctrl_mix", "ctrl_swash", "ctrl_bias",
-    "fus_alpha", "fus_beta", "fus_abs_beta", "fus_tab_alpha", "fus_tab_abs_beta", "fus_tab_beta",
-    "emp_alpha", "emp_cl", "emp_cd", "emp_area", "emp_dihedral",
-    "if_chi", "if_a1f", "if_k",
-    "qloss_h_alpha", "qloss_h", "qloss_v_psi", "qloss_v",
-    "dw_alpha", "dw_eps", "sw_psi", "sw_sig",
-)  # fmt: skip
+    slots = {AF_P: P, AF_CTRL_K: ctrl_k, AF_CTRL_MIX: ctrl_mix, AF_CTRL_SWASH: ctrl_swash,
+             AF_CTRL_BIAS: ctrl_bias}  # fmt: skip
+    for i in range(AF_FUS_ALPHA, N_AF):  # the tables, by the slot's name
+        slots[i] = t[AIRFRAME_PACK_ORDER[i]]
+    return tuple(slots[i] for i in range(N_AF))
 
 
 # ----------------------------------------------------------------------------- lookups

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike
 
-from plant_sim.uh60.airframe_data import Airframe, p_index, pack_airframe
+from plant_sim.uh60.airframe_data import AF_CTRL_BIAS, AF_P, Airframe, p_index, pack_airframe
 
 _TRGAIN = p_index("CT_TRGAIN")
 _TRBIAS = p_index("CT_TRBIAS")
@@ -74,9 +74,9 @@ def blade_angles_s(
 
 def blade_angles_deg(af: Airframe, u_pct: ArrayLike) -> dict[str, float]:
     """Python helper: blade angles in degrees for stick percent ``u_pct`` (4 or 5 values)."""
-    pk = pack_airframe(af)
+    P, k, mix, swash, bias = pack_airframe(af)[AF_P : AF_CTRL_BIAS + 1]  # the controls chain
     out = np.zeros(4)
-    blade_angles(np.asarray(u_pct, dtype=np.float64), pk[0], pk[1], pk[2], pk[3], pk[4], out)
+    blade_angles(np.asarray(u_pct, dtype=np.float64), P, k, mix, swash, bias, out)
     d = np.degrees(out)
     return {"theta0": d[0], "theta1c": d[1], "theta1s": d[2], "tail": d[3]}
 
@@ -84,15 +84,15 @@ def blade_angles_deg(af: Airframe, u_pct: ArrayLike) -> dict[str, float]:
 def stick_for_blade_angles(af: Airframe, theta_rad: ArrayLike) -> np.ndarray:
     """Inverse of the (linear) chain: stick % (lat, lon, col, ped) giving the blade angles
     ``theta_rad`` = (theta0, theta1c, theta1s, theta_tr)."""
-    pk = pack_airframe(af)
+    P, k, mix, swash, bias = pack_airframe(af)[AF_P : AF_CTRL_BIAS + 1]  # the controls chain
     out = np.zeros(4)
     base = np.zeros(4)
-    blade_angles(np.zeros(5), pk[0], pk[1], pk[2], pk[3], pk[4], base)
+    blade_angles(np.zeros(5), P, k, mix, swash, bias, base)
     jac = np.zeros((4, 4))
     for j in range(4):
         uj = np.zeros(5)
         uj[j] = 1.0
-        blade_angles(uj, pk[0], pk[1], pk[2], pk[3], pk[4], out)
+        blade_angles(uj, P, k, mix, swash, bias, out)
         jac[:, j] = out - base
     stick: np.ndarray = np.linalg.solve(jac, np.asarray(theta_rad, dtype=np.float64) - base)
     return stick

@@ -82,6 +82,33 @@ from numba import njit
 from plant_sim.atmosphere import isa
 from plant_sim.uh60 import states as S
 from plant_sim.uh60.airframe_data import (
+    AF_CTRL_BIAS,
+    AF_CTRL_K,
+    AF_CTRL_MIX,
+    AF_CTRL_SWASH,
+    AF_DW_ALPHA,
+    AF_DW_EPS,
+    AF_EMP_ALPHA,
+    AF_EMP_AREA,
+    AF_EMP_CD,
+    AF_EMP_CL,
+    AF_EMP_DIHEDRAL,
+    AF_FUS_ABS_BETA,
+    AF_FUS_ALPHA,
+    AF_FUS_BETA,
+    AF_FUS_TAB_ABS_BETA,
+    AF_FUS_TAB_ALPHA,
+    AF_FUS_TAB_BETA,
+    AF_IF_A1F,
+    AF_IF_CHI,
+    AF_IF_K,
+    AF_P,
+    AF_QLOSS_H,
+    AF_QLOSS_H_ALPHA,
+    AF_QLOSS_V,
+    AF_QLOSS_V_PSI,
+    AF_SW_PSI,
+    AF_SW_SIG,
     P_IXX,
     P_IXZ,
     P_IYY,
@@ -160,14 +187,18 @@ def uh60_deriv(
     (``*_sc``, the same arithmetic as the array forms the tests call)."""
     af = packed[0]
     rt = packed[1]
-    P = af[0]
-    ctrl_k, ctrl_mix, ctrl_swash, ctrl_bias = af[1], af[2], af[3], af[4]
-    fus_alpha, fus_beta, fus_abs_beta = af[5], af[6], af[7]
-    fus_tab_alpha, fus_tab_abs_beta, fus_tab_beta = af[8], af[9], af[10]
-    emp_alpha, emp_cl, emp_cd, emp_area, emp_dih = af[11], af[12], af[13], af[14], af[15]
-    if_chi, if_a1f, if_k = af[16], af[17], af[18]
-    qh_a, qh, qv_p, qv = af[19], af[20], af[21], af[22]
-    dw_a, dw_e, sw_p, sw_s = af[23], af[24], af[25], af[26]
+    P = af[AF_P]
+    ctrl_k, ctrl_mix = af[AF_CTRL_K], af[AF_CTRL_MIX]
+    ctrl_swash, ctrl_bias = af[AF_CTRL_SWASH], af[AF_CTRL_BIAS]
+    fus_alpha, fus_beta, fus_abs_beta = af[AF_FUS_ALPHA], af[AF_FUS_BETA], af[AF_FUS_ABS_BETA]
+    fus_tab_alpha, fus_tab_abs_beta = af[AF_FUS_TAB_ALPHA], af[AF_FUS_TAB_ABS_BETA]
+    fus_tab_beta = af[AF_FUS_TAB_BETA]
+    emp_alpha, emp_cl, emp_cd = af[AF_EMP_ALPHA], af[AF_EMP_CL], af[AF_EMP_CD]
+    emp_area, emp_dih = af[AF_EMP_AREA], af[AF_EMP_DIHEDRAL]
+    if_chi, if_a1f, if_k = af[AF_IF_CHI], af[AF_IF_A1F], af[AF_IF_K]
+    qh_a, qh = af[AF_QLOSS_H_ALPHA], af[AF_QLOSS_H]
+    qv_p, qv = af[AF_QLOSS_V_PSI], af[AF_QLOSS_V]
+    dw_a, dw_e, sw_p, sw_s = af[AF_DW_ALPHA], af[AF_DW_EPS], af[AF_SW_PSI], af[AF_SW_SIG]
 
     ub, vb, wb = x[S.IU], x[S.IV], x[S.IW]
     p, q, r = x[S.IP], x[S.IQ], x[S.IR]
@@ -387,7 +418,7 @@ class UH60Model:
     @property
     def mass_kg(self) -> float:
         """Rigid-body mass (airframe without the blades, see the module docstring)."""
-        return float(self.packed[0][0][P_MASS])
+        return float(self.packed[0][AF_P][P_MASS])
 
     def deriv(
         self,

@@ -44,7 +44,7 @@ from numba import njit
 
 from plant_sim.atmosphere import isa
 from plant_sim.uh60 import states as S
-from plant_sim.uh60.airframe_data import KT, RHO_SL, p_index
+from plant_sim.uh60.airframe_data import AF_P, KT, RHO_SL, p_index
 from plant_sim.uh60.model import (
     D_POWER,
     D_STAB,
@@ -229,7 +229,7 @@ def state_scales(model: UH60Model) -> np.ndarray:
     R = model.rotor.radius_m
     om = model.omega_ref
     sc[20:23] = 0.2 / (om * R)
-    P = model.packed[0][0]
+    P = model.packed[0][AF_P]
     sc[S.ILTR] = 0.2 / (P[p_index("TR_OMEGA")] * P[p_index("TR_R")])
     sc[S.IOMEGA] = 0.01
     sc[S.IFUEL] = 1e-3
@@ -248,7 +248,7 @@ def initial_guess(model: UH60Model, speed_kt: float, alt_m: float) -> tuple[np.n
     x[S.ILTR] = 0.05
     x[S.IOMEGA] = model.omega_ref
     q_e = 1.0e6 / model.omega_ref
-    P = model.packed[0][0]
+    P = model.packed[0][AF_P]
     x[S.IQENG] = q_e
     x[S.IFUEL] = q_e * model.omega_ref / P[p_index("EN_KE")]
     u = np.array([50.0, 50.0, 50.0, 50.0, 100.0])

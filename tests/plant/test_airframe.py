@@ -14,7 +14,12 @@ import numpy as np
 import pytest
 
 from link.params import ParamError
+from plant_sim.uh60 import airframe_data
 from plant_sim.uh60.airframe_data import (
+    AF_FUS_ALPHA,
+    AF_FUS_TAB_BETA,
+    AF_P,
+    AIRFRAME_PACK_ORDER,
     DEFAULT_TOML,
     FT,
     load_airframe,
@@ -29,7 +34,17 @@ from plant_sim.uh60.tail_rotor import tail_rotor
 
 AF = load_airframe()
 PK = pack_airframe(AF)
-P = PK[0]
+P = PK[AF_P]
+
+
+def test_pack_slots_named_after_the_pack_order():
+    """``AF_<NAME>`` is the slot of ``AIRFRAME_PACK_ORDER``'s <name>; the tables sit in the
+    slot of their name."""
+    assert len(PK) == airframe_data.N_AF == len(AIRFRAME_PACK_ORDER)
+    for i, name in enumerate(AIRFRAME_PACK_ORDER):
+        assert getattr(airframe_data, "AF_" + name.upper()) == i
+        if i >= AF_FUS_ALPHA:
+            assert PK[i] is AF.tables[name]
 
 
 def test_unknown_key_and_bad_values_name_the_field(tmp_path):
@@ -74,7 +89,7 @@ def test_tail_rotor_hover_momentum_theory():
 def test_fuselage_zero_alpha_drag():
     out = np.zeros(9)
     v = np.array([50.0, 0.0, 0.0])
-    fuselage_loads(v, 1.225, P, *PK[5:11], out)
+    fuselage_loads(v, 1.225, P, *PK[AF_FUS_ALPHA : AF_FUS_TAB_BETA + 1], out)
     q = 0.5 * 1.225 * 50.0**2
     # D/q = 23.58 ft^2 at alpha = beta = 0 (table value, exact)
     assert -out[0] == pytest.approx(q * 23.58 * FT * FT, rel=1e-12)
