@@ -452,7 +452,8 @@ def _law(
     th_dd = a_th + k[_KP_Q] * (theta_m_dot - ed1) + k[_WQ2] * e_th + k[_KI_Q] * int_theta
     psi_dd = psidot_m_dot + k[_KP_Y] * e_r + k[_KI_Y] * int_psidot
     z_dd_raw = zddot_c + k[_KP_Z] * e_z + k[_KI_Z] * int_zdot
-    if k[_HEAVE_ON] != 0.0:  # heave_compensator, transposed direct form II
+    # heave_compensator, transposed direct form II (tied by tests/fcs/test_fast_equivalence.py)
+    if k[_HEAVE_ON] != 0.0:
         z_dd = k[_HB0] * z_dd_raw + heave_s1
         h1 = k[_HB1] * z_dd_raw - k[_HA1] * z_dd + heave_s2
         h2 = k[_HB2] * z_dd_raw - k[_HA2] * z_dd

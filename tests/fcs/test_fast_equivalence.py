@@ -3,6 +3,8 @@
 - The compiled kernels (numba) equal their own Python source (``.py_func``) bit for bit:
   the inner loop (``fcs.inner_loop._law``, with and without the heave compensator) and the
   step's measured geometry (``fcs.core._geometry``, with and without a drogue sample).
+- The kernel's heave filter (inlined in ``_law``) is ``heave_compensator`` (the readable
+  form) bit for bit, over random filter states, parameters and inputs (hypothesis).
 - The kernel's interpolation of the packed schedule (``Schedule.packed_table``) equals
   ``Schedule.at`` bit for bit: ``inner_law`` on the table at V and ``inner_step`` on
   ``at(V)`` give the same sticks and state.
@@ -18,6 +20,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fcs.core import FcsState, _advance, _geometry
 from fcs.inner_loop import (
@@ -25,6 +29,7 @@ from fcs.inner_loop import (
     InnerState,
     _gains,
     _law,
+    heave_compensator,
     inner_law,
     inner_step,
     solve4,
@@ -86,6 +91,34 @@ def test_compiled_geometry_is_its_python_source() -> None:
             v3(0.3), 0.01 * (i % 2),
         )  # fmt: skip
         assert _geometry(*args) == _geometry.py_func(*args)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    s12=st.tuples(st.floats(-20.0, 20.0), st.floats(-20.0, 20.0)),
+    wn=st.floats(0.5, 200.0),
+    zeta_p=st.floats(0.01, 2.0),
+    zeta_f=st.floats(0.1, 3.0),
+    dt=st.sampled_from([0.005, 0.01]),
+    on=st.booleans(),
+)
+def test_kernel_heave_filter_is_heave_compensator(seed, s12, wn, zeta_p, zeta_f, dt, on) -> None:
+    """The FCS step's filter (``_law``'s inlined biquad, through ``inner_law``) against
+    ``heave_compensator``, exactly: the filter's input is the law's Zddot_des with the
+    compensator bypassed (``heave_mode_wn_rad_s = 0``: nothing else of the law depends on
+    it), its output and new states are the law's Zddot_des and heave states with it on."""
+    state, cmd, meas, v_kt = _draw(np.random.default_rng(seed))
+    state = (*state[:10], *s12)
+    prm = dataclasses.replace(
+        P, heave_mode_wn_rad_s=wn if on else 0.0, heave_mode_zeta=zeta_p, heave_comp_zeta=zeta_f
+    )
+    bypass = dataclasses.replace(prm, heave_mode_wn_rad_s=0.0)
+    speeds, table = SCHED.packed_table()
+    s = InnerState(*state)
+    x = inner_law(s, cmd, meas, speeds, table, v_kt, bypass, dt)[4]  # the filter's input
+    _, _, _, _, y, _, new = inner_law(s, cmd, meas, speeds, table, v_kt, prm, dt)
+    assert (y, new.heave_s1, new.heave_s2) == heave_compensator(x, *s12, prm, dt)
 
 
 def test_table_interpolation_is_schedule_at() -> None:
