@@ -16,11 +16,17 @@ Acceleration-dependent loads: each stage passes the previous stage's derivative 
 k2 gets k1, k3 k2, k4 k3). ``uh60_rk4_steps`` seeds the first step with one extra
 evaluation at ``xdot_prev = f(x, 0)``; ``uh60_rk4_steps_xd`` carries the derivative in and
 out (``xdot`` updated in place) for callers that step repeatedly.
+
+The method's readable form, :func:`rk4_reference` (numpy, one step, any model), is the
+reference the compiled loops are tested against bit for bit (this one and the tanker's,
+``plant_sim.tanker``; tests/plant/test_rk4.py): a shared compiled step would take the model
+as a function argument, and numba cannot cache a function that does.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -31,6 +37,24 @@ from plant_sim.uh60.states import IAZ, N_X
 
 DT_DEFAULT = 0.005
 _TWO_PI = 2.0 * math.pi
+
+
+def rk4_reference(
+    f: Callable[[float, np.ndarray, np.ndarray], np.ndarray],
+    t: float,
+    x: np.ndarray,
+    h: float,
+    k1: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One classical RK4 step of ``h`` from ``(t, x)``, given ``k1 = f(t, x, .)``:
+    ``f(t, x, xdot_prev)`` is the model's derivative, each stage passing the previous
+    stage's derivative as ``xdot_prev`` (a model without acceleration-dependent loads
+    ignores it). Returns ``(x_new, k4)``. The form the compiled loops are tested against."""
+    h2 = 0.5 * h
+    k2 = f(t + h2, x + h2 * k1, k1)
+    k3 = f(t + h2, x + h2 * k2, k2)
+    k4 = f(t + h, x + h * k3, k3)
+    return x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4), k4
 
 
 @njit(cache=True)

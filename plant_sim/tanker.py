@@ -189,18 +189,20 @@ def _gust_tanker(
 
 
 @njit(cache=True)
-def _integrate(
+def _tanker_states(
     n: int,
     h: float,
     tp: np.ndarray,
-    psi: float,
     ap: np.ndarray,
     grid: np.ndarray,
     xi0: float,
     dx: float,
-    traj: np.ndarray,
+    states: np.ndarray,
+    derivs: np.ndarray,
 ) -> None:
-    """RK4 of the tanker model over n steps of h; fills traj (n + 1, N_TJ)."""
+    """RK4 of the tanker model from rest over n steps of h: the state and its derivative at
+    each grid point into ``states``, ``derivs`` (n + 1, N_TK) (``plant_sim.integrator``'s
+    ``rk4_reference``, bit for bit: tests/plant/test_rk4.py)."""
     s = np.zeros(N_TK)
     k1 = np.zeros(N_TK)
     k2 = np.zeros(N_TK)
@@ -208,9 +210,6 @@ def _integrate(
     k4 = np.zeros(N_TK)
     tmp = np.zeros(N_TK)
     gst = np.zeros(3)
-    rates = np.zeros((n + 1, 3))  # dphi', dtheta', dpsi' at the grid points
-    states = np.zeros((n + 1, N_TK))
-    derivs = np.zeros((n + 1, N_TK))
     for k in range(n + 1):
         t = k * h
         _gust_tanker(t, s, tp, xi0, dx, grid, gst)
@@ -233,6 +232,26 @@ def _integrate(
         _tk_deriv(tmp, gst, ap, k4)
         for i in range(N_TK):
             s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@njit(cache=True)
+def _integrate(
+    n: int,
+    h: float,
+    tp: np.ndarray,
+    psi: float,
+    ap: np.ndarray,
+    grid: np.ndarray,
+    xi0: float,
+    dx: float,
+    traj: np.ndarray,
+) -> None:
+    """RK4 of the tanker model over n steps of h (:func:`_tanker_states`); fills traj
+    (n + 1, N_TJ)."""
+    rates = np.zeros((n + 1, 3))  # dphi', dtheta', dpsi' at the grid points
+    states = np.zeros((n + 1, N_TK))
+    derivs = np.zeros((n + 1, N_TK))
+    _tanker_states(n, h, tp, ap, grid, xi0, dx, states, derivs)
     for k in range(n + 1):
         rates[k, 0] = derivs[k, _PH]
         rates[k, 1] = derivs[k, _TH]

@@ -1,0 +1,86 @@
+"""The plant's compiled RK4 loops are the method's readable form,
+``plant_sim.integrator.rk4_reference``, bit for bit (hypothesis over states, steps and
+turbulence fields): the UH-60's (``uh60_rk4_steps_xd``: each stage's derivative passed on as
+the next one's ``xdot_prev``, the azimuth wrapped after each step) and the dynamic tanker's
+(``plant_sim.tanker._tanker_states``, from rest in the scenario's gusts)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from plant_sim import tanker as tk
+from plant_sim.atmosphere import isa
+from plant_sim.integrator import rk4_reference, uh60_rk4_steps_xd
+from plant_sim.scenario import load_scenario
+from plant_sim.uh60 import states as S
+from plant_sim.uh60.model import N_DIAG, UH60Model, uh60_deriv
+from plant_sim.wind.field import pack_wind
+from plant_sim.wind.layout import W_DX, W_XI0
+
+MODEL = UH60Model.load()
+LIGHT = load_scenario("light")
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_steps=st.integers(1, 4),
+    dt=st.sampled_from([0.0025, 0.005, 0.01]),
+)
+def test_uh60_loop_is_the_reference(seed: int, n_steps: int, dt: float) -> None:
+    rng = np.random.default_rng(seed)
+    x0 = rng.normal(0.0, 0.05, S.N_X)
+    x0[S.IU] = rng.uniform(0.0, 75.0)
+    x0[S.IOMEGA] = 27.0
+    x0[S.IAZ] = rng.uniform(-1.0, 2.0 * math.pi + 1.0)  # the wrap, both ways
+    u = rng.uniform(10.0, 90.0, 5)
+    u[4] = 100.0
+    wind = rng.normal(0.0, 3.0, (3, 3))
+    xd0 = rng.normal(0.0, 0.5, S.N_X)
+    atm = isa(1000.0)
+    rho, a_sound = atm[0], atm[3]
+    dg = np.empty(N_DIAG)
+
+    def f(t: float, x: np.ndarray, xdot_prev: np.ndarray) -> np.ndarray:
+        out = np.empty(S.N_X)
+        uh60_deriv(x, u, wind, xdot_prev, rho, a_sound, out, dg, *MODEL.packed)
+        return out
+
+    x, k_prev = x0.copy(), xd0.copy()
+    for _ in range(n_steps):
+        x, k_prev = rk4_reference(f, 0.0, x, dt, f(0.0, x, k_prev))
+        az = x[S.IAZ] % (2.0 * math.pi)
+        x[S.IAZ] = az if az >= 0.0 else az + 2.0 * math.pi
+    xd = xd0.copy()
+    got = uh60_rk4_steps_xd(x0, xd, u, wind, dt, n_steps, rho, a_sound, *MODEL.packed)
+    assert np.array_equal(got, x) and np.array_equal(xd, k_prev)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), h=st.sampled_from([0.0025, 0.005]))
+def test_tanker_loop_is_the_reference(seed: int, h: float) -> None:
+    n = 100
+    wp, grid, _ = pack_wind(LIGHT, np.random.default_rng(seed), duration_s=n * h + 1.0)
+    tp, ap = tk.tanker_params(LIGHT), tk.autopilot_params(LIGHT)
+    xi0, dx = float(wp[W_XI0]), float(wp[W_DX])
+    states = np.zeros((n + 1, tk.N_TK))
+    derivs = np.zeros((n + 1, tk.N_TK))
+    tk._tanker_states(n, h, tp, ap, grid, xi0, dx, states, derivs)
+    gust = np.zeros(3)
+
+    def f(t: float, s: np.ndarray, _xdot_prev: np.ndarray) -> np.ndarray:
+        out = np.zeros(tk.N_TK)
+        tk._gust_tanker(t, s, tp, xi0, dx, grid, gust)
+        tk._tk_deriv(s, gust, ap, out)
+        return out
+
+    s = np.zeros(tk.N_TK)
+    for k in range(n + 1):
+        k1 = f(k * h, s, s)
+        assert np.array_equal(states[k], s) and np.array_equal(derivs[k], k1)
+        s = rk4_reference(f, k * h, s, h, k1)[0]
+    assert np.any(states[n] != 0.0)  # the gusts moved it
