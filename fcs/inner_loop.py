@@ -82,8 +82,8 @@ its limit (conditional integration). Command-model states are advanced before th
 evaluated (semi-implicit Euler), so a command step acts on the same step.
 
 Implementation: the law is one numba kernel (``_law``, ``cache=True``, explicit signature:
-importing the module compiles it or loads it from the cache, ~2 s or ~0.1 s, so no step
-waits for a compile) on plain floats and the schedule's packed table; ``inner_law`` is the
+importing the module compiles it or loads it from the cache (docs/performance.md), so no
+step waits for a compile) on plain floats and the schedule's packed table; ``inner_law`` is the
 FCS step's entry, ``inner_step`` the array form. The 4 x 4 solve is :func:`solve4`
 (Gaussian elimination with partial pivoting, numpy's LAPACK numbers to rounding).
 """

@@ -99,7 +99,7 @@ from link.udp import spin_allowed, wait_readable
 
 #: realtime phase lock: re-lock the grid after this many misaligned ticks in a row, where a
 #: frame that waited this long (ns) before the wake-up counts as misaligned (it adds that
-#: much latency; the plant's own wake-up jitter p99 is ~0.3 ms, docs/mavlink_zenoh.md §2.3)
+#: much latency; the plant's own wake-up jitter is a fraction of it, docs/performance.md)
 RELOCK_AFTER = 5
 RELOCK_EARLY_NS = 1_000_000
 

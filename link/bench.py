@@ -79,8 +79,8 @@ def bench_codec(n: int) -> dict[str, Any]:
 
 
 def bench_hostile(n: int) -> dict[str, Any]:
-    """Decoder cost of worst-case datagrams (a hostile-input bound: a 64 KB datagram of 0xFE
-    had cost ~210-330 ms) and the HIL link's signing and verification per own-ship datagram."""
+    """Decoder cost of worst-case datagrams (a hostile-input bound; the cost before it:
+    docs/performance.md) and the HIL link's signing and verification per own-ship datagram."""
     import numpy as np
 
     from link.hil_auth import HilEndpoint

@@ -5,8 +5,8 @@ interleaved with its HIL exchange, and applies the same catch-up rule (:func:`ca
 Two ways to tick (docs/design.md, "Time"):
 
 - **realtime**: a monotonic absolute-deadline loop. Deadline ``k`` is ``t0 + k * period``
-  (``next += period``, never ``sleep(period)``, which drifts: docs/mavlink_zenoh.md §2.3
-  measured 98.1 Hz for a nominal 100 Hz). While it waits, the executive hands the remaining
+  (``next += period``, never ``sleep(period)``, which drifts: docs/mavlink_zenoh.md §2.3,
+  docs/performance.md). While it waits, the executive hands the remaining
   time to a ``poll(timeout_s)`` callback so the shell can service its sockets instead of
   sleeping blind. A tick that wakes more than one whole period late is counted and the loop
   catches up (the next deadlines are already due), so the mean rate holds; one that is

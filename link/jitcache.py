@@ -8,7 +8,7 @@ code that is no longer there, silently. Measured here once: a derivative cache c
 before a rotor commit ran the old rotor for the rest of the day.
 
 :func:`invalidate_stale` closes that gap for one package: it hashes the package's ``*.py``
-sources (about 1 ms) and, when the hash differs from the one recorded beside the cache,
+sources (docs/performance.md) and, when the hash differs from the one recorded beside the cache,
 deletes the package's ``*.nbi`` / ``*.nbc`` files before any kernel is loaded, then records
 the new hash. ``plant_sim``, ``fcs`` and ``tools`` (whose benchmark kernels call the
 plant's) call it from their ``__init__``. Only numba's default

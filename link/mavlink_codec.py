@@ -992,8 +992,8 @@ _FAST_CLASSES: dict[int, Any] = {cls.id: cls for cls in (_ODO, _DFA, _HAC)}
 
 #: a datagram is abandoned (the rest of it counted as garbage, ``overload``) after this many
 #: rejected frame starts: each costs at most one frame's CRC (<= 280 bytes), so the work per
-#: datagram is bounded whatever its content. A 64 KB datagram of 0xFE had cost ~210-330 ms
-#: (65,000 rejected starts); a real datagram of ours has none.
+#: datagram is bounded whatever its content (a 64 KB datagram of 0xFE is 65,000 rejected
+#: starts; its cost without the bound: docs/performance.md); a real datagram of ours has none.
 MAX_REJECTS_PER_DATAGRAM = 16
 #: the largest datagram decoded by default (bigger ones are counted ``oversize`` and dropped
 #: unread): the largest of ours is the 10 Hz ground-station set, ~400 bytes

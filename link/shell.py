@@ -7,8 +7,8 @@ Garbage collection: before the first frame a shell collects once, freezes what s
 allocated and disables the automatic collector (:func:`quiet_gc`); from then on it collects
 the young generations itself every :data:`GC_EVERY` steps, after a step's frame is out
 (:func:`collect_between_steps`). The automatic collector would otherwise stop a step now and
-then, and a full collection (30-40 ms with numba loaded) must not fall inside the first steps,
-to which the realtime grid locks.
+then, and a full collection (tens of milliseconds with numba loaded: docs/performance.md)
+must not fall inside the first steps, to which the realtime grid locks.
 
 Spinning: after sending, a shell busy-polls its sockets for a short time before blocking
 (``link.udp.wait_readable``), saving a sleeping process's wake-up, only where the process may
@@ -38,7 +38,8 @@ CLOSE_TIMEOUT_S = 1.0
 #: collect the young generations every this many steps (the automatic collector is off)
 GC_EVERY = 10
 #: lockstep: busy-poll the sockets this long before blocking; the peer's next frame follows
-#: within ~0.3 ms (``aar bench sil --only lockstep`` measures the real-time factor with it)
+#: well within it (docs/performance.md; ``aar bench sil --only lockstep`` measures the
+#: real-time factor with it)
 LOCKSTEP_SPIN_MS = 1.0
 #: realtime: after a wake-up or a send, busy-poll this long for the peer's frame
 REALTIME_SPIN_MS = 1.5

@@ -213,8 +213,8 @@ class PlantServer:
 
     def _send_state(self, own: OwnShipState, drogue: DrogueState | None) -> None:
         # realtime: a due drogue state goes out first (the FCS waits for it only briefly);
-        # lockstep: after the own-ship frame, so that the zenoh put (~0.1 ms here) overlaps
-        # with the FCS decoding the frame (the FCS waits for the sample in any order)
+        # lockstep: after the own-ship frame, so that the zenoh put (docs/performance.md)
+        # overlaps with the FCS decoding the frame (the FCS waits for the sample in any order)
         lockstep = self.mode == "lockstep"
         if drogue is not None and not lockstep:
             self.tanker.publish_drogue(drogue)

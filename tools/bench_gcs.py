@@ -154,7 +154,7 @@ def bench_mavsdk() -> dict[str, Any]:
     fcs = Child("fcs", aar_argv("fcs", "--startup-timeout-s", "120", *args), tmp)
     fcs.start()
     try:
-        time.sleep(4.0)  # the FCS up and sending heartbeats (its imports take ~2 s)
+        time.sleep(4.0)  # the FCS up and sending heartbeats (its imports: docs/performance.md)
         started = threading.Event()
         return asyncio.run(_mavsdk_session(_port(sets, "mavlink.gcs_port"), started))
     finally:
