@@ -65,6 +65,7 @@ from plant_sim.scenario import Scenario, load_scenario
 from plant_sim.uh60 import states as S
 from plant_sim.uh60.model import D_THRUST, D_VEQ, N_DIAG, UH60Model, uh60_deriv
 from plant_sim.uh60.pba import PitchBiasActuator
+from plant_sim.uh60.rigid_body import c_body_to_ned_into
 from plant_sim.wind.bow_wave import HS_P, HS_PSI, HS_THRUST, HS_V, HS_VALID, HS_VI, N_HELI
 from plant_sim.wind.field import make_hold, pack_wind, wind_at, wind_at_held
 from plant_sim.wind.layout import W_TDEV
@@ -206,23 +207,6 @@ REC_T, REC_P_PROBE, REC_V_PROBE, REC_P_DROGUE, REC_V_DROGUE, REC_A_DROGUE = 0, 1
 N_REC = 16
 
 
-@njit(cache=True)
-def _rot(phi: float, theta: float, psi: float, c: np.ndarray) -> None:
-    """C_NB (v_N = C v_B), 3-2-1 Euler angles, into ``c`` (3, 3)."""
-    sf, cf = math.sin(phi), math.cos(phi)
-    st, ct = math.sin(theta), math.cos(theta)
-    sp, cp = math.sin(psi), math.cos(psi)
-    c[0, 0] = ct * cp
-    c[0, 1] = sf * st * cp - cf * sp
-    c[0, 2] = cf * st * cp + sf * sp
-    c[1, 0] = ct * sp
-    c[1, 1] = sf * st * sp + cf * cp
-    c[1, 2] = cf * st * sp - sf * cp
-    c[2, 0] = -st
-    c[2, 1] = sf * ct
-    c[2, 2] = cf * ct
-
-
 @njit(cache=True, inline="always")
 def full_deriv(
     t: float,
@@ -269,7 +253,7 @@ def full_deriv(
     if tp[TK.TP_DYN] > 0.5:  # the wake follows the dynamic tanker
         TK.tanker_ref_deviation_into(t, tp, traj, wind_packed[0][W_TDEV : W_TDEV + 3])
     rho, _p, _T, a_sound, _nu = isa(-x[S.IZ])
-    _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], c)
+    c_body_to_ned_into(x[S.IPHI], x[S.ITHETA], x[S.IPSI], c)
     for k in range(3):
         for i in range(3):
             pts_h[k, i] = x[S.IX + i] + (
@@ -418,7 +402,7 @@ def _own_ship_into(x: np.ndarray, xd: np.ndarray, wind_fus_N: np.ndarray, out: n
     """Own-ship vectors into ``out`` (9,): CG velocity NED, CG acceleration NED
     (C (vdot_B + omega x v_B)), air-relative body velocity C^T (v_N - wind at the fuselage)."""
     c = np.empty((3, 3))
-    _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], c)
+    c_body_to_ned_into(x[S.IPHI], x[S.ITHETA], x[S.IPSI], c)
     u, v, w = x[S.IU], x[S.IV], x[S.IW]
     p, q, r = x[S.IP], x[S.IQ], x[S.IR]
     ab0 = xd[S.IU] + (q * w - r * v)
@@ -615,13 +599,13 @@ class PlantCore:
         x = x_tr.copy()
         u = u_tr.copy()
         C = np.empty((3, 3))
-        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+        c_body_to_ned_into(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
         v_trim_N = C @ x[S.IU : S.IW + 1]  # still-air trim: earth velocity = air velocity
         course_trim = math.atan2(v_trim_N[1], v_trim_N[0])
         gamma_trim = math.atan2(-v_trim_N[2], math.hypot(v_trim_N[0], v_trim_N[1]))
 
         def place(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+            c_body_to_ned_into(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
             p_cg = p_d - cfg.start_gap_m * self.track_N - C @ probe + np.asarray(draw.delta0_m)
             pts = np.ascontiguousarray(p_cg + (C @ self.r_pts_B.T).T)
             w_pts = np.zeros((3, 3))
@@ -635,7 +619,7 @@ class PlantCore:
             gamma = math.atan2(-v_air_N[2], math.hypot(v_air_N[0], v_air_N[1]))
             x[S.IPSI] = x_tr[S.IPSI] + (course - course_trim)
             x[S.ITHETA] = x_tr[S.ITHETA] + (gamma - gamma_trim)
-            _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+            c_body_to_ned_into(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
             x[S.IU : S.IW + 1] = C.T @ v_ground
         for _ in range(FORMATION_PASSES):
             p_cg, w_pts = place(x)
@@ -727,7 +711,7 @@ class PlantCore:
     def _record_now(self, p_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> PlantStepInfo:
         C = np.empty((3, 3))
         x = self.x
-        _rot(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
+        c_body_to_ned_into(x[S.IPHI], x[S.ITHETA], x[S.IPSI], C)
         w = x[S.IP : S.IR + 1]
         p_p = x[S.IX : S.IZ + 1] + C @ self.probe_B
         v_p = C @ (x[S.IU : S.IW + 1] + np.cross(w, self.probe_B))

@@ -4,7 +4,7 @@ probe-tip geometry built on it) agrees with an independent reference on random a
 Reference: ``scipy.spatial.transform.Rotation.from_euler("ZYX", [psi, theta, phi])``, the
 intrinsic yaw-pitch-roll sequence (docs/frames.md, "Rotations"). The fast forms are the
 FCS's readable one (``fcs.probe.rot_body_to_ned``) and the kernels' expansions
-(``plant_sim.plant._rot``, ``plant_sim.uh60.rigid_body.c_body_to_ned`` and ``dcm_sc``, the
+(``plant_sim.uh60.rigid_body``: ``dcm_sc`` and ``c_body_to_ned[_into]`` built on it, the
 FCS's compiled step geometry ``fcs.core._geometry``, the closed loop's ``_rdd_xbar``).
 Tolerance 1e-12: products of sines and cosines of |angle| <= pi, a few roundings each.
 """
@@ -21,9 +21,15 @@ from scipy.spatial.transform import Rotation
 
 from fcs.core import _geometry
 from fcs.probe import probe_position, probe_rotational_acceleration, probe_velocity, rot_body_to_ned
-from plant_sim.plant import _rot
 from plant_sim.uh60 import states as S
-from plant_sim.uh60.rigid_body import c_body_to_ned, dcm_sc
+from plant_sim.uh60.rigid_body import (
+    body_to_ned,
+    c_body_to_ned,
+    c_body_to_ned_into,
+    dcm_sc,
+    euler_from_dcm,
+    ned_to_body,
+)
 from tools.closed_loop import _rdd_xbar
 
 ANGLE = st.floats(-math.pi, math.pi, allow_nan=False)
@@ -42,7 +48,7 @@ def test_every_dcm_is_the_reference(phi: float, theta: float, psi: float) -> Non
     ref = _ref(phi, theta, psi)
     np.testing.assert_allclose(rot_body_to_ned((phi, theta, psi)), ref, atol=ATOL)
     c = np.empty((3, 3))
-    _rot(phi, theta, psi, c)
+    c_body_to_ned_into(phi, theta, psi, c)
     np.testing.assert_allclose(c, ref, atol=ATOL)
     np.testing.assert_allclose(c_body_to_ned(phi, theta, psi), ref, atol=ATOL)
     sc = dcm_sc(
@@ -50,6 +56,19 @@ def test_every_dcm_is_the_reference(phi: float, theta: float, psi: float) -> Non
         math.cos(psi),
     )  # fmt: skip
     np.testing.assert_allclose(np.array(sc).reshape(3, 3), ref, atol=ATOL)
+
+
+@settings(max_examples=100, deadline=None)
+@given(ANGLE, PITCH, ANGLE, VEC)
+def test_plant_rotation_forms_are_the_reference(phi: float, theta: float, psi: float, v) -> None:
+    """The plant's vector rotations and the inverse (plant_sim.uh60.rigid_body)."""
+    R, v = _ref(phi, theta, psi), np.array(v)
+    np.testing.assert_allclose(body_to_ned(v, phi, theta, psi), R @ v, atol=1e-10)
+    np.testing.assert_allclose(ned_to_body(v, phi, theta, psi), R.T @ v, atol=1e-10)
+    d = np.array(euler_from_dcm(R)) - (phi, theta, psi)
+    np.testing.assert_allclose(
+        (d + math.pi) % (2.0 * math.pi) - math.pi, 0.0, atol=1e-9
+    )  # mod 2 pi
 
 
 @settings(max_examples=100, deadline=None)

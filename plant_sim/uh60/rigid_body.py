@@ -15,6 +15,13 @@ Forces ``F_B`` (N) and moments ``M_B`` (N m, about the CG) are the external load
 axes *without* gravity, which is added here (g = 9.80665 m/s^2, flat earth).
 Ixz is the product ``integral x z dm`` (positive for a nose-down principal axis), so the
 inertia tensor is [[Ixx, 0, -Ixz], [0, Iyy, 0], [-Ixz, 0, Izz]].
+
+Rotations: this module holds the plant's rotation forms (docs/frames.md, "Rotations"), one
+expansion of C_NB (:func:`dcm_sc`, from the angles' sines and cosines) and the forms built on
+it: :func:`c_body_to_ned` (a new matrix), :func:`c_body_to_ned_into` (into the caller's, the
+plant's kernels), :func:`ned_to_body`, :func:`body_to_ned` and the inverse
+:func:`euler_from_dcm`. tests/test_kinematics.py checks them against an independent
+reference rotation.
 """
 
 from __future__ import annotations
@@ -35,6 +42,14 @@ def c_body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
      c[2, 2]) = dcm_sc(math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta),
                        math.sin(psi), math.cos(psi))  # fmt: skip
     return c
+
+
+@njit(cache=True)
+def c_body_to_ned_into(phi: float, theta: float, psi: float, c: np.ndarray) -> None:
+    """C_NB (v_N = C_NB v_B, 3-2-1 Euler angles) into ``c`` (3, 3), without allocating."""
+    (c[0, 0], c[0, 1], c[0, 2], c[1, 0], c[1, 1], c[1, 2], c[2, 0], c[2, 1],
+     c[2, 2]) = dcm_sc(math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta),
+                       math.sin(psi), math.cos(psi))  # fmt: skip
 
 
 @njit(cache=True, inline="always")
