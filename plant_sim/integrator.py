@@ -18,9 +18,10 @@ evaluation at ``xdot_prev = f(x, 0)``; ``uh60_rk4_steps_xd`` carries the derivat
 out (``xdot`` updated in place) for callers that step repeatedly.
 
 The method's readable form, :func:`rk4_reference` (numpy, one step, any model), is the
-reference the compiled loops are tested against bit for bit (this one and the tanker's,
-``plant_sim.tanker``; tests/plant/test_rk4.py): a shared compiled step would take the model
-as a function argument, and numba cannot cache a function that does.
+reference the compiled loops are tested against bit for bit (this one, the tanker's in
+``plant_sim.tanker`` and the whole plant's in ``plant_sim.plant``;
+tests/plant/test_rk4.py): a shared compiled step would take the model as a function
+argument, and numba cannot cache a function that does.
 """
 
 from __future__ import annotations

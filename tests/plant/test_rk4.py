@@ -1,8 +1,9 @@
 """The plant's compiled RK4 loops are the method's readable form,
 ``plant_sim.integrator.rk4_reference``, bit for bit (hypothesis over states, steps and
 turbulence fields): the UH-60's (``uh60_rk4_steps_xd``: each stage's derivative passed on as
-the next one's ``xdot_prev``, the azimuth wrapped after each step) and the dynamic tanker's
-(``plant_sim.tanker._tanker_states``, from rest in the scenario's gusts)."""
+the next one's ``xdot_prev``, the azimuth wrapped after each step), the dynamic tanker's
+(``plant_sim.tanker._tanker_states``, from rest in the scenario's gusts) and the whole
+plant's (``plant_sim.plant.full_rk4_steps``, helicopter and hose on one step)."""
 
 from __future__ import annotations
 
@@ -84,3 +85,47 @@ def test_tanker_loop_is_the_reference(seed: int, h: float) -> None:
         assert np.array_equal(states[k], s) and np.array_equal(derivs[k], k1)
         s = rk4_reference(f, k * h, s, h, k1)[0]
     assert np.any(states[n] != 0.0)  # the gusts moved it
+
+
+def test_joint_plant_loop_is_the_reference() -> None:
+    """The plant's joint RK4 (``plant_sim.plant.full_rk4_steps``: helicopter and hose on one
+    step, the derivative at the new state carried out as the next step's k1) against the
+    reference on the joint state, a few steps of a turbulent docking's start. The
+    derivative's held wind samples live in its workspace: each side runs on its own copy."""
+    import copy
+
+    from plant_sim.plant import N_REC, PlantConfig, PlantCore, full_deriv, full_rk4_steps
+    from plant_sim.runs import RunDraw
+
+    core = PlantCore(PlantConfig(scenario="light", max_time_s=5.0))
+    core.reset(RunDraw(3, 0, (0.1, -0.1, 0.05), 2.0, 3))
+    ref = copy.deepcopy(core)
+    dt, n_steps, t0 = core.config.dt_s, 3, 0.0
+    rec = np.zeros((n_steps, N_REC))
+    full_rk4_steps(
+        t0, dt, n_steps, core.x, core.xh, core.k1x, core.k1h, core.u, core.cfg_arr, core.tp,
+        core.wind_steady, core.traj, core.r_pts_B, core.probe_B, rec, core.dg, core.hdg,
+        core.ws, core.model.packed, core.hose_packed, core.wind_packed,
+    )  # fmt: skip
+    nx = ref.x.shape[0]
+
+    def f(t: float, z: np.ndarray, zdot_prev: np.ndarray) -> np.ndarray:
+        xd, hd = np.empty(nx), np.empty(z.shape[0] - nx)
+        full_deriv(
+            t, z[:nx].copy(), z[nx:].copy(), ref.u, zdot_prev[:nx].copy(), ref.cfg_arr, ref.tp,
+            ref.wind_steady, ref.traj, ref.r_pts_B, xd, hd, ref.dg, ref.hdg, ref.ws,
+            ref.model.packed, ref.hose_packed, ref.wind_packed,
+        )  # fmt: skip
+        return np.concatenate((xd, hd))
+
+    z, k1 = np.concatenate((ref.x, ref.xh)), np.concatenate((ref.k1x, ref.k1h))
+    z0, t = z.copy(), t0
+    for s in range(n_steps):
+        z, k4 = rk4_reference(f, t, z, dt, k1)
+        az = z[S.IAZ] % (2.0 * math.pi)
+        z[S.IAZ] = az if az >= 0.0 else az + 2.0 * math.pi
+        t = t0 + (s + 1) * dt
+        k1 = f(t, z, k4)
+    assert np.array_equal(z, np.concatenate((core.x, core.xh)))
+    assert np.array_equal(k1, np.concatenate((core.k1x, core.k1h)))
+    assert not np.array_equal(z, z0)
