@@ -368,6 +368,7 @@ class FcsState:
     aborted: bool = False  # the breakaway was the terminal guidance's abort (re-attempt)
     t_settle_s: float | None = None  # post-abort hold: settled at the retreat point since
     separation_lost: bool = False  # the separation guard tripped: broken away, no re-attempt
+    lever_N_m: Vec3 | None = None  # predictive law, not closing: the probe's latched lever
     kf: KfState | None = None  # drogue estimate (predictive law)
     dob: DobState = DOB_ZERO  # disturbance observer (predictive law)
 
@@ -414,6 +415,7 @@ def _advance(
         aborted=st.aborted,
         t_settle_s=st.t_settle_s,
         separation_lost=st.separation_lost,
+        lever_N_m=st.lever_N_m,
         kf=kf,
         dob=dob,
     )
@@ -605,6 +607,14 @@ class FcsCore:
             # - Rddot* xbar = 0 (constant Psi*)
             a_ref = (c_ddot[0] + a_D[0], c_ddot[1] + a_D[1], c_ddot[2] + a_D[2])
             kp, kd = kc.kp, kc.kd
+            # the tip steering (below): closing on the drogue only, not while stopping,
+            # retreating or holding (a brake's pitch-up lifted the tip 2.9 m above the drogue
+            # and the steering's dive that followed lost 40 m of height)
+            steering = (
+                kc.predictive
+                and st.phase == RefuelPhase.APPROACH
+                and -(p_P[0] - dp0) < prm.predictive.steer_m
+            )
             if kc.predictive:
                 # the drogue's estimated acceleration fed forward, the gust's push on the
                 # airframe (disturbance observer) taken out
@@ -613,6 +623,10 @@ class FcsCore:
                 ip = kc.inner
                 a_pitch = pitch_ff_accel(st.dob, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta)
                 a_roll = roll_ff_accel(st.dob, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta)
+                if not steering:
+                    # stopping, retreating or holding: the vertical channel holds the probe
+                    # at the planned attitude (below), so no tip motion to feed forward
+                    a_pitch = a_roll = 0.0
                 a_ref = (
                     c_ddot[0] + f0 * a_D_est[0] - d0,
                     c_ddot[1] + f1 * a_D_est[1] - d1,
@@ -629,6 +643,31 @@ class FcsCore:
                     kd = (kd[0], math.sqrt(fg) * kd[1], kd[2])
             if kc.probe_law:
                 e, e_dot = e_probe, e_probe_dot
+                if kc.predictive and not steering:
+                    # stopping, retreating or holding: the loops fly the CG, the probe on a
+                    # lever latched when the closing ended (the tip's offset from the CG
+                    # then), not the tip. A brake's 6-10 deg pitch-up lifts the 9.4 m probe's
+                    # tip 1-1.6 m and moves it aft, the retreat's pitch-down the other way, and
+                    # chasing that with the aircraft ran the collective from stop to stop,
+                    # drooped the rotor to 83 % and swung the pitch from +16 to -20 deg: in
+                    # calm air the aircraft sank 5-20 m below the drogue after a breakaway
+                    # (docs/turbulence.md, "Breaking away")
+                    lever = st.lever_N_m
+                    if lever is None:
+                        po = own.p_N_m
+                        lever = (p_P[0] - po[0], p_P[1] - po[1], p_P[2] - po[2])
+                        lever = (float(lever[0]), float(lever[1]), float(lever[2]))
+                        st = replace(st, lever_N_m=lever)
+                    px, py, pz = _t3(own.p_N_m)
+                    vx, vy, vz = _t3(own.v_N_m_s)
+                    e = (
+                        c_ref[0] - lever[0] - (px - dp0),
+                        c_ref[1] - lever[1] - (py - dp1),
+                        c_ref[2] - lever[2] - (pz - dp2),
+                    )
+                    e_dot = (c_dot[0] - (vx - dv0), c_dot[1] - (vy - dv1), c_dot[2] - (vz - dv2))
+                elif st.lever_N_m is not None:
+                    st = replace(st, lever_N_m=None)
             else:
                 # standard law (eq. 3): the CG's planned closure, probe at the planned attitude
                 x0, x1, x2 = self._xbar_N_at(st.euler_ref_rad, kc.xbar)
@@ -640,14 +679,6 @@ class FcsCore:
                     c_dot[0] - (vx - dv0), c_dot[1] - (vy - dv1), c_dot[2] - (vz - dv2)
                 )  # fmt: skip
             e_law = e
-            # the tip steering (below): closing on the drogue only, not while stopping,
-            # retreating or holding (a brake's pitch-up lifted the tip 2.9 m above the drogue
-            # and the steering's dive that followed lost 40 m of height)
-            steering = (
-                kc.predictive
-                and st.phase == RefuelPhase.APPROACH
-                and -(p_P[0] - dp0) < prm.predictive.steer_m
-            )
             if kc.predictive:
                 if st.abort_stage:  # stopping the closure: the along-track loop stiffer
                     kp = (prm.predictive.brake_kp_x, kp[1], kp[2])

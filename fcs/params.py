@@ -309,7 +309,7 @@ class PredictiveParams:
         metadata=_p("PR_PRE_M", "m", 0.5, 10.0, "retreat point behind the drogue after an abort"),
     )
     final_rate_m_s: float = field(
-        default=1.5,
+        default=1.0,
         metadata=_p("PR_FINAL_RATE", "m/s", 0.5, 2.6, "closure rate from pre-contact"),
     )
     final_gain: float = field(

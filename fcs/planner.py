@@ -30,6 +30,7 @@ All times are simulation seconds (from ``time_us``); the planner holds no clock.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -224,9 +225,19 @@ class BackoffSegment:
 Segment = HoldSegment | ApproachSegment | BackoffSegment
 
 
+# the peak acceleration of a back-off (m/s^2): a minimum-jerk move over d in T peaks at
+# 10 d / (sqrt(3) T^2) = 5.77 d / T^2, so a 0.8 m retreat in the old 1 s floor asked 4.6 m/s^2,
+# 22 deg of pitch, and swung the aircraft from +18 to -20 deg (docs/turbulence.md, "Breaking
+# away"); 1 m/s^2 is about 6 deg of pitch at the 110 kt formation speed [EST]
+BACKOFF_ACCEL_MAX_M_S2 = 1.0
+_MINJERK_PEAK = 10.0 / math.sqrt(3.0)
+
+
 def backoff_duration_s(c_from_x: float, c_to_x: float, rate_m_s: float) -> float:
-    """Time of a back-off over ``|c_to - c_from|`` at mean speed rate/2 (at least 1 s)."""
-    return max(1.0, 2.0 * abs(c_to_x - c_from_x) / rate_m_s)
+    """Time of a back-off over d = ``|c_to - c_from|``: at mean speed rate/2, and no shorter
+    than its peak acceleration allows (``BACKOFF_ACCEL_MAX_M_S2``), at least 1 s."""
+    d = abs(c_to_x - c_from_x)
+    return max(1.0, 2.0 * d / rate_m_s, math.sqrt(_MINJERK_PEAK * d / BACKOFF_ACCEL_MAX_M_S2))
 
 
 def reference(

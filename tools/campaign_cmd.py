@@ -152,6 +152,8 @@ def run(args: argparse.Namespace) -> int:
     except CampaignError as exc:
         print(f"aar campaign: error: {exc}", file=sys.stderr)
         return 1
+    from tools.results import CLOSURE_LIMITS_M_S
+
     if args.json:
         print_json(summary)
     else:
@@ -163,7 +165,8 @@ def run(args: argparse.Namespace) -> int:
                 f"bound {_f(s['bound_m'])} m, max ‖e‖ {_f(s['max_e_norm_m'])} m, "
                 f"{s['bound_violations']} violations; episode {_pct(s['episode_success_rate'])} "
                 f"%, {_f(s['attempts_mean'], '.2f')} attempts, {s['outside_basket']} outside "
-                "the basket"
+                f"the basket, {s['closure_outside_limits']} closures outside "
+                f"{CLOSURE_LIMITS_M_S[0]}-{CLOSURE_LIMITS_M_S[1]} m/s"
             )
         print(f"wall {summary['wall_s']:.1f} s; results in {args.out}")
     return 0

@@ -32,6 +32,9 @@ _VECTOR_FIELDS = ("delta0_m", "error_N_m")  # 3-tuples, one CSV column per compo
 _BOOL_FIELDS = ("docked", "success", "inside_basket")
 _INT_FIELDS = ("index", "root_seed", "attempts")
 _STR_FIELDS = ("controller",)
+# the closure rates at contact a receiver pilot keeps (m/s; docs/turbulence.md, "The laws"):
+# slower, the coupling may not latch; faster, the hose whips
+CLOSURE_LIMITS_M_S = (0.5, 2.6)
 
 # --------------------------------------------------------------------------- file layout
 
@@ -175,6 +178,8 @@ def _episode_stats(rs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     t_dock = [float(r["docking_time_s"]) for r in docked if "docking_time_s" in r]
     closure = [float(r["closure_rate_m_s"]) for r in docked if "closure_rate_m_s" in r]
     outside = sum(not bool(r.get("inside_basket", True)) for r in docked)
+    lo, hi = CLOSURE_LIMITS_M_S
+    closure_out = sum(not (lo <= c <= hi) for c in closure)
     return {
         "success_wilson95": list(wilson_interval(first, n)) if n else None,
         "episode_success_rate": (epi / n) if n else None,
@@ -183,6 +188,7 @@ def _episode_stats(rs: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "time_to_dock_s_p50": float(np.percentile(t_dock, 50)) if t_dock else None,
         "closure_m_s_p95": float(np.percentile(closure, 95)) if closure else None,
         "outside_basket": int(outside),
+        "closure_outside_limits": int(closure_out),
         "docked": len(docked),
     }
 

@@ -69,6 +69,7 @@ CSV_COLUMNS = (
     "time_to_dock_s_p50",
     "closure_m_s_p95",
     "outside_basket",
+    "closure_outside_limits",
 )
 # results.csv columns copied from a campaign summary as they are (left empty when absent)
 _COPIED = (
@@ -78,6 +79,7 @@ _COPIED = (
     "time_to_dock_s_p50",
     "closure_m_s_p95",
     "outside_basket",
+    "closure_outside_limits",
 )
 # Units spelled by a name's suffix (docs/frames.md, Units), longest first; used when the field's
 # metadata gives none.

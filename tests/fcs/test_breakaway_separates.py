@@ -18,7 +18,7 @@ def _fly(controller: str, t_fault: float, fault: str, t_end: float = 14.0):
     plant = PlantCore(PlantConfig(scenario="calm", max_time_s=t_end + 1.0))
     fcs = make_fcs(controller)
     own, drogue = plant.reset(draw_run(0, 0))
-    along = []
+    along, vert = [], []
     t_break = None
     for _ in range(int(t_end * 100)):
         t = own.time_us * 1e-6
@@ -30,9 +30,10 @@ def _fly(controller: str, t_fault: float, fault: str, t_end: float = 14.0):
             t_break = t
         info = plant.info
         along.append((t, float(info.p_probe_N[0] - info.p_drogue_N[0])))
+        vert.append((t, float(own.p_N_m[2])))
         own, drogue, event = plant.step(cmd)
         assert event is None, f"the probe reached the drogue plane at {event.time_us * 1e-6} s"
-    return np.array(along), t_break, fcs
+    return np.array(along), t_break, fcs, np.array(vert)
 
 
 @pytest.mark.parametrize("controller", ["probe", "predictive"])
@@ -41,7 +42,7 @@ def _fly(controller: str, t_fault: float, fault: str, t_end: float = 14.0):
 def test_breakaway_stops_the_closure_and_reaches_the_standoff(
     controller: str, fault: str, t_fault: float
 ) -> None:
-    along, t_break, fcs = _fly(controller, t_fault, fault)
+    along, t_break, fcs, vert = _fly(controller, t_fault, fault)
     assert t_break is not None
     # drogue loss is detected at the telemetry timeout (0.5 s); a command acts at once
     assert t_break - t_fault <= (0.52 if fault == "loss" else 0.02)
@@ -56,3 +57,11 @@ def test_breakaway_stops_the_closure_and_reaches_the_standoff(
     assert settled.size and np.max(np.abs(settled[:, 1] - c_hold)) < 0.8
     assert abs(settled[-1, 1] - c_hold) < 0.5
     assert fcs.state.phase in (RefuelPhase.BREAKAWAY, RefuelPhase.STATION_KEEP)
+    # and the predictive law keeps its height: calm air, the CG within 0.5 m of its height at
+    # the breakaway (measured 0.08-0.42 m; the tip moves more, by the pitch of the brake and
+    # the retreat on its 9.4 m lever). Before it flew the CG when not closing, and before the
+    # back-off was limited in acceleration, the aircraft sank 5-20 m after a breakaway. The
+    # paper's probe-aware law flies the tip by design (eq. 8): its CG moves 0.4-1.7 m
+    if controller == "predictive":
+        v_after = vert[vert[:, 0] >= t_break]
+        assert np.max(np.abs(v_after[:, 1] - v_after[0, 1])) < 0.5

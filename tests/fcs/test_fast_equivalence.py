@@ -200,6 +200,7 @@ def test_advance_carries_every_field() -> None:
         aborted=True,
         t_settle_s=4.0,
         separation_lost=True,
+        lever_N_m=(9.0, 0.5, 1.0),
         kf=(5, (1.0,) * 9),
         dob=(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2),
     )

@@ -180,6 +180,16 @@ def test_summary_counts_bound_violations() -> None:
     assert s["std_error_m"] == 0.0 and s["success_rate"] == 1.0
 
 
+def test_summary_counts_closures_outside_the_pilots_limits() -> None:
+    base = {"controller": "probe", "error_m": 0.1, "success": True, "delta_D_m_s2": 0.1,
+            "delta_R_m_s2": 0.1, "e_norm_max_m": 0.2, "docked": True}  # fmt: skip
+    rates = [0.4, 0.5, 1.0, 2.6, 2.7]  # the limits (0.5, 2.6) themselves are inside
+    recs = [dict(base, index=i, closure_rate_m_s=c) for i, c in enumerate(rates)]
+    recs.append(dict(base, index=9, docked=False, closure_rate_m_s=0.0))  # never got there
+    s = summarize(recs, ["probe"])["probe"]
+    assert s["closure_outside_limits"] == 2 and s["docked"] == 5
+
+
 def test_a_run_that_kills_its_workers_fails_alone_and_resumes(
     reference: tuple[Path, dict], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -379,6 +389,7 @@ def test_cli_json_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
         "time_to_dock_s_p50",
         "closure_m_s_p95",
         "outside_basket",
+        "closure_outside_limits",
         "docked",
     }
     man = json.loads((out / "manifest.json").read_text())
