@@ -490,14 +490,16 @@ class PlantStepInfo:
 def _record_fields(
     r: np.ndarray,
 ) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """A step record's row as PlantStepInfo's first fields (t, probe p, v, drogue p, v, a)."""
+    """A step record's row as PlantStepInfo's first fields (t, probe p, v, drogue p, v, a):
+    views into one copy of the row (nothing writes into them; one copy costs less than five)."""
+    c = r.copy()
     return (
-        float(r[REC_T]),
-        r[REC_P_PROBE : REC_P_PROBE + 3].copy(),
-        r[REC_V_PROBE : REC_V_PROBE + 3].copy(),
-        r[REC_P_DROGUE : REC_P_DROGUE + 3].copy(),
-        r[REC_V_DROGUE : REC_V_DROGUE + 3].copy(),
-        r[REC_A_DROGUE : REC_A_DROGUE + 3].copy(),
+        float(c[REC_T]),
+        c[REC_P_PROBE : REC_P_PROBE + 3],
+        c[REC_V_PROBE : REC_V_PROBE + 3],
+        c[REC_P_DROGUE : REC_P_DROGUE + 3],
+        c[REC_V_DROGUE : REC_V_DROGUE + 3],
+        c[REC_A_DROGUE : REC_A_DROGUE + 3],
     )
 
 
@@ -578,6 +580,7 @@ class PlantCore:
         self.n_links = len(lengths)
         self.ws = make_workspace(self.n_links)
         self.track_N = track_unit(self.tp[TK.TP_TRACK])
+        self._track_f = (float(self.track_N[0]), float(self.track_N[1]), float(self.track_N[2]))
         return eq
 
     def _trim_in_formation(
@@ -744,17 +747,18 @@ class PlantCore:
     def own_ship(self) -> OwnShipState:
         o = self._own
         _own_ship_into(self.x, self.k1x, self.ws[WS_W_H][S.WIND_FUS], o)
-        x = self.x
+        x = self.x.tolist()  # Python floats, as float(x[i]) gives them, in one call
+        ol = o.tolist()
         return OwnShipState(
             time_us=self.t_us,
             step=self.k,
-            p_N_m=(float(x[S.IX]), float(x[S.IY]), float(x[S.IZ])),
-            v_N_m_s=(float(o[0]), float(o[1]), float(o[2])),
-            a_N_m_s2=(float(o[3]), float(o[4]), float(o[5])),
-            euler_rad=(float(x[S.IPHI]), float(x[S.ITHETA]), float(x[S.IPSI])),
-            omega_B_rad_s=(float(x[S.IP]), float(x[S.IQ]), float(x[S.IR])),
-            v_air_B_m_s=(float(o[6]), float(o[7]), float(o[8])),
-            rotor_speed_rad_s=float(x[S.IOMEGA]),
+            p_N_m=(x[S.IX], x[S.IY], x[S.IZ]),
+            v_N_m_s=(ol[0], ol[1], ol[2]),
+            a_N_m_s2=(ol[3], ol[4], ol[5]),
+            euler_rad=(x[S.IPHI], x[S.ITHETA], x[S.IPSI]),
+            omega_B_rad_s=(x[S.IP], x[S.IQ], x[S.IR]),
+            v_air_B_m_s=(ol[6], ol[7], ol[8]),
+            rotor_speed_rad_s=x[S.IOMEGA],
         )
 
     def _drogue_truth(self) -> DrogueState:
@@ -787,8 +791,14 @@ class PlantCore:
     ) -> tuple[OwnShipState, DrogueState | None, DockingEvent | None]:
         if self.done:
             raise RuntimeError("the run has ended; reset() first")
-        u = np.array([cmd.lat_pct, cmd.lon_pct, cmd.col_pct, cmd.ped_pct, cmd.throttle_pct])
-        np.clip(u, 0.0, 100.0, out=u)  # the throttle too: 0 % is a throttle at idle, not "unset"
+        # the throttle clipped too: 0 % is a throttle at idle, not "unset"
+        u = np.array([
+            _clip_pct(cmd.lat_pct),
+            _clip_pct(cmd.lon_pct),
+            _clip_pct(cmd.col_pct),
+            _clip_pct(cmd.ped_pct),
+            _clip_pct(cmd.throttle_pct),
+        ], dtype=float)  # fmt: skip
         self.u = u
         cfg = self.config
         t0 = self.t_s
@@ -831,15 +841,18 @@ class PlantCore:
         # along-track probe-drogue position at each sub-step end (contact.along_track); the
         # exact judgement (detect_docking) runs only where the sign may change, with a margin
         # far above the round-off of the two ways of computing it
-        tr = self.track_N
-        s_end = (
-            (rec[:n_sub, REC_P_PROBE] - rec[:n_sub, REC_P_DROGUE]) * tr[0]
-            + (rec[:n_sub, REC_P_PROBE + 1] - rec[:n_sub, REC_P_DROGUE + 1]) * tr[1]
-            + (rec[:n_sub, REC_P_PROBE + 2] - rec[:n_sub, REC_P_DROGUE + 2]) * tr[2]
-        )
+        # (Python floats: the same IEEE operations, in the same order, as the array form, at
+        # a fraction of its cost on n_sub = 2 rows)
+        t0_, t1_, t2_ = self._track_f
+        s_end = [
+            (r[REC_P_PROBE] - r[REC_P_DROGUE]) * t0_
+            + (r[REC_P_PROBE + 1] - r[REC_P_DROGUE + 1]) * t1_
+            + (r[REC_P_PROBE + 2] - r[REC_P_DROGUE + 2]) * t2_
+            for r in rec[:n_sub].tolist()
+        ]
         s_prev = self._s_prev
         for i in range(n_sub):
-            s_now = float(s_end[i])
+            s_now = s_end[i]
             if event is None and s_prev < _CROSS_MARGIN_M and s_now >= -_CROSS_MARGIN_M:
                 r = rec[i]
                 cur = PlantStepInfo(
@@ -873,7 +886,7 @@ class PlantCore:
         prev.slack = bool(self.hdg[H.DG_SLACK] > 0.5)
         self._prev = prev
         self.info = prev
-        if not np.all(np.isfinite(self.x)):
+        if not _all_finite(self.x):
             self.done = True
             raise FloatingPointError(f"plant state diverged at t = {self.t_s:.3f} s")
         if event is not None:
@@ -890,4 +903,24 @@ class PlantCore:
 
 
 def _t3(a: np.ndarray) -> tuple[float, float, float]:
-    return (float(a[0]), float(a[1]), float(a[2]))
+    a0, a1, a2 = a.tolist()
+    return (a0, a1, a2)
+
+
+def _clip_pct(v: float) -> float:
+    """``v`` clipped to [0, 100] as ``np.clip`` does it, to the bit (NaN and -0.0 kept: a
+    bound replaces only a value beyond it), without an array round trip."""
+    if v < 0.0:
+        return 0.0
+    if v > 100.0:
+        return 100.0
+    return v
+
+
+@njit(cache=True)
+def _all_finite(x: np.ndarray) -> bool:
+    """``np.all(np.isfinite(x))`` of a 1-D array, compiled (one call, no temporaries)."""
+    for i in range(x.shape[0]):  # noqa: SIM110  (all() over a generator: not in numba)
+        if not math.isfinite(x[i]):
+            return False
+    return True

@@ -16,6 +16,7 @@ import numpy as np
 
 from link.messages import DrogueState, RefuelPhase
 from plant_sim.runs import RunDraw
+from plant_sim.uh60 import states as S
 
 if TYPE_CHECKING:
     from fcs.core import FcsCore
@@ -110,6 +111,7 @@ def fly_docking(
     own, drogue = plant.reset(draw)
     dt = plant.config.fcs_period_us * 1e-6
     xbar = np.asarray(fcs.params.probe.xbar_B_m, dtype=float)
+    xbar_f = (float(xbar[0]), float(xbar[1]), float(xbar[2]))
     hist: dict[str, list[Any]] = {
         k: []
         for k in (
@@ -126,19 +128,25 @@ def fly_docking(
     }
     d_D = d_R = e_max = 0.0
     n_win = max(1, round(OMEGA_DOT_WINDOW_S / dt))
-    omegas: deque[np.ndarray] = deque()
+    omegas: deque[tuple[float, float, float]] = deque()
     event = None
     pending_drogue: DrogueState | None = drogue
     while True:
         cmd, tel = fcs.step(own, pending_drogue, dt)
         info = plant.info
         assert info is not None
-        omegas.append(plant.x[3:6].copy())
+        # Python floats: the same IEEE operations as on the arrays, without their overhead
+        xl = plant.x.tolist()
+        omegas.append((xl[S.IP], xl[S.IQ], xl[S.IR]))
         if len(omegas) > n_win + 1:
             omegas.popleft()
         full_window = len(omegas) == n_win + 1
-        wdot = (omegas[-1] - omegas[0]) / ((len(omegas) - 1) * dt) if len(omegas) > 1 else None
-        rdd = _rdd_xbar(plant, xbar, wdot)
+        wdot: tuple[float, float, float] | None = None
+        if len(omegas) > 1:
+            (a0, a1, a2), (b0, b1, b2) = omegas[-1], omegas[0]
+            den = (len(omegas) - 1) * dt
+            wdot = ((a0 - b0) / den, (a1 - b1) / den, (a2 - b2) / den)
+        rdd = np.array(_rdd_xbar_f(xl, plant.k1x, xbar_f, wdot))
         p_PD = info.p_probe_N - info.p_drogue_N
         c_ref = tel.c_ref_N_m
         e_true = np.array([c_ref[0] - p_PD[0], c_ref[1] - p_PD[1], c_ref[2] - p_PD[2]])
@@ -221,17 +229,27 @@ def fly_docking(
 
 def _rdd_xbar(plant: PlantCore, xbar: np.ndarray, wdot: np.ndarray | None) -> np.ndarray:
     """R'' xbar = R ([wdot]x + [w]x [w]x) xbar (NED) from the plant's true state; ``wdot``
-    (body, rad/s^2) given, or the instantaneous one when None. Scalar arithmetic: np.cross
-    costs more than the arithmetic on 3-vectors, and this runs every FCS step."""
-    from plant_sim.uh60 import states as S
+    (body, rad/s^2) given, or the instantaneous one when None."""
+    wd = None if wdot is None else (float(wdot[0]), float(wdot[1]), float(wdot[2]))
+    b = (float(xbar[0]), float(xbar[1]), float(xbar[2]))
+    return np.array(_rdd_xbar_f(plant.x.tolist(), plant.k1x, b, wd))
 
-    x, xd = plant.x, plant.k1x
-    w0, w1, w2 = float(x[S.IP]), float(x[S.IQ]), float(x[S.IR])
+
+def _rdd_xbar_f(
+    x: list[float],
+    xd: np.ndarray,
+    xbar: tuple[float, float, float],
+    wdot: tuple[float, float, float] | None,
+) -> tuple[float, float, float]:
+    """:func:`_rdd_xbar` on Python floats: the state ``x`` as a list, ``xd`` the derivative
+    (read only when ``wdot`` is None). Scalar arithmetic: np.cross costs more than the
+    arithmetic on 3-vectors, and this runs every FCS step."""
+    w0, w1, w2 = x[S.IP], x[S.IQ], x[S.IR]
     if wdot is None:
         d0, d1, d2 = float(xd[S.IP]), float(xd[S.IQ]), float(xd[S.IR])
     else:
-        d0, d1, d2 = float(wdot[0]), float(wdot[1]), float(wdot[2])
-    b0, b1, b2 = float(xbar[0]), float(xbar[1]), float(xbar[2])
+        d0, d1, d2 = wdot
+    b0, b1, b2 = xbar
     # w x xbar, then w x (w x xbar), plus wdot x xbar
     c0, c1, c2 = w1 * b2 - w2 * b1, w2 * b0 - w0 * b2, w0 * b1 - w1 * b0
     v0 = (d1 * b2 - d2 * b1) + (w1 * c2 - w2 * c1)
@@ -246,11 +264,11 @@ def _rdd_xbar(plant: PlantCore, xbar: np.ndarray, wdot: np.ndarray | None) -> np
         math.cos(psi),
         math.sin(psi),
     )
-    return np.array([
+    return (
         ct * cp * v0 + (sf * st * cp - cf * sp) * v1 + (cf * st * cp + sf * sp) * v2,
         ct * sp * v0 + (sf * st * sp + cf * cp) * v1 + (cf * st * sp - sf * cp) * v2,
         -st * v0 + sf * ct * v1 + cf * ct * v2,
-    ])  # fmt: skip
+    )  # fmt: skip
 
 
 def _norm3(v: np.ndarray) -> float:
