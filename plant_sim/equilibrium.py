@@ -126,8 +126,12 @@ def march(
     wind_fn: WindFn | None = None,
     outer: int = 4,
     inner: int = 8,
+    compiled: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """docs/drogue.md §3.10 march (no bending): returns link angles (th, ps)."""
+    """docs/drogue.md §3.10 march (no bending): returns link angles (th, ps). ``compiled``:
+    each pass from the drogue to the tow point in :func:`_march_pass` (the same arithmetic in
+    the same order as the Python loop below, which ``compiled=False`` runs: equal to the bit,
+    ``tests/plant/test_equilibrium_compiled.py``, at a tenth of its cost)."""
     n = len(lengths)
     m = node_masses(lengths, hp)
     g = np.array([0.0, 0.0, hp[hm.HP_G]])
@@ -139,18 +143,27 @@ def march(
     diag = np.zeros(hm.n_diag(n))
     # one-link helper: the aero force of link i for unit vector e (steady: v_node = tow_v)
     lens1 = np.array([1.0])
+    # drogue aero: use hose_deriv on a 1-link dummy with zero hose properties
+    hp_dr = hp.copy()
+    hp_dr[hm.HP_RHO_LIN] = 0.0
+    hp_dr[hm.HP_D] = 0.0
+    hp_dr[hm.HP_EI] = 0.0
+    hp_dr[hm.HP_CB] = 0.0
+    hp_dr[hm.HP_REEL_ON] = 0.0
+    hp_dr[hm.HP_DR_MASS] = 1.0
+    hp_dr[hm.HP_DR_AXMODE] = hp[hm.HP_DR_AXMODE]
+    packed_dr = hm.pack(lens1, hp_dr)
     for _ in range(outer):
         p = _positions(lengths, th, ps)
         w_mid, w_dr = _winds(p, wind_fn)
-        # drogue aero: use hose_deriv on a 1-link dummy with zero hose properties
-        hp_dr = hp.copy()
-        hp_dr[hm.HP_RHO_LIN] = 0.0
-        hp_dr[hm.HP_D] = 0.0
-        hp_dr[hm.HP_EI] = 0.0
-        hp_dr[hm.HP_CB] = 0.0
-        hp_dr[hm.HP_REEL_ON] = 0.0
-        hp_dr[hm.HP_DR_MASS] = 1.0
-        hp_dr[hm.HP_DR_AXMODE] = hp[hm.HP_DR_AXMODE]
+        if compiled:
+            th, ps = _march_pass(
+                th, ps, lengths, m, g, rho, nu, tow_v_N, w_mid, w_dr, hp, inner,
+                xd[:6], diag[: hm.n_diag(1)], packed_dr,
+            )  # fmt: skip
+            if wind_fn is None:
+                break
+            continue
         s = m[n] * g.copy()
         th_new = th.copy()
         ps_new = ps.copy()
@@ -230,6 +243,143 @@ def _drogue_force(
     )
     f: np.ndarray = diag[hm.DG_F_DR : hm.DG_F_DR + 3].copy()
     return f
+
+
+@njit(cache=True)
+def _e_nb(th: float, ps: float, e: np.ndarray) -> None:
+    """:func:`_e` into ``e``."""
+    cp = np.cos(ps)
+    e[0] = np.cos(th) * cp
+    e[1] = np.sin(ps)
+    e[2] = -np.sin(th) * cp
+
+
+@njit(cache=True)
+def _angles_nb(e: np.ndarray) -> tuple[float, float]:
+    """:func:`_angles`."""
+    e1 = e[1]
+    if e1 < -1.0:
+        e1 = -1.0
+    elif e1 > 1.0:
+        e1 = 1.0
+    return np.arctan2(-e[2], e[0]), np.arcsin(e1)
+
+
+@njit(cache=True)
+def _dot3(a: np.ndarray, b: np.ndarray) -> float:
+    """``a @ b`` of 3-vectors as numpy's BLAS gives it here: summed in order, no FMA."""
+    out: float = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    return out
+
+
+@njit(cache=True)
+def _link_force_nb(
+    e: np.ndarray, l: float, v_rel: np.ndarray, rho: float, nu: float, hp: np.ndarray,
+    f: np.ndarray,
+) -> None:  # fmt: skip
+    """:func:`_link_force` into ``f``, operation for operation."""
+    vt = _dot3(v_rel, e)
+    vn_vec = np.empty(3)
+    for i in range(3):
+        vn_vec[i] = v_rel[i] - vt * e[i]
+    vn = np.sqrt(_dot3(vn_vec, vn_vec))
+    d = hp[hm.HP_D]
+    if hp[hm.HP_CN_MODE] > 0.5:
+        vmag = np.sqrt(_dot3(v_rel, v_rel))
+        cn = hm.cn_ro_kamman(vmag * d / nu)
+        cf = hm.cf_ro_kamman(np.pi * 0.5 * d * vmag * vmag / (nu * max(vn, 1e-9)))
+    else:
+        cn, cf = hp[hm.HP_CN], hp[hm.HP_CF]
+    a = 0.5 * rho * d * l * cn * vn
+    b = 0.5 * rho * np.pi * d * l * cf * abs(vt) * vt
+    for i in range(3):
+        f[i] = a * vn_vec[i] + b * e[i]
+
+
+@njit(cache=True)
+def _drogue_force_nb(
+    e: np.ndarray,
+    tow_v_N: np.ndarray,
+    w_dr: np.ndarray,
+    rho: float,
+    nu: float,
+    xd1: np.ndarray,
+    dg1: np.ndarray,
+    packed_dr: tuple[np.ndarray, ...],
+    f_dr: np.ndarray,
+) -> None:
+    """:func:`_drogue_force` into ``f_dr`` (fresh zero inputs at every call, as there)."""
+    t, p = _angles_nb(e)
+    xh1 = np.array([t, p, 0.0, 0.0, 1.0, 0.0])
+    hm.hose_deriv(
+        xh1, np.zeros(3), tow_v_N, np.zeros(3), np.zeros((1, 3)), w_dr, np.zeros(3), rho, nu,
+        xd1, dg1, *packed_dr,
+    )  # fmt: skip
+    for k in range(3):
+        f_dr[k] = dg1[hm.DG_F_DR + k]
+
+
+@njit(cache=True)
+def _march_pass(
+    th: np.ndarray,
+    ps: np.ndarray,
+    lengths: np.ndarray,
+    m: np.ndarray,
+    g: np.ndarray,
+    rho: float,
+    nu: float,
+    tow_v_N: np.ndarray,
+    w_mid: np.ndarray,
+    w_dr: np.ndarray,
+    hp: np.ndarray,
+    inner: int,
+    xd1: np.ndarray,
+    dg1: np.ndarray,
+    packed_dr: tuple[np.ndarray, ...],
+) -> tuple[np.ndarray, np.ndarray]:
+    """One pass of :func:`march` from the drogue to the tow point (the Python loop there,
+    compiled: the same operations in the same order). ``packed_dr``: the 1-link dummy of
+    the drogue's aero force (``hm.pack``); ``xd1``, ``dg1``: its derivative and diagnostics
+    buffers."""
+    n = lengths.shape[0]
+    th_new = th.copy()
+    ps_new = ps.copy()
+    s = m[n] * g
+    e = np.empty(3)
+    f_dr = np.empty(3)
+    f_link = np.empty(3)
+    tot = np.empty(3)
+    v_rel = np.empty(3)
+    for i in range(n - 1, -1, -1):
+        _e_nb(th[i], ps[i], e)
+        s_below = s.copy()
+        for k in range(3):
+            v_rel[k] = w_mid[i, k] - tow_v_N[k]
+        if i == n - 1:
+            for _k in range(inner):
+                _drogue_force_nb(e, tow_v_N, w_dr, rho, nu, xd1, dg1, packed_dr, f_dr)
+                _link_force_nb(e, lengths[i], v_rel, rho, nu, hp, f_link)
+                for k in range(3):
+                    tot[k] = s_below[k] + f_dr[k] + 0.5 * f_link[k]
+                nrm = np.sqrt(_dot3(tot, tot))
+                for k in range(3):
+                    e[k] = -tot[k] / nrm
+            _drogue_force_nb(e, tow_v_N, w_dr, rho, nu, xd1, dg1, packed_dr, f_dr)
+            for k in range(3):
+                s_below[k] = s_below[k] + f_dr[k]
+        for _k in range(inner):
+            _link_force_nb(e, lengths[i], v_rel, rho, nu, hp, f_link)
+            for k in range(3):
+                tot[k] = s_below[k] + 0.5 * f_link[k]
+            nrm = np.sqrt(_dot3(tot, tot))
+            for k in range(3):
+                e[k] = -tot[k] / nrm
+        _link_force_nb(e, lengths[i], v_rel, rho, nu, hp, f_link)
+        th_new[i], ps_new[i] = _angles_nb(e)
+        s = np.empty(3)
+        for k in range(3):
+            s[k] = s_below[k] + f_link[k] + (m[i] * g[k] if i > 0 else 0.0)
+    return th_new, ps_new
 
 
 def _residual(
