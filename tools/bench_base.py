@@ -54,6 +54,9 @@ for line in sys.stdin:
 
 def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--base", required=True, help="directory of the other checkout")
+    p.add_argument(
+        "--new", default=None, help="directory of the checkout to compare (default this tree)"
+    )
     p.add_argument("--scenario", default="kc130j-110kt", help="default kc130j-110kt")
     p.add_argument(
         "--controllers", default="standard,probe", help="comma-separated (default standard,probe)"
@@ -107,8 +110,10 @@ class _Worker:
             self.proc.wait()
 
 
-def bench_base(base: Path, scenario: str, laws: list[str], runs: int, seed: int) -> dict[str, Any]:
-    sides = {"base": Path(base), "new": ROOT}
+def bench_base(
+    base: Path, scenario: str, laws: list[str], runs: int, seed: int, new: Path | None = None
+) -> dict[str, Any]:
+    sides = {"base": Path(base), "new": ROOT if new is None else Path(new)}
     workers = {k: _Worker(p, scenario, seed, laws[0]) for k, p in sides.items()}
     times: dict[str, dict[str, list[dict[str, Any]]]] = {
         law: {k: [] for k in sides} for law in laws
@@ -126,6 +131,7 @@ def bench_base(base: Path, scenario: str, laws: list[str], runs: int, seed: int)
             w.close()
     out: dict[str, Any] = {
         "base": str(Path(base).resolve()),
+        "new": str(sides["new"].resolve()),
         "scenario": scenario,
         "runs_per_law": runs,
         "seed": seed,
@@ -152,11 +158,15 @@ def bench_base(base: Path, scenario: str, laws: list[str], runs: int, seed: int)
 
 def run(args: argparse.Namespace) -> int:
     laws = [c.strip() for c in str(args.controllers).split(",") if c.strip()]
-    out = bench_base(Path(args.base), str(args.scenario), laws, int(args.runs), int(args.seed))
+    new = None if args.new is None else Path(args.new)
+    out = bench_base(Path(args.base), str(args.scenario), laws, int(args.runs), int(args.seed), new)
     if args.json:
         print_json(out)
         return 0
-    print(f"{out['scenario']}, {out['runs_per_law']} runs per law, base {out['base']}")
+    print(
+        f"{out['scenario']}, {out['runs_per_law']} runs per law, base {out['base']}, "
+        f"new {out['new']}"
+    )
     for law, row in out["laws"].items():
         b, n = row["base"], row["new"]
         print(
