@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -470,6 +471,52 @@ def _model_cached(weight_lb: float, pba: bool = True) -> UH60Model:
 
 
 # ---------------------------------------------------------------------------------------
+# set-up cache: a campaign flies each draw once per law, often in the same worker process
+# ---------------------------------------------------------------------------------------
+
+#: draws whose set-up (air, tanker trajectory, hose equilibrium, formation trims) a process
+#: keeps, most recent first: a campaign's tasks come draw by draw, every law in turn, so a
+#: worker often flies the next law of a draw it has just flown (a few MB each: the frozen
+#: field and the tanker's trajectory)
+SETUP_CACHE_SIZE = 2
+#: the attributes PlantCore.reset's set-up steps (_reset_air_and_tanker, _reset_hose,
+#: _trim_in_formation) give the core; with the trimmed (x, u), all that the rest of reset and
+#: the run read from them. A function of PlantCore._setup_key's (config, scenario, draw):
+#: equal inputs give the same numbers, so a run set up from the cache is the same to the bit
+#: (tests/plant/test_setup_cache.py). Stored and handed out as copies: a run writes into
+#: some of these arrays (the workspace, the wind parameters' tanker deviation).
+_SETUP_ATTRS = (
+    "scenario", "draw", "wind_packed", "tp", "wind_steady", "traj",
+    "hose_packed", "cfg_arr", "xh", "n_links", "ws", "track_N", "_track_f",
+    "r_pts_B", "formation_residual", "_veq_start_m_s", "probe_B",
+)  # fmt: skip
+_SETUP_CACHE: OrderedDict[tuple[Any, ...], tuple[Any, ...]] = OrderedDict()
+
+
+def _copied(v: Any) -> Any:
+    """A copy of ``v`` down to its arrays (tuples, dicts and arrays rebuilt; the rest is
+    immutable and shared)."""
+    if isinstance(v, np.ndarray):
+        return v.copy()
+    if isinstance(v, tuple):
+        return tuple(_copied(e) for e in v)
+    if isinstance(v, dict):
+        return {k: _copied(e) for k, e in v.items()}
+    return v
+
+
+def _all_c_contiguous(vals: tuple[Any, ...]) -> bool:
+    """True if every array in ``vals`` (tuples searched) is C-contiguous, so its copy has the
+    same numba type (a copy of another layout would compile, and may round, differently)."""
+    for v in vals:
+        if isinstance(v, np.ndarray) and not v.flags.c_contiguous:
+            return False
+        if isinstance(v, tuple) and not _all_c_contiguous(v):
+            return False
+    return True
+
+
+# ---------------------------------------------------------------------------------------
 # the plant core (pure step function; the process shell owns time and I/O)
 # ---------------------------------------------------------------------------------------
 
@@ -531,13 +578,31 @@ class PlantCore:
         """Start run ``draw``: the scenario's air and tanker, the hose at its static
         equilibrium, the helicopter trimmed in formation behind the drogue, the joint
         derivative at the start, the step records and the drogue telemetry's streams."""
-        sc = self._reset_air_and_tanker(draw)
-        eq = self._reset_hose(sc)
-        x, u = self._trim_in_formation(sc, eq, draw)
+        key = self._setup_key(draw)
+        hit = _SETUP_CACHE.get(key)
+        if hit is None:
+            sc = self._reset_air_and_tanker(draw)
+            eq = self._reset_hose(sc)
+            x, u = self._trim_in_formation(sc, eq, draw)
+            snap = {k: getattr(self, k) for k in _SETUP_ATTRS}
+            if _all_c_contiguous((x, u, *snap.values())):
+                _SETUP_CACHE[key] = (_copied(snap), x.copy(), u.copy())
+                while len(_SETUP_CACHE) > SETUP_CACHE_SIZE:
+                    _SETUP_CACHE.popitem(last=False)
+        else:
+            _SETUP_CACHE.move_to_end(key)
+            snap, x, u = _copied(hit)
+            for k, v in snap.items():
+                setattr(self, k, v)
         self._reset_state(x, u)
         self._reset_records()
-        self._reset_telemetry(sc, draw)
+        self._reset_telemetry(self.scenario, draw)
         return self.own_ship(), self.drogue_state()
+
+    def _setup_key(self, draw: RunDraw) -> tuple[PlantConfig, Scenario, RunDraw]:
+        """What the set-up of a run is a function of (module doc of _SETUP_CACHE): the
+        plant's parameters (hence its model), the scenario as loaded now, the draw."""
+        return (self.config, self._scenario_override or load_scenario(self.config.scenario), draw)
 
     def _reset_air_and_tanker(self, draw: RunDraw) -> Scenario:
         """The run's scenario (its crosswind drawn), the packed air (turbulence from the run's
