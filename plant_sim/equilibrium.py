@@ -25,11 +25,35 @@ import numpy as np
 from numba import njit
 
 from plant_sim import hose as hm
+from plant_sim.wind.field import wind_at
 
 if TYPE_CHECKING:
     from plant_sim.scenario import Scenario
 
 WindFn = Callable[[np.ndarray], np.ndarray]
+
+
+class PackedWind:
+    """A ``wind_fn`` that is ``plant_sim.wind.wind_at`` of a packed air at time 0, the points
+    shifted by ``p0_N`` (the tow point): ``(wp, grid, scratch)`` of ``pack_wind`` and the
+    bow-wave helicopter state ``heli``. Being compiled, it lets :func:`static_equilibrium`
+    build its Newton Jacobian in one compiled call (:func:`_jacobian_packed`)."""
+
+    def __init__(
+        self,
+        p0_N: np.ndarray,
+        heli: np.ndarray,
+        wp: np.ndarray,
+        grid: np.ndarray,
+        scratch: np.ndarray,
+    ) -> None:
+        self.args = (np.ascontiguousarray(p0_N, dtype=float), heli, wp, grid, scratch)
+
+    def __call__(self, pts: np.ndarray) -> np.ndarray:
+        p0, heli, wp, grid, scratch = self.args
+        out = np.zeros_like(pts)
+        wind_at(np.ascontiguousarray(pts + p0), 0.0, out, heli, wp, grid, scratch)
+        return out
 
 
 @dataclass(frozen=True)
@@ -415,6 +439,76 @@ def _residual(
     return np.concatenate([xd[2 * n : 3 * n], xd[3 * n : 4 * n]])
 
 
+@njit(cache=True)
+def _residual_packed(
+    ang: np.ndarray,
+    lengths: np.ndarray,
+    rho: float,
+    nu: float,
+    tow_v_N: np.ndarray,
+    wind: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    packed: tuple[np.ndarray, ...],
+    xd: np.ndarray,
+    diag: np.ndarray,
+) -> np.ndarray:
+    """:func:`_residual` with a :class:`PackedWind` (its ``args``), compiled: the same
+    operations in the same order (``_state``, ``_positions``, ``_winds``, ``hose_deriv``)."""
+    n = lengths.shape[0]
+    xh = np.zeros(4 * n + 2)
+    xh[:n] = ang[:n]
+    xh[n : 2 * n] = ang[n:]
+    xh[4 * n] = lengths[0]
+    p = _positions(lengths, ang[:n], ang[n:])
+    p0, heli, wp, grid, scratch = wind
+    pts = np.empty((n + 1, 3))
+    for i in range(n):
+        for k in range(3):
+            pts[i, k] = 0.5 * (p[i, k] + p[i + 1, k]) + p0[k]
+    for k in range(3):
+        pts[n, k] = p[n, k] + p0[k]
+    w = np.zeros((n + 1, 3))
+    wind_at(pts, 0.0, w, heli, wp, grid, scratch)
+    w_mid = w[:n].copy()
+    w_dr = w[n].copy()
+    hm.hose_deriv(
+        xh, np.zeros(3), tow_v_N, np.zeros(3), w_mid, w_dr, np.zeros(3), rho, nu, xd, diag,
+        *packed,
+    )  # fmt: skip
+    r = np.empty(2 * n)
+    r[:n] = xd[2 * n : 3 * n]
+    r[n:] = xd[3 * n : 4 * n]
+    return r
+
+
+@njit(cache=True)
+def _jacobian_packed(
+    ang: np.ndarray,
+    h: float,
+    lengths: np.ndarray,
+    rho: float,
+    nu: float,
+    tow_v_N: np.ndarray,
+    wind: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    packed: tuple[np.ndarray, ...],
+    xd: np.ndarray,
+    diag: np.ndarray,
+) -> np.ndarray:
+    """The central-difference Jacobian of :func:`static_equilibrium`'s Newton step, on
+    :func:`_residual_packed` (column by column, as the Python loop there)."""
+    m = ang.shape[0]
+    J = np.empty((m, m))
+    for j in range(m):
+        a1 = ang.copy()
+        a1[j] += h
+        a2 = ang.copy()
+        a2[j] -= h
+        r1 = _residual_packed(a1, lengths, rho, nu, tow_v_N, wind, packed, xd, diag)
+        r2 = _residual_packed(a2, lengths, rho, nu, tow_v_N, wind, packed, xd, diag)
+        for i in range(m):
+            J[i, j] = (r1[i] - r2[i]) / (2 * h)
+    return J
+
+
 def static_equilibrium(
     lengths: np.ndarray,
     hp: np.ndarray,
@@ -424,20 +518,29 @@ def static_equilibrium(
     wind_fn: WindFn | None = None,
     newton_iters: int = 12,
     tol: float = 1e-9,
+    compiled: bool = True,
 ) -> Equilibrium:
-    """Hose at rest in the tanker-carried frame: march (§3.10), then Newton on hose_deriv."""
+    """Hose at rest in the tanker-carried frame: march (§3.10), then Newton on hose_deriv.
+    ``compiled``: the march's passes compiled, and with a :class:`PackedWind` the Newton
+    residuals and Jacobian too (:func:`_jacobian_packed`); the same numbers to the bit as
+    ``compiled=False`` (``tests/plant/test_equilibrium_compiled.py``)."""
     lengths = np.ascontiguousarray(lengths, dtype=float)
     hp = hp.copy()
     hp[hm.HP_REEL_ON] = 0.0  # reel locked at equilibrium
     n = len(lengths)
     tow_v_N = np.ascontiguousarray(tow_v_N, dtype=float)
-    th, ps = march(lengths, hp, rho, nu, tow_v_N, wind_fn)
+    th, ps = march(lengths, hp, rho, nu, tow_v_N, wind_fn, compiled=compiled)
     ang = np.concatenate([th, ps])
     packed = hm.pack(lengths, hp)
     xd = np.zeros(hm.n_state(n))
     diag = np.zeros(hm.n_diag(n))
 
+    fast = isinstance(wind_fn, PackedWind) and compiled
+
     def res(a: np.ndarray) -> np.ndarray:
+        if fast:
+            assert isinstance(wind_fn, PackedWind)
+            return _residual_packed(a, lengths, rho, nu, tow_v_N, wind_fn.args, packed, xd, diag)
         return _residual(a, lengths, hp, rho, nu, tow_v_N, wind_fn, packed, xd, diag)
 
     r = res(ang)
@@ -445,13 +548,17 @@ def static_equilibrium(
         if np.max(np.abs(r)) < tol:
             break
         h = 1e-7
-        J = np.empty((2 * n, 2 * n))
-        for j in range(2 * n):
-            a1 = ang.copy()
-            a1[j] += h
-            a2 = ang.copy()
-            a2[j] -= h
-            J[:, j] = (res(a1) - res(a2)) / (2 * h)
+        if fast:
+            assert isinstance(wind_fn, PackedWind)
+            J = _jacobian_packed(ang, h, lengths, rho, nu, tow_v_N, wind_fn.args, packed, xd, diag)
+        else:
+            J = np.empty((2 * n, 2 * n))
+            for j in range(2 * n):
+                a1 = ang.copy()
+                a1[j] += h
+                a2 = ang.copy()
+                a2[j] -= h
+                J[:, j] = (res(a1) - res(a2)) / (2 * h)
         step = np.linalg.lstsq(J, -r, rcond=None)[0]
         # damped step: never move a link by more than 0.2 rad at once
         sc = min(1.0, 0.2 / max(np.max(np.abs(step)), 1e-30))
@@ -569,7 +676,7 @@ def solve_scenario(
     import dataclasses
 
     from plant_sim import tanker as tk
-    from plant_sim.wind import no_helicopter, pack_wind, wind_at
+    from plant_sim.wind import no_helicopter, pack_wind
 
     use_wake = scenario.wind.wake.enabled if wake is None else wake
     w = scenario.wind
@@ -591,13 +698,7 @@ def solve_scenario(
     lengths = steady.hose.lengths()
     hp = steady.hose_hp(axis)
     wp, grid, sc = pack_wind(steady)
-    hs = no_helicopter()
-
-    def wind_fn(pts: np.ndarray) -> np.ndarray:
-        out = np.zeros_like(pts)
-        wind_at(np.ascontiguousarray(pts + p0), 0.0, out, hs, wp, grid, sc)
-        return out
-
+    wind_fn = PackedWind(np.asarray(p0, dtype=float), no_helicopter(), wp, grid, sc)
     eq = static_equilibrium(lengths, hp, rho, nu, v0, wind_fn)
     modes = linearise(eq, lengths, hp, rho, nu, v0, wind_fn, n_modes=n_modes) if n_modes else None
     chi = tp[tk.TP_TRACK]

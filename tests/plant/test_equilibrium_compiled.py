@@ -1,6 +1,7 @@
-"""The hose march compiled (``plant_sim.equilibrium._march_pass``) against its Python loop
-(``march(..., compiled=False)``): equal to the bit, in still air and in each drag model's
-steady air (crosswind and tanker wake), so a run's start does not depend on which one ran."""
+"""The hose equilibrium compiled (``plant_sim.equilibrium._march_pass``, the Newton
+Jacobian ``_jacobian_packed``) against its Python loops (``compiled=False``): equal to the
+bit, in still air and in each drag model's steady air (crosswind and tanker wake), so a
+run's start does not depend on which one ran."""
 
 from __future__ import annotations
 
@@ -53,3 +54,24 @@ def test_compiled_march_is_the_python_march(name: str, crosswind_kt: float) -> N
         b = E.march(lengths, hp, rho, nu, v0, wf, compiled=False)
         assert a[0].tobytes() == b[0].tobytes()
         assert a[1].tobytes() == b[1].tobytes()
+
+
+@pytest.mark.parametrize("name", ["kc130j-110kt", "rflysim-15m", "light"])
+@pytest.mark.parametrize("crosswind_kt", [0.0, -4.3, 2.7])
+def test_compiled_equilibrium_is_the_python_one(
+    name: str, crosswind_kt: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """solve_scenario's equilibrium (a PackedWind: march and Newton Jacobian compiled)
+    against the same solve with ``compiled=False`` (the Python loops)."""
+    sc = load_scenario(name).with_overrides(crosswind_kt=crosswind_kt)
+    a = E.solve_scenario(sc, n_modes=0).eq
+    real = E.static_equilibrium
+
+    def python_only(*args: object, **kw: object) -> E.Equilibrium:
+        return real(*args, **kw, compiled=False)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(E, "static_equilibrium", python_only)
+    b = E.solve_scenario(sc, n_modes=0).eq
+    for f in ("xh", "p_T_m", "tension_n"):
+        assert getattr(a, f).tobytes() == getattr(b, f).tobytes(), f
+    assert a.residual == b.residual
