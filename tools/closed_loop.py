@@ -6,6 +6,7 @@ processes.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from collections import deque
@@ -20,6 +21,7 @@ from plant_sim.uh60 import states as S
 
 if TYPE_CHECKING:
     from fcs.core import FcsCore
+    from fcs.params import FcsParams
     from plant_sim.plant import PlantCore
 
 CONTROLLERS = ("standard", "probe", "predictive")
@@ -57,18 +59,29 @@ class RunResult:
 def make_fcs(controller: str, **overrides: object) -> FcsCore:
     """An FcsCore with the default parameters, ``controller`` selected."""
     from fcs.core import FcsCore
-    from fcs.params import load_params
+    from fcs.params import default_path
     from link.params import ParamError
 
     if controller not in CONTROLLERS:
         raise ParamError(
             "controller", f"unknown controller {controller!r} (known: {', '.join(CONTROLLERS)})"
         )
-    prm = load_params()
+    st = default_path().stat()
+    prm = _default_params(st.st_mtime_ns, st.st_size)
     prm = dataclasses.replace(prm, outer=dataclasses.replace(prm.outer, controller=controller))
     for pid, value in overrides.items():
         prm = prm.set(pid, float(value))  # type: ignore[arg-type]
     return FcsCore(params=prm)
+
+
+@functools.lru_cache(maxsize=2)
+def _default_params(_mtime_ns: int, _size: int) -> FcsParams:
+    """The packaged FCS parameters, parsed once while the file keeps its modification time
+    and size (a campaign worker makes one FCS per run; FcsParams is frozen, so sharing it is
+    safe)."""
+    from fcs.params import load_params
+
+    return load_params()
 
 
 def fly_docking(
