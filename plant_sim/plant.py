@@ -40,7 +40,9 @@ steady air (crosswind and tanker wake); the helicopter trimmed in formation -- i
 flies through at its hub, fuselage and tail (crosswind and wake), at the tanker's ground
 velocity, so both crab into the crosswind and hold the northbound track -- with its probe
 tip ``start_gap_m`` behind the drogue along the track, then offset by the run's delta0 on
-each axis (``PlantCore.reset``).
+each axis (``PlantCore.reset``). A process keeps the set-up of its last draws
+(``SETUP_CACHE_SIZE``), so a campaign worker flying the next law of a draw starts from it: the
+same numbers, without the trims.
 """
 
 from __future__ import annotations
@@ -491,6 +493,11 @@ _SETUP_ATTRS = (
     "r_pts_B", "formation_residual", "_veq_start_m_s", "probe_B",
 )  # fmt: skip
 _SETUP_CACHE: OrderedDict[tuple[Any, ...], tuple[Any, ...]] = OrderedDict()
+
+
+def clear_setup_cache() -> None:
+    """Forget the kept set-ups (a benchmark timing the set-up itself calls this first)."""
+    _SETUP_CACHE.clear()
 
 
 def _copied(v: Any) -> Any:

@@ -11,7 +11,8 @@ clock and by the calling thread's CPU time. Every timed run flies a new draw (in
 ... over all laws and rounds), so no run finds its set-up in a cache left by an earlier one.
 
 Prints per law and side the min and median wall (and CPU) seconds per run and the ratios
-base / this tree, and the mean docking time (-1 for a run that did not dock), since a run's
+base / this tree (of the mins, of the medians, and the median of the run-by-run ratios of
+the same draw), and the mean docking time (-1 for a run that did not dock), since a run's
 cost scales with the flight it simulates. Not a test: the figures depend on the machine and
 its load.
 """
@@ -152,6 +153,12 @@ def bench_base(
             }
         for stat in ("wall_min_s", "wall_median_s", "cpu_min_s", "cpu_median_s"):
             row[f"ratio_{stat.removesuffix('_s')}"] = row["base"][stat] / row["new"][stat]
+        # the same draw on both sides: the median of the per-run ratios
+        for clock in ("wall", "cpu"):
+            pairs = zip(times[law]["base"], times[law]["new"], strict=True)
+            row[f"ratio_{clock}_paired_median"] = statistics.median(
+                b[f"{clock}_s"] / n[f"{clock}_s"] for b, n in pairs
+            )
         out["laws"][law] = row
     return out
 
@@ -173,7 +180,8 @@ def run(args: argparse.Namespace) -> int:
             f"  {law:10s} wall min {b['wall_min_s']:.3f} -> {n['wall_min_s']:.3f} s "
             f"({row['ratio_wall_min']:.2f}x), median {b['wall_median_s']:.3f} -> "
             f"{n['wall_median_s']:.3f} s ({row['ratio_wall_median']:.2f}x); cpu min "
-            f"{row['ratio_cpu_min']:.2f}x, median {row['ratio_cpu_median']:.2f}x; mean docking "
+            f"{row['ratio_cpu_min']:.2f}x, median {row['ratio_cpu_median']:.2f}x, run by run "
+            f"{row['ratio_cpu_paired_median']:.2f}x; mean docking "
             f"time {b['docking_time_mean_s']:.2f} -> {n['docking_time_mean_s']:.2f} s"
         )
     print(f"  load average (1 min) at the end: {out['load_avg_1min']}")

@@ -8,8 +8,10 @@ formation trims), ``fcs_step_us`` and ``plant_step_us`` (mean wall time of one
 the speed that carries over to lockstep SIL), ``real_time_factor_with_reset`` and
 ``fly_docking_wall_s`` (one whole ``fly_docking`` call, as a campaign worker makes it,
 histories recorded). A first, untimed docking loads the numba cache and the still-air trim
-cache, as a campaign worker's first run does; then ``--repeat`` timed dockings, each figure
-the best of them (the machine is shared: the best is the least disturbed).
+cache, as a campaign worker's first run does (the plant's set-up cache is cleared before
+each timed part, so ``reset_s`` is the set-up of a new draw); then ``--repeat`` timed
+dockings, each figure the best of them (the machine is shared: the best is the least
+disturbed).
 """
 
 from __future__ import annotations
@@ -50,13 +52,14 @@ def register(p: argparse.ArgumentParser) -> None:
 def bench_loop(
     seed: int = 0, index: int = 0, controller: str = "probe", repeat: int = 3
 ) -> dict[str, Any]:
-    from plant_sim.plant import PlantConfig, PlantCore
+    from plant_sim.plant import PlantConfig, PlantCore, clear_setup_cache
     from plant_sim.runs import draw_run
     from tools.closed_loop import fly_docking, make_fcs
 
     draw = draw_run(seed, index)
     fly_docking(draw, controller, record=False)  # warm-up: numba cache, still-air trim
 
+    clear_setup_cache()  # the timed runs compute their set-up, as a run of a new draw does
     t0 = time.perf_counter()
     res = fly_docking(draw, controller, record=True)
     t_fly = time.perf_counter() - t0
@@ -65,6 +68,7 @@ def bench_loop(
     for _ in range(max(1, repeat)):
         plant = PlantCore(PlantConfig())
         fcs = make_fcs(controller)
+        clear_setup_cache()
         t0 = time.perf_counter()
         drogue: DrogueState | None
         own, drogue = plant.reset(draw)
