@@ -40,13 +40,16 @@ steady air (crosswind and tanker wake); the helicopter trimmed in formation -- i
 flies through at its hub, fuselage and tail (crosswind and wake), at the tanker's ground
 velocity, so both crab into the crosswind and hold the northbound track -- with its probe
 tip ``start_gap_m`` behind the drogue along the track, then offset by the run's delta0 on
-each axis (``PlantCore.reset``).
+each axis (``PlantCore.reset``). A process keeps the set-up of its last draws
+(``SETUP_CACHE_SIZE``), so a campaign worker flying the next law of a draw starts from it: the
+same numbers, without the trims.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -454,6 +457,57 @@ def _model_cached(weight_lb: float, pba: bool = True) -> UH60Model:
 
 
 # ---------------------------------------------------------------------------------------
+# set-up cache: a campaign flies each draw once per law, often in the same worker process
+# ---------------------------------------------------------------------------------------
+
+#: draws whose set-up (air, tanker trajectory, hose equilibrium, formation trims) a process
+#: keeps, most recent first: a campaign's tasks come draw by draw, every law in turn, so a
+#: worker often flies the next law of a draw it has just flown (a few MB each: the frozen
+#: field and the tanker's trajectory)
+SETUP_CACHE_SIZE = 2
+#: the attributes PlantCore.reset's set-up steps (_reset_air_and_tanker, _reset_hose,
+#: _trim_in_formation) give the core; with the trimmed (x, u), all that the rest of reset and
+#: the run read from them. A function of PlantCore._setup_key's (config, scenario, draw):
+#: equal inputs give the same numbers, so a run set up from the cache is the same to the bit
+#: (tests/plant/test_setup_cache.py). Stored and handed out as copies: a run writes into
+#: some of these arrays (the workspace, the wind parameters' tanker deviation).
+_SETUP_ATTRS = (
+    "scenario", "draw", "wind_packed", "tp", "wind_steady", "traj",
+    "hose_packed", "cfg_arr", "xh", "n_links", "ws", "track_N", "_track_f",
+    "r_pts_B", "formation_residual", "_veq_start_m_s", "probe_B",
+)  # fmt: skip
+_SETUP_CACHE: OrderedDict[tuple[Any, ...], tuple[Any, ...]] = OrderedDict()
+
+
+def clear_setup_cache() -> None:
+    """Forget the kept set-ups (a benchmark timing the set-up itself calls this first)."""
+    _SETUP_CACHE.clear()
+
+
+def _copied(v: Any) -> Any:
+    """A copy of ``v`` down to its arrays (tuples, dicts and arrays rebuilt; the rest is
+    immutable and shared)."""
+    if isinstance(v, np.ndarray):
+        return v.copy()
+    if isinstance(v, tuple):
+        return tuple(_copied(e) for e in v)
+    if isinstance(v, dict):
+        return {k: _copied(e) for k, e in v.items()}
+    return v
+
+
+def _all_c_contiguous(vals: tuple[Any, ...]) -> bool:
+    """True if every array in ``vals`` (tuples searched) is C-contiguous, so its copy has the
+    same numba type (a copy of another layout would compile, and may round, differently)."""
+    for v in vals:
+        if isinstance(v, np.ndarray) and not v.flags.c_contiguous:
+            return False
+        if isinstance(v, tuple) and not _all_c_contiguous(v):
+            return False
+    return True
+
+
+# ---------------------------------------------------------------------------------------
 # the plant core (pure step function; the process shell owns time and I/O)
 # ---------------------------------------------------------------------------------------
 
@@ -474,14 +528,16 @@ class PlantStepInfo:
 def _record_fields(
     r: np.ndarray,
 ) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """A step record's row as PlantStepInfo's first fields (t, probe p, v, drogue p, v, a)."""
+    """A step record's row as PlantStepInfo's first fields (t, probe p, v, drogue p, v, a):
+    views into one copy of the row (nothing writes into them; one copy costs less than five)."""
+    c = r.copy()
     return (
-        float(r[REC_T]),
-        r[REC_P_PROBE : REC_P_PROBE + 3].copy(),
-        r[REC_V_PROBE : REC_V_PROBE + 3].copy(),
-        r[REC_P_DROGUE : REC_P_DROGUE + 3].copy(),
-        r[REC_V_DROGUE : REC_V_DROGUE + 3].copy(),
-        r[REC_A_DROGUE : REC_A_DROGUE + 3].copy(),
+        float(c[REC_T]),
+        c[REC_P_PROBE : REC_P_PROBE + 3],
+        c[REC_V_PROBE : REC_V_PROBE + 3],
+        c[REC_P_DROGUE : REC_P_DROGUE + 3],
+        c[REC_V_DROGUE : REC_V_DROGUE + 3],
+        c[REC_A_DROGUE : REC_A_DROGUE + 3],
     )
 
 
@@ -513,13 +569,31 @@ class PlantCore:
         """Start run ``draw``: the scenario's air and tanker, the hose at its static
         equilibrium, the helicopter trimmed in formation behind the drogue, the joint
         derivative at the start, the step records and the drogue telemetry's streams."""
-        sc = self._reset_air_and_tanker(draw)
-        eq = self._reset_hose(sc)
-        x, u = self._trim_in_formation(sc, eq, draw)
+        key = self._setup_key(draw)
+        hit = _SETUP_CACHE.get(key)
+        if hit is None:
+            sc = self._reset_air_and_tanker(draw)
+            eq = self._reset_hose(sc)
+            x, u = self._trim_in_formation(sc, eq, draw)
+            snap = {k: getattr(self, k) for k in _SETUP_ATTRS}
+            if _all_c_contiguous((x, u, *snap.values())):
+                _SETUP_CACHE[key] = (_copied(snap), x.copy(), u.copy())
+                while len(_SETUP_CACHE) > SETUP_CACHE_SIZE:
+                    _SETUP_CACHE.popitem(last=False)
+        else:
+            _SETUP_CACHE.move_to_end(key)
+            snap, x, u = _copied(hit)
+            for k, v in snap.items():
+                setattr(self, k, v)
         self._reset_state(x, u)
         self._reset_records()
-        self._reset_telemetry(sc, draw)
+        self._reset_telemetry(self.scenario, draw)
         return self.own_ship(), self.drogue_state()
+
+    def _setup_key(self, draw: RunDraw) -> tuple[PlantConfig, Scenario, RunDraw]:
+        """What the set-up of a run is a function of (module doc of _SETUP_CACHE): the
+        plant's parameters (hence its model), the scenario as loaded now, the draw."""
+        return (self.config, self._scenario_override or load_scenario(self.config.scenario), draw)
 
     def _reset_air_and_tanker(self, draw: RunDraw) -> Scenario:
         """The run's scenario (its crosswind drawn), the packed air (turbulence from the run's
@@ -562,6 +636,7 @@ class PlantCore:
         self.n_links = len(lengths)
         self.ws = make_workspace(self.n_links)
         self.track_N = track_unit(self.tp[TK.TP_TRACK])
+        self._track_f = (float(self.track_N[0]), float(self.track_N[1]), float(self.track_N[2]))
         return eq
 
     def _trim_in_formation(
@@ -729,17 +804,18 @@ class PlantCore:
     def own_ship(self) -> OwnShipState:
         o = self._own
         _own_ship_into(self.x, self.k1x, self.ws[WS_W_H][S.WIND_FUS], o)
-        x = self.x
+        x = self.x.tolist()  # Python floats, as float(x[i]) gives them, in one call
+        ol = o.tolist()
         return OwnShipState(
             time_us=self.t_us,
             step=self.k,
-            p_N_m=(float(x[S.IX]), float(x[S.IY]), float(x[S.IZ])),
-            v_N_m_s=(float(o[0]), float(o[1]), float(o[2])),
-            a_N_m_s2=(float(o[3]), float(o[4]), float(o[5])),
-            euler_rad=(float(x[S.IPHI]), float(x[S.ITHETA]), float(x[S.IPSI])),
-            omega_B_rad_s=(float(x[S.IP]), float(x[S.IQ]), float(x[S.IR])),
-            v_air_B_m_s=(float(o[6]), float(o[7]), float(o[8])),
-            rotor_speed_rad_s=float(x[S.IOMEGA]),
+            p_N_m=(x[S.IX], x[S.IY], x[S.IZ]),
+            v_N_m_s=(ol[0], ol[1], ol[2]),
+            a_N_m_s2=(ol[3], ol[4], ol[5]),
+            euler_rad=(x[S.IPHI], x[S.ITHETA], x[S.IPSI]),
+            omega_B_rad_s=(x[S.IP], x[S.IQ], x[S.IR]),
+            v_air_B_m_s=(ol[6], ol[7], ol[8]),
+            rotor_speed_rad_s=x[S.IOMEGA],
         )
 
     def _drogue_truth(self) -> DrogueState:
@@ -772,8 +848,14 @@ class PlantCore:
     ) -> tuple[OwnShipState, DrogueState | None, DockingEvent | None]:
         if self.done:
             raise RuntimeError("the run has ended; reset() first")
-        u = np.array([cmd.lat_pct, cmd.lon_pct, cmd.col_pct, cmd.ped_pct, cmd.throttle_pct])
-        np.clip(u, 0.0, 100.0, out=u)  # the throttle too: 0 % is a throttle at idle, not "unset"
+        # the throttle clipped too: 0 % is a throttle at idle, not "unset"
+        u = np.array([
+            _clip_pct(cmd.lat_pct),
+            _clip_pct(cmd.lon_pct),
+            _clip_pct(cmd.col_pct),
+            _clip_pct(cmd.ped_pct),
+            _clip_pct(cmd.throttle_pct),
+        ], dtype=float)  # fmt: skip
         self.u = u
         cfg = self.config
         t0 = self.t_s
@@ -816,15 +898,18 @@ class PlantCore:
         # along-track probe-drogue position at each sub-step end (contact.along_track); the
         # exact judgement (detect_docking) runs only where the sign may change, with a margin
         # far above the round-off of the two ways of computing it
-        tr = self.track_N
-        s_end = (
-            (rec[:n_sub, REC_P_PROBE] - rec[:n_sub, REC_P_DROGUE]) * tr[0]
-            + (rec[:n_sub, REC_P_PROBE + 1] - rec[:n_sub, REC_P_DROGUE + 1]) * tr[1]
-            + (rec[:n_sub, REC_P_PROBE + 2] - rec[:n_sub, REC_P_DROGUE + 2]) * tr[2]
-        )
+        # (Python floats: the same IEEE operations, in the same order, as the array form, at
+        # a fraction of its cost on n_sub = 2 rows)
+        t0_, t1_, t2_ = self._track_f
+        s_end = [
+            (r[REC_P_PROBE] - r[REC_P_DROGUE]) * t0_
+            + (r[REC_P_PROBE + 1] - r[REC_P_DROGUE + 1]) * t1_
+            + (r[REC_P_PROBE + 2] - r[REC_P_DROGUE + 2]) * t2_
+            for r in rec[:n_sub].tolist()
+        ]
         s_prev = self._s_prev
         for i in range(n_sub):
-            s_now = float(s_end[i])
+            s_now = s_end[i]
             if event is None and s_prev < _CROSS_MARGIN_M and s_now >= -_CROSS_MARGIN_M:
                 r = rec[i]
                 cur = PlantStepInfo(
@@ -858,7 +943,7 @@ class PlantCore:
         prev.slack = bool(self.hdg[H.DG_SLACK] > 0.5)
         self._prev = prev
         self.info = prev
-        if not np.all(np.isfinite(self.x)):
+        if not _all_finite(self.x):
             self.done = True
             raise FloatingPointError(f"plant state diverged at t = {self.t_s:.3f} s")
         if event is not None:
@@ -875,4 +960,24 @@ class PlantCore:
 
 
 def _t3(a: np.ndarray) -> tuple[float, float, float]:
-    return (float(a[0]), float(a[1]), float(a[2]))
+    a0, a1, a2 = a.tolist()
+    return (a0, a1, a2)
+
+
+def _clip_pct(v: float) -> float:
+    """``v`` clipped to [0, 100] as ``np.clip`` does it, to the bit (NaN and -0.0 kept: a
+    bound replaces only a value beyond it), without an array round trip."""
+    if v < 0.0:
+        return 0.0
+    if v > 100.0:
+        return 100.0
+    return v
+
+
+@njit(cache=True)
+def _all_finite(x: np.ndarray) -> bool:
+    """``np.all(np.isfinite(x))`` of a 1-D array, compiled (one call, no temporaries)."""
+    for i in range(x.shape[0]):  # noqa: SIM110  (all() over a generator: not in numba)
+        if not math.isfinite(x[i]):
+            return False
+    return True
