@@ -3,7 +3,8 @@
 turbulence fields): the UH-60's (``uh60_rk4_steps_xd``: each stage's derivative passed on as
 the next one's ``xdot_prev``, the azimuth wrapped after each step), the dynamic tanker's
 (``plant_sim.tanker._tanker_states``, from rest in the scenario's gusts) and the whole
-plant's (``plant_sim.plant.full_rk4_steps``, helicopter and hose on one step)."""
+plant's (``plant_sim.plant.full_rk4_steps``, helicopter and hose on one step), and the hose
+benchmark's (``tools.bench_hose.run_hose``)."""
 
 from __future__ import annotations
 
@@ -129,3 +130,46 @@ def test_joint_plant_loop_is_the_reference() -> None:
     assert np.array_equal(z, np.concatenate((core.x, core.xh)))
     assert np.array_equal(k1, np.concatenate((core.k1x, core.k1h)))
     assert not np.array_equal(z, z0)
+
+
+def test_bench_hose_loop_is_the_reference() -> None:
+    """``aar bench hose``'s compiled loop (``tools.bench_hose.run_hose``: the hose alone on
+    the tanker's tow point) is the same RK4, bit for bit, on light turbulence."""
+    from plant_sim import hose as hm
+    from plant_sim.wind.field import wind_at
+    from plant_sim.wind.layout import W_TDEV
+    from tools.bench_hose import run_hose, setup
+
+    dt, n = 1.0 / 200.0, 5
+    s = setup("light", seed=3, duration_s=1.0, dt=dt)
+    tp, ws, traj, lengths, hp = s["tp"], s["wind_steady"], s["traj"], s["lengths"], s["hp"]
+    nh = lengths.shape[0]
+    x0 = s["x"].copy()
+
+    def f(t: float, x: np.ndarray, _xdot_prev: np.ndarray) -> np.ndarray:
+        pt, vt, at = np.zeros(3), np.zeros(3), np.zeros(3)
+        P, V = np.zeros((nh + 1, 3)), np.zeros((nh + 1, 3))
+        tk.tow_point_into(t, tp, ws, traj, pt, vt, at)
+        if tp[tk.TP_DYN] > 0.5:
+            tk.tanker_ref_deviation_into(t, tp, traj, s["wp"][W_TDEV : W_TDEV + 3])
+        hm.hose_nodes(x, pt, vt, P, V, lengths, hp, s["work3"], s["work1"])
+        pts = np.vstack([0.5 * (P[:-1] + P[1:]), P[-1:]])
+        W = np.zeros((nh + 1, 3))
+        wind_at(pts, t, W, s["heli"], s["wp"], s["grid"], s["sc"])
+        out = np.zeros(x.shape[0])
+        diag = np.zeros(hm.N_DIAG_BASE + nh)
+        hm.hose_deriv_after_nodes(
+            x, pt, vt, at, W[:nh].copy(), W[nh].copy(), np.zeros(3), s["rho"], s["nu"], out,
+            diag, lengths, hp, s["work3"], s["work1"],
+        )  # fmt: skip
+        return out
+
+    x = x0.copy()
+    for k in range(n):
+        x = rk4_reference(f, k * dt, x, dt, f(k * dt, x, x))[0]
+    got = x0.copy()
+    run_hose(got, 0.0, dt, n, tp, ws, traj, s["rho"], s["nu"], s["heli"], s["wp"], s["grid"],
+             s["sc"], lengths, hp, s["work3"], s["work1"], np.zeros((n, 3)),
+             np.zeros((n, 3)))  # fmt: skip
+    assert np.array_equal(got, x)
+    assert not np.array_equal(got, x0)
