@@ -51,7 +51,13 @@ import numba as nb
 import numpy as np
 
 from fcs.inner_loop import KT_TO_M_S, InnerState, inner_law, inner_reset
-from fcs.outer_loop import G_M_S2, OuterCommand, attitude_from_acceleration, outer_command_xyz
+from fcs.outer_loop import (
+    G_M_S2,
+    OuterCommand,
+    attitude_from_acceleration,
+    closure_error_t,
+    outer_command_xyz,
+)
 from fcs.params import FcsParams, InnerLoopParams, load_params
 from fcs.planner import (
     ApproachSegment,
@@ -62,6 +68,8 @@ from fcs.planner import (
     backoff_duration_s,
 )
 from fcs.predictive import (
+    DOB_D_E,
+    DOB_D_N,
     DOB_ZERO,
     DobState,
     KfState,
@@ -386,8 +394,8 @@ def _advance(
     dob: DobState,
 ) -> FcsState:
     """``replace(st, ...)`` of the fields every step changes, as one constructor call with
-    every field named (``dataclasses.replace`` costs ~4 us, this ~2.5 us; the equivalence
-    test checks that it carries every other field over)."""
+    every field named (cheaper than ``dataclasses.replace``, docs/performance.md; the
+    equivalence test checks that it carries every other field over)."""
     return FcsState(
         phase=st.phase,
         engaged=st.engaged,
@@ -503,11 +511,10 @@ class FcsCore:
         Hot path (100 Hz in every loop that flies the FCS): two compiled kernels (numba,
         loaded at import: ``_geometry`` for the measured geometry, ``inner_law`` for the
         inner loop: schedule interpolation, inversion, 4 x 4 solve), the rest Python floats
-        and tuples (numpy costs ~1 us per call on a 3-vector; the planner's ``at_tuple``
-        gives the numbers of its ``at``), the state rebuilt once per step (``_advance``),
-        the gains converted once per parameter set. Measured (``aar bench loop``): ~30 us a
-        step, of which ~9 us build the frozen dataclasses (state, telemetry, command,
-        inner state). Elementwise sums give
+        and tuples (a numpy call on a 3-vector costs more than the arithmetic; the
+        planner's ``at_tuple`` gives the numbers of its ``at``), the state rebuilt once per
+        step (``_advance``), the gains converted once per parameter set. The step's cost
+        and its parts: ``aar bench loop``, docs/performance.md. Elementwise sums give
         numpy's numbers bit for bit; the 3 x 3 and 6 x 8 products and the 4 x 4 solve
         agree with numpy's BLAS and LAPACK to rounding only (measured on three dockings:
         sticks within 5e-13 % replayed on the same inputs, 4e-11 % in closed loop,
@@ -592,18 +599,9 @@ class FcsCore:
             # planner.reference(t_s, seg, plan, psi*) as tuples; psidot* = 0
             c_ref, c_dot, c_ddot = seg.at_tuple(t_s)
             _pD, _vD, a_D = plan.at_tuple(t_s)
-            (dp0, dp1, dp2), (dv0, dv1, dv2) = dr.p, dr.v
-            # outer_loop.closure_error of the probe tip: e = c* - (x_P - x_D), and its rate
-            e_probe = (
-                c_ref[0] - (p_P[0] - dp0),
-                c_ref[1] - (p_P[1] - dp1),
-                c_ref[2] - (p_P[2] - dp2),
-            )
-            e_probe_dot = (
-                c_dot[0] - (v_P[0] - dv0),
-                c_dot[1] - (v_P[1] - dv1),
-                c_dot[2] - (v_P[2] - dv2),
-            )
+            dp0 = dr.p[0]  # along track: the distance to the plane (steering, final gain)
+            # the closure error of the probe tip (eq. 10): e = c* - (x_P - x_D), and its rate
+            e_probe, e_probe_dot = closure_error_t(c_ref, c_dot, p_P, v_P, dr.p, dr.v)
             # - Rddot* xbar = 0 (constant Psi*)
             a_ref = (c_ddot[0] + a_D[0], c_ddot[1] + a_D[1], c_ddot[2] + a_D[2])
             kp, kd = kc.kp, kc.kd
@@ -618,7 +616,7 @@ class FcsCore:
             if kc.predictive:
                 # the drogue's estimated acceleration fed forward, the gust's push on the
                 # airframe (disturbance observer) taken out
-                d0, d1 = st.dob[4], st.dob[5]
+                d0, d1 = st.dob[DOB_D_N], st.dob[DOB_D_E]
                 f0, f1, f2 = kc.pff
                 ip = kc.inner
                 a_pitch = pitch_ff_accel(st.dob, ip.att_cmd_wn_rad_s, ip.att_cmd_zeta)
@@ -660,12 +658,10 @@ class FcsCore:
                         st = replace(st, lever_N_m=lever)
                     px, py, pz = _t3(own.p_N_m)
                     vx, vy, vz = _t3(own.v_N_m_s)
-                    e = (
-                        c_ref[0] - lever[0] - (px - dp0),
-                        c_ref[1] - lever[1] - (py - dp1),
-                        c_ref[2] - lever[2] - (pz - dp2),
-                    )
-                    e_dot = (c_dot[0] - (vx - dv0), c_dot[1] - (vy - dv1), c_dot[2] - (vz - dv2))
+                    e, e_dot = closure_error_t(
+                        (c_ref[0] - lever[0], c_ref[1] - lever[1], c_ref[2] - lever[2]),
+                        c_dot, (px, py, pz), (vx, vy, vz), dr.p, dr.v,
+                    )  # fmt: skip
                 elif st.lever_N_m is not None:
                     st = replace(st, lever_N_m=None)
             else:
@@ -674,10 +670,9 @@ class FcsCore:
                 g0, g1, g2 = c_ref[0] - x0, c_ref[1] - x1, c_ref[2] - x2
                 px, py, pz = _t3(own.p_N_m)
                 vx, vy, vz = _t3(own.v_N_m_s)
-                e = (g0 - (px - dp0), g1 - (py - dp1), g2 - (pz - dp2))
-                e_dot = (
-                    c_dot[0] - (vx - dv0), c_dot[1] - (vy - dv1), c_dot[2] - (vz - dv2)
-                )  # fmt: skip
+                e, e_dot = closure_error_t(
+                    (g0, g1, g2), c_dot, (px, py, pz), (vx, vy, vz), dr.p, dr.v
+                )
             e_law = e
             if kc.predictive:
                 if st.abort_stage:  # stopping the closure: the along-track loop stiffer

@@ -90,6 +90,25 @@ def closure_error(
     return e, e_dot
 
 
+def closure_error_t(
+    c: tuple[float, float, float],
+    c_dot: tuple[float, float, float],
+    p: tuple[float, float, float],
+    v: tuple[float, float, float],
+    p_D: tuple[float, float, float],
+    v_D: tuple[float, float, float],
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """:func:`closure_error` on tuples of floats, the FCS step's form (the same operations in
+    the same order: equal to the bit, tested)."""
+    e = (c[0] - (p[0] - p_D[0]), c[1] - (p[1] - p_D[1]), c[2] - (p[2] - p_D[2]))
+    e_dot = (
+        c_dot[0] - (v[0] - v_D[0]),
+        c_dot[1] - (v[1] - v_D[1]),
+        c_dot[2] - (v[2] - v_D[2]),
+    )
+    return e, e_dot
+
+
 def attitude_from_acceleration(
     ax_N_m_s2: float,
     ay_N_m_s2: float,

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from typing import Final
 
 import numpy as np
 import scipy.linalg as sla
@@ -124,9 +125,24 @@ def kf_at(kf: KfState, t_us: int) -> tuple[Vec3, Vec3, Vec3]:
 
 
 # --------------------------------------------------------------------------- DOB
-# model x, xdot (N, E); d (N, E); then the pitch feed-forward's model theta, thetadot and the
-# last pitch command (:func:`pitch_ff_step`), and the roll feed-forward's phi, phidot and the
-# last roll command (:func:`roll_ff_step`)
+# The DobState layout, slot by slot: the disturbance observer's inner-loop model x, xdot
+# north and east, its disturbance estimate d (N, E); the pitch feed-forward's command model
+# theta, thetadot and the last pitch command (:func:`pitch_ff_step`); the roll
+# feed-forward's phi, phidot and the last roll command (:func:`roll_ff_step`). A flat tuple
+# (the FCS step's state is plain floats), read by these names.
+DOB_M_N: Final = 0  # disturbance observer's model: x, xdot north, east
+DOB_MD_N: Final = 1
+DOB_M_E: Final = 2
+DOB_MD_E: Final = 3
+DOB_D_N: Final = 4  # disturbance estimate north, east
+DOB_D_E: Final = 5
+DOB_TH: Final = 6  # pitch command model: theta, thetadot, last command
+DOB_THD: Final = 7
+DOB_TH_C: Final = 8
+DOB_PH: Final = 9  # roll command model: phi, phidot, last command
+DOB_PHD: Final = 10
+DOB_PH_C: Final = 11
+N_DOB: Final = 12
 DobState = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
 DOB_ZERO: DobState = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.nan, 0.0, 0.0, math.nan)
 
@@ -142,7 +158,7 @@ def dob_step(
 ) -> DobState:
     """One step of the disturbance observer (module doc): the inner-loop model driven by
     the last command, the filtered difference of the measured acceleration from it."""
-    m0, md0, m1, md1, d0, d1 = s[:6]
+    m0, md0, m1, md1, d0, d1 = s[DOB_M_N : DOB_D_E + 1]
     w2 = wn * wn
     c = 2.0 * zeta * wn
     mdd0 = w2 * (a_cmd_N[0] - m0) - c * md0
@@ -154,7 +170,7 @@ def dob_step(
     k = 1.0 - math.exp(-dt / tau_s) if tau_s > 0.0 else 0.0
     d0 += k * ((a_meas_N[0] - m0) - d0)
     d1 += k * ((a_meas_N[1] - m1) - d1)
-    return (m0, md0, m1, md1, d0, d1, *s[6:])
+    return (m0, md0, m1, md1, d0, d1, *s[DOB_TH:])
 
 
 def _model_accel(x: float, xd: float, xc: float, wn: float, zeta: float) -> float:
@@ -180,12 +196,16 @@ def pitch_ff_accel(s: DobState, wn: float, zeta: float) -> float:
     command: the probe tip, ``xbar_x`` ahead of the CG, accelerates by -xbar_x times it
     vertically, which the vertical channel feeds forward (the tip stays on its line while the
     along-track loop pitches the aircraft)."""
-    return _model_accel(s[6], s[7], s[8], wn, zeta)
+    return _model_accel(s[DOB_TH], s[DOB_THD], s[DOB_TH_C], wn, zeta)
 
 
 def pitch_ff_step(s: DobState, theta_c: float, wn: float, zeta: float, dt: float) -> DobState:
     """Advance the pitch command model one step and store the new command ``theta_c``."""
-    return (*s[:6], *_model_step(s[6], s[7], s[8], theta_c, wn, zeta, dt), *s[9:])
+    return (
+        *s[:DOB_TH],
+        *_model_step(s[DOB_TH], s[DOB_THD], s[DOB_TH_C], theta_c, wn, zeta, dt),
+        *s[DOB_PH:],
+    )
 
 
 def roll_ff_accel(s: DobState, wn: float, zeta: float) -> float:
@@ -193,12 +213,12 @@ def roll_ff_accel(s: DobState, wn: float, zeta: float) -> float:
     of the CG, accelerates down by xbar_y times it, which the vertical channel feeds forward
     (measured: 7 deg rms of bank in light turbulence moved the tip 0.08-0.13 m rms
     vertically)."""
-    return _model_accel(s[9], s[10], s[11], wn, zeta)
+    return _model_accel(s[DOB_PH], s[DOB_PHD], s[DOB_PH_C], wn, zeta)
 
 
 def roll_ff_step(s: DobState, phi_c: float, wn: float, zeta: float, dt: float) -> DobState:
     """Advance the roll command model one step and store the new command ``phi_c``."""
-    return (*s[:9], *_model_step(s[9], s[10], s[11], phi_c, wn, zeta, dt))
+    return (*s[:DOB_PH], *_model_step(s[DOB_PH], s[DOB_PHD], s[DOB_PH_C], phi_c, wn, zeta, dt))
 
 
 # --------------------------------------------------------------------------- guidance

@@ -6,13 +6,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fcs.outer_loop import (
     acceleration_from_attitude,
     attitude_from_acceleration,
     closure_error,
+    closure_error_t,
     commanded_acceleration,
     outer_command,
 )
@@ -65,3 +66,14 @@ def test_limits_keep_direction() -> None:
     assert math.isclose(math.hypot(ax, ay), 9.80665 * math.tan(math.radians(10.0)), rel_tol=1e-12)
     assert math.isclose(ay / ax, 40.0 / 30.0, rel_tol=1e-12)
     assert az == 2.0
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-1e3, 1e3, allow_nan=False), min_size=18, max_size=18))
+def test_closure_error_t_is_closure_error_to_the_bit(v: list[float]) -> None:
+    """The FCS step's tuple form of eq. 10 (``closure_error_t``, used by ``FcsCore.step``)
+    is :func:`closure_error`, bit for bit."""
+    c, cd, p, pv, d, dv = (tuple(v[i : i + 3]) for i in range(0, 18, 3))
+    e, ed = closure_error(c, cd, p, pv, d, dv)
+    et, edt = closure_error_t(c, cd, p, pv, d, dv)  # type: ignore[arg-type]
+    assert et == tuple(e.tolist()) and edt == tuple(ed.tolist())
