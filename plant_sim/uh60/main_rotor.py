@@ -223,6 +223,44 @@ def section_coeffs(
                    cl_s, cd_s, cl_f, cd_f)  # fmt: skip
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def _section_cl_cd(alpha_y: float, cg: float, mach: float, a1: float, a2: float, a3: float,
+                   a4: float, amax: float, ms0: float, msd: float, as0: float, asd: float,
+                   af0: float, afd: float, dcd: float, ncl0: int, ncl1: int, ncd0: int,
+                   ncd1: int, nclf: int, ncdf: int, cl_s: np.ndarray, cd_s: np.ndarray,
+                   cl_f: np.ndarray, cd_f: np.ndarray) -> tuple[float, float]:  # fmt: skip
+    """(CL, CD + delta CD) as :func:`section_coeffs`, the blade-element loop's form: the table
+    cells and the bilinear/linear interpolation written out, the table sizes passed in
+    (tested to the bit against ``section_coeffs``)."""
+    at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
+    m = min(max(mach, 0.0), 1.0)
+    if abs(at) <= amax:
+        i0, i1, tx, ty = uniform2_cell(ms0, msd, ncl0, as0, asd, ncl1, m, at)
+        cl = bilinear(cl_s[i0, i1], cl_s[i0, i1 + 1], cl_s[i0 + 1, i1],
+                      cl_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+    else:
+        i0, tx, side = uniform1_cell(af0, afd, nclf, at)
+        if side < 0:
+            cl = cl_f[0]
+        elif side > 0:
+            cl = cl_f[nclf - 1]
+        else:
+            cl = cl_f[i0] + tx * (cl_f[i0 + 1] - cl_f[i0])
+    if abs(alpha_y) <= amax:
+        i0, i1, tx, ty = uniform2_cell(ms0, msd, ncd0, as0, asd, ncd1, m, alpha_y)
+        cd = bilinear(cd_s[i0, i1], cd_s[i0, i1 + 1], cd_s[i0 + 1, i1],
+                      cd_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+    else:
+        i0, tx, side = uniform1_cell(af0, afd, ncdf, alpha_y)
+        if side < 0:
+            cd = cd_f[0]
+        elif side > 0:
+            cd = cd_f[ncdf - 1]
+        else:
+            cd = cd_f[i0] + tx * (cd_f[i0 + 1] - cd_f[i0])
+    return cl, cd + dcd
+
+
 @njit(cache=True, fastmath=False)
 def main_rotor_kernel(beta: np.ndarray, beta_dot: np.ndarray, lam: np.ndarray, psi1: float,
                       omega: float, omega_dot: float, v_S: np.ndarray, w_S: np.ndarray,
@@ -426,35 +464,11 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
             tth = math.tan(th)
             alpha_y = _R2D * math.atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
             mach = math.sqrt(ut * ut + up * up) * OR / a_sound
-            # section coefficients: _coeffs written out, so that no table is handed to a
-            # helper per element (interp.uniform1_cell's note)
-            at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
-            m = min(max(mach, 0.0), 1.0)
-            if abs(at) <= amax:
-                i0, i1, tx, ty = uniform2_cell(ms0, msd, ncl0, as0, asd, ncl1, m, at)
-                cl = bilinear(cl_s[i0, i1], cl_s[i0, i1 + 1], cl_s[i0 + 1, i1],
-                              cl_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
-            else:
-                i0, tx, side = uniform1_cell(af0, afd, nclf, at)
-                if side < 0:
-                    cl = cl_f[0]
-                elif side > 0:
-                    cl = cl_f[nclf - 1]
-                else:
-                    cl = cl_f[i0] + tx * (cl_f[i0 + 1] - cl_f[i0])
-            if abs(alpha_y) <= amax:
-                i0, i1, tx, ty = uniform2_cell(ms0, msd, ncd0, as0, asd, ncd1, m, alpha_y)
-                cd = bilinear(cd_s[i0, i1], cd_s[i0, i1 + 1], cd_s[i0 + 1, i1],
-                              cd_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
-            else:
-                i0, tx, side = uniform1_cell(af0, afd, ncdf, alpha_y)
-                if side < 0:
-                    cd = cd_f[0]
-                elif side > 0:
-                    cd = cd_f[ncdf - 1]
-                else:
-                    cd = cd_f[i0] + tx * (cd_f[i0 + 1] - cd_f[i0])
-            cd = cd + dcd
+            # section coefficients: _section_cl_cd, inlined at numba's IR level (no table
+            # handed to a helper per element, interp.uniform1_cell's note)
+            cl, cd = _section_cl_cd(alpha_y, cg, mach, a1, a2, a3, a4, amax, ms0, msd, as0,
+                                    asd, af0, afd, dcd, ncl0, ncl1, ncd0, ncd1, nclf, ncdf,
+                                    cl_s, cd_s, cl_f, cd_f)  # fmt: skip
             cl = cl * seg_lift[j]  # tip loss: no lift outboard of B R (rotor_data)
             k = half_rho_c * seg_dr[j] * utot
             sgn_ut = 1.0 if ut >= 0.0 else -1.0

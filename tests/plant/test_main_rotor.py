@@ -35,12 +35,27 @@ from plant_sim.uh60.main_rotor import (
     O_M,
     O_Q,
     O_T,
+    _section_cl_cd,
     main_rotor_kernel,
     rotor_loads,
     section_coeffs,
     yawed_alpha_transform,
 )
-from plant_sim.uh60.rotor_data import load_rotor
+from plant_sim.uh60.rotor_data import (
+    G_ACL1,
+    G_ACL2,
+    G_ACL3,
+    G_ACL4,
+    G_AF0,
+    G_AFD,
+    G_AMAX,
+    G_AS0,
+    G_ASD,
+    G_DCD,
+    G_MS0,
+    G_MSD,
+    load_rotor,
+)
 
 G0 = 9.80665
 W_16K_N = 16000.0 * 0.45359237 * G0  # design gross weight, docs/uh60.md §2.1 [JGH]
@@ -648,3 +663,25 @@ def test_turning_the_whole_case_about_the_shaft_turns_the_answer(rotor, d, psi1,
     for lo, hi in ((0, 3), (3, 7), (7, 11), (11, 14), (14, 17), (17, 24)):
         scale = max(np.abs(exp[lo:hi]).max(), 1e-12)
         assert np.allclose(o2[lo:hi], exp[lo:hi], rtol=0.0, atol=1e-9 * scale), (lo, hi)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    alpha=st.floats(-180.0, 180.0, allow_nan=False),
+    cg=st.floats(0.05, 1.0),
+    mach=st.floats(-0.1, 1.2, allow_nan=False),
+)
+def test_blade_element_lookup_is_section_coeffs(rotor, alpha, cg, mach):
+    """The blade-element loop's lookup (``_section_cl_cd``, inlined into
+    ``main_rotor_loads``) is :func:`section_coeffs`, bit for bit, over the whole alpha range
+    (both tables), any yaw and Mach beyond the table's ends."""
+    geom = rotor.packed[0]
+    cl_s, cd_s, cl_f, cd_f = rotor.packed[5:9]
+    want = section_coeffs(alpha, cg, mach, geom, cl_s, cd_s, cl_f, cd_f)
+    got = _section_cl_cd(
+        alpha, cg, mach, geom[G_ACL1], geom[G_ACL2], geom[G_ACL3], geom[G_ACL4],
+        geom[G_AMAX], geom[G_MS0], geom[G_MSD], geom[G_AS0], geom[G_ASD], geom[G_AF0],
+        geom[G_AFD], geom[G_DCD], cl_s.shape[0], cl_s.shape[1], cd_s.shape[0], cd_s.shape[1],
+        cl_f.shape[0], cd_f.shape[0], cl_s, cd_s, cl_f, cd_f,
+    )  # fmt: skip
+    assert got == want
