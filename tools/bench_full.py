@@ -6,8 +6,9 @@ turbulence, tanker wake, bow wave: scenario ``kc130j-110kt``), the helicopter tr
 plant's joint RK4 at 200 Hz in chunks of one simulated second per numba call
 (``plant_sim.plant.full_rk4_steps``), restarted from the trimmed start every
 ``RESTART_S`` (5 s) of simulated time so that what is timed stays near trim, as a docking
-run does (held sticks drift off trim and leave finite numbers 16-18 s in), the wake and bow wave held for the plant's default
-10 ms (``--wind-hold-s 0``: evaluated at every stage, as before the hold). The start
+run does (held sticks drift off trim; the state is no longer finite 16-18 s in), the wake and
+bow wave held for the plant's default 10 ms (``--wind-hold-s 0``: evaluated at every
+stage, as before the hold). The start
 (trim, hose equilibrium, the turbulence field, numba compilation) is done before the clock
 starts. Prints the same keys as the UH-60-alone benchmark: sim_s, wall_s,
 real_time_factor, step_hz, and the hold; also the stepping thread's CPU time (cpu_s,
