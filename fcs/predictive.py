@@ -76,12 +76,21 @@ def kf_gain(
     return r0, r1, r2
 
 
+# the filter's state layout: per axis (N, E, D) the position, velocity and acceleration,
+# axis k at 3 k + KF_P, 3 k + KF_V, 3 k + KF_A
+KF_P: Final = 0
+KF_V: Final = 1
+KF_A: Final = 2
+KF_AXIS: Final = 3  # slots per axis
+
+
 def kf_predict(x: tuple[float, ...], h: float) -> tuple[float, ...]:
     """The estimate ``x`` (p, v, a per axis) carried ``h`` seconds ahead."""
     out: list[float] = []
     hh = 0.5 * h * h
     for k in range(3):
-        p, v, a = x[3 * k], x[3 * k + 1], x[3 * k + 2]
+        o = KF_AXIS * k
+        p, v, a = x[o + KF_P], x[o + KF_V], x[o + KF_A]
         out += [p + v * h + a * hh, v + a * h, a]
     return tuple(out)
 
@@ -105,13 +114,14 @@ def kf_update(
     out: list[float] = []
     (k00, k01, k02), (k10, k11, k12), (k20, k21, k22) = K
     for k in range(3):
-        ip = p[k] - xp[3 * k]
-        iv = v[k] - xp[3 * k + 1]
-        ia = a[k] - xp[3 * k + 2]
+        o = KF_AXIS * k
+        ip = p[k] - xp[o + KF_P]
+        iv = v[k] - xp[o + KF_V]
+        ia = a[k] - xp[o + KF_A]
         out += [
-            xp[3 * k] + k00 * ip + k01 * iv + k02 * ia,
-            xp[3 * k + 1] + k10 * ip + k11 * iv + k12 * ia,
-            xp[3 * k + 2] + k20 * ip + k21 * iv + k22 * ia,
+            xp[o + KF_P] + k00 * ip + k01 * iv + k02 * ia,
+            xp[o + KF_V] + k10 * ip + k11 * iv + k12 * ia,
+            xp[o + KF_A] + k20 * ip + k21 * iv + k22 * ia,
         ]
     return t_us, tuple(out)
 
@@ -121,7 +131,10 @@ def kf_at(kf: KfState, t_us: int) -> tuple[Vec3, Vec3, Vec3]:
     estimate's time)."""
     t0, x0 = kf
     x = kf_predict(x0, (t_us - t0) * 1e-6)
-    return (x[0], x[3], x[6]), (x[1], x[4], x[7]), (x[2], x[5], x[8])
+    p = (x[KF_P], x[KF_AXIS + KF_P], x[2 * KF_AXIS + KF_P])
+    v = (x[KF_V], x[KF_AXIS + KF_V], x[2 * KF_AXIS + KF_V])
+    a = (x[KF_A], x[KF_AXIS + KF_A], x[2 * KF_AXIS + KF_A])
+    return p, v, a
 
 
 # --------------------------------------------------------------------------- DOB
