@@ -44,6 +44,11 @@ from link.settings import MavlinkSettings
 from link.shell import LinkLostError
 from link.udp import UdpEndpoint
 
+# after RUN END: answer its repeats until the plant has been quiet this long (two and a half
+# of its 20 ms repeat periods), for at most RUN_END_LINGER_MAX_S
+RUN_END_LINGER_QUIET_S = 0.05
+RUN_END_LINGER_MAX_S = 0.5
+
 
 class HilLink:
     """The HIL link (see module doc).
@@ -92,6 +97,7 @@ class HilLink:
         self.foreign_texts = 0  # STATUSTEXT on the HIL port not from the plant's socket
         self.plant_texts: list[str] = []
         self.run_over = False  # the plant said RUN END
+        self.run_end_repeats = 0  # its repeats answered after the run (linger_for_run_end)
         #: the link is lost: HEARTBEAT says MAV_STATE_CRITICAL until the process ends
         self.lost = False
 
@@ -192,6 +198,36 @@ class HilLink:
                 f"plant dead: no own-ship state for {silent / 1e9:.2f} s "
                 f"(limit {limit / 1e9:g} s) after step {self.last_step}"
             )
+
+    def linger_for_run_end(self, quiet_s: float = RUN_END_LINGER_QUIET_S) -> int:
+        """After the plant's ``RUN END``: keep answering its repeats until it has been quiet
+        for ``quiet_s`` (it repeats every 20 ms until it hears our acknowledgement; if that
+        one was lost, a repeat arriving after we stopped listening went unanswered and the
+        plant waited out its link-loss time, 25 repeats, before exiting). Returns the repeats
+        answered here. Bounded: at most ``RUN_END_LINGER_MAX_S``."""
+        if not self.run_over:
+            return 0
+        answered = 0
+        t_end = time.monotonic() + RUN_END_LINGER_MAX_S
+        quiet_until = time.monotonic() + quiet_s
+        while True:
+            now = time.monotonic()
+            left = min(quiet_until, t_end) - now
+            if left <= 0.0:
+                return answered
+            data = self.ep.recv(left)
+            if data is None:
+                continue
+            for rec in self.dec.feed_datagram(data):
+                if (
+                    isinstance(rec, StatusText)
+                    and rec.src_system == self._plant_sysid
+                    and sanitize(rec.text).startswith(RUN_END_TEXT)
+                ):
+                    self.ep.send(self.enc.statustext(RUN_END_ACK_TEXT, MAV_SEVERITY_INFO))
+                    answered += 1
+                    self.run_end_repeats += 1
+                    quiet_until = time.monotonic() + quiet_s
 
     def close(self) -> None:
         self.ep.close()

@@ -431,6 +431,7 @@ class FcsService:
                 self._run_lockstep()
             else:
                 self._run_realtime()
+            self.hil.linger_for_run_end()
             self.exit_reason = self.exit_reason or "stopped"
         except LinkLostError as exc:
             self.exit_reason = str(exc)

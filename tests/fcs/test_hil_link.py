@@ -167,6 +167,28 @@ def test_plant_texts_forwarded_run_end_acknowledged(rig) -> None:
     assert hil.foreign_texts == 0
 
 
+def test_run_end_repeats_answered_after_the_run(rig) -> None:
+    """The plant repeats RUN END every 20 ms until it hears the acknowledgement; repeats
+    that come after the FCS has left its loop (its first acknowledgement lost) are answered
+    too, until the plant has been quiet for RUN_END_LINGER_QUIET_S."""
+    from fcs.hil_link import RUN_END_LINGER_QUIET_S
+
+    hil, plant, _, ends = rig
+    assert hil.linger_for_run_end() == 0  # no run end yet: returns at once
+    plant.text(f"{RUN_END_TEXT} 12.0 s", 6)
+    _drain(hil, lambda: hil.run_over)
+    plant.received()  # the first acknowledgement ("lost")
+    for _ in range(3):
+        plant.text(f"{RUN_END_TEXT} 12.0 s", 6)
+    t0 = time.monotonic()
+    assert hil.linger_for_run_end() == 3
+    waited = time.monotonic() - t0
+    assert RUN_END_LINGER_QUIET_S <= waited < RUN_END_LINGER_QUIET_S + 0.2
+    acks = [r for r in plant.received() if isinstance(r, StatusText)]
+    assert [a.text for a in acks] == [RUN_END_ACK_TEXT] * 3
+    assert hil.run_end_repeats == 3 and len(ends) == 1
+
+
 def test_link_lost_after_the_start_up_limit_then_the_link_loss_time(rig) -> None:
     hil, plant, _, _ = rig
     plant.state(0)
