@@ -17,7 +17,8 @@ APPROACH         outer loop on the approach profile (``fcs.planner``); the probe
                  the drogue plane (along-track closure >= 0) -> CONTACT, the docking error
                  estimate ||x_P - x_D|| is latched at that instant (interpolated between
                  the two steps that straddle the plane).
-CONTACT          the profile continues to the seat depth and holds.
+CONTACT          the profile continues to the seat depth and holds (the predictive law
+                 still flies the probe tip).
 BREAKAWAY        minimum-jerk back-off to c_hold, then STATION_KEEP. Forced when the drogue
                  telemetry is older than ``modes.drogue_timeout_s``; with no drogue at all the
                  loops fall back to the STANDBY hold.
@@ -605,12 +606,16 @@ class FcsCore:
             # - Rddot* xbar = 0 (constant Psi*)
             a_ref = (c_ddot[0] + a_D[0], c_ddot[1] + a_D[1], c_ddot[2] + a_D[2])
             kp, kd = kc.kp, kc.kd
-            # the tip steering (below): closing on the drogue only, not while stopping,
-            # retreating or holding (a brake's pitch-up lifted the tip 2.9 m above the drogue
-            # and the steering's dive that followed lost 40 m of height)
+            # the tip steering (below): closing on the drogue and on through the FCS's
+            # contact, not while stopping, retreating or holding (a brake's pitch-up lifted
+            # the tip 2.9 m above the drogue and the steering's dive that followed lost 40 m
+            # of height). The FCS's contact is its estimate crossing the plane, which can
+            # come before the true crossing: dropping the steering there let the nose fall
+            # 7 deg with the probe 1 cm short, and it met the plane 0.68 m off
+            # (tests/fcs/test_contact_keeps_steering.py)
             steering = (
                 kc.predictive
-                and st.phase == RefuelPhase.APPROACH
+                and st.phase in (RefuelPhase.APPROACH, RefuelPhase.CONTACT)
                 and -(p_P[0] - dp0) < prm.predictive.steer_m
             )
             if kc.predictive:
