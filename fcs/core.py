@@ -305,6 +305,7 @@ class _Consts:
     k_psi: float
     pitch_ff: float
     roll_ff: float
+    tip_vz_wn: float  # rad/s, 0: the tip's rotational vertical rate unfiltered
     inner: InnerLoopParams  # the inner loop's parameters (the predictive law's faster ones)
 
 
@@ -380,6 +381,9 @@ class FcsState:
     lever_N_m: Vec3 | None = None  # predictive law, not closing: the probe's latched lever
     kf: KfState | None = None  # drogue estimate (predictive law)
     dob: DobState = DOB_ZERO  # disturbance observer (predictive law)
+    tip_vz_f_m_s: float | None = (
+        None  # predictive law: the tip's rotational vertical rate, low-passed
+    )
 
 
 def _advance(
@@ -393,6 +397,7 @@ def _advance(
     last_time_us: int,
     kf: KfState | None,
     dob: DobState,
+    tip_vz_f_m_s: float | None,
 ) -> FcsState:
     """``replace(st, ...)`` of the fields every step changes, as one constructor call with
     every field named (cheaper than ``dataclasses.replace``, docs/performance.md; the
@@ -427,6 +432,7 @@ def _advance(
         lever_N_m=st.lever_N_m,
         kf=kf,
         dob=dob,
+        tip_vz_f_m_s=tip_vz_f_m_s,
     )
 
 
@@ -561,6 +567,12 @@ class FcsCore:
             dr_dead = _Drogue(
                 (p0[0] + v0[0] * age, p0[1] + v0[1] * age, p0[2] + v0[2] * age), _t3(v0), age
             )
+        # the tip's rotational vertical rate (omega x lever, NED down), low-passed (predictive)
+        tip_vz = v_P[2] - float(own.v_N_m_s[2])
+        tip_vz_f = None
+        if kc.predictive and kc.tip_vz_wn > 0.0:
+            f0 = st.tip_vz_f_m_s
+            tip_vz_f = tip_vz if f0 is None else f0 + (tip_vz - f0) * min(dt_s * kc.tip_vz_wn, 1.0)
         kf = st.kf
         a_D_est = _ZERO3
         if kc.predictive and drogue_last is not None:
@@ -646,6 +658,11 @@ class FcsCore:
                     kd = (kd[0], math.sqrt(fg) * kd[1], kd[2])
             if kc.probe_law:
                 e, e_dot = e_probe, e_probe_dot
+                if tip_vz_f is not None:
+                    # the vertical rate with the tip's rotational part low-passed: its 2-5 Hz
+                    # jitter in turbulence is the attitude loops', which the collective
+                    # cannot follow (fcs.toml [predictive] tip_vz_wn_rad_s)
+                    e_dot = (e_dot[0], e_dot[1], e_dot[2] + (tip_vz - tip_vz_f))
                 if kc.predictive and not steering:
                     # stopping, retreating or holding: the loops fly the CG, the probe on a
                     # lever latched when the closing ended (the tip's offset from the CG
@@ -759,7 +776,17 @@ class FcsCore:
         # ---- telemetry
         t_dock = seg.t_dock_s if isinstance(seg, ApproachSegment) else None
         self.state = _advance(
-            st, inner, drogue_last, theta_bar, phi_bar, last_c, _t3(w_own), own.time_us, kf, dob
+            st,
+            inner,
+            drogue_last,
+            theta_bar,
+            phi_bar,
+            last_c,
+            _t3(w_own),
+            own.time_us,
+            kf,
+            dob,
+            tip_vz_f,
         )
         cmd = ActuatorCommand(
             time_us=own.time_us, step=own.step, lat_pct=u[0], lon_pct=u[1],
@@ -826,6 +853,7 @@ class FcsCore:
                 turn_coord=prm.predictive.turn_coord,
                 pitch_ff=prm.predictive.pitch_ff,
                 roll_ff=prm.predictive.roll_ff,
+                tip_vz_wn=prm.predictive.tip_vz_wn_rad_s,
                 inner=(
                     replace(
                         prm.inner,

@@ -275,6 +275,16 @@ class PredictiveParams:
         default=1.0,
         metadata=_p("PR_ROLL_FF", "", 0.0, 1.0, "vertical feed-forward of the tip's roll motion"),
     )
+    tip_vz_wn_rad_s: float = field(
+        default=8.0,
+        metadata=_p(
+            "PR_TIPVZ_WN",
+            "rad/s",
+            0.0,
+            100.0,
+            "low-pass of the tip's rotational vertical rate in the vertical loop (0: off)",
+        ),
+    )
     turn_coord: float = field(
         default=1.0,
         metadata=_p("PR_TURN_COORD", "", 0.0, 1.0, "yaw rate a_lat / V (coordinated turn) share"),
