@@ -440,6 +440,8 @@ def _dynamics(
             beta = math.atan2(s, c)
             ratio = beta / s if s > 1e-12 else 1.0
             kb = ei_b / (0.5 * (L[j - 1] + L[j]))
+            inv_la = 1.0 / L[j - 1]
+            inv_lb = 1.0 / L[j]
             # spring moment on link j: kb * beta * b_hat = kb * (beta/s) * b
             mx = kb * ratio * bx
             my = kb * ratio * by
@@ -459,22 +461,22 @@ def _dynamics(
                 mdx = a_[0] + b_[0]
                 mdy = a_[1] + b_[1]
                 mdz = a_[2] + b_[2]
-                mm = math.sqrt(mdx * mdx + mdy * mdy + mdz * mdz)
-                mdx /= mm
-                mdy /= mm
-                mdz /= mm
+                inv_mm = 1.0 / math.sqrt(mdx * mdx + mdy * mdy + mdz * mdz)
+                mdx *= inv_mm
+                mdy *= inv_mm
+                mdz *= inv_mm
                 rp = rx * mdx + ry * mdy + rz * mdz
                 mx += c_b * (rx - rp * mdx)
                 my += c_b * (ry - rp * mdy)
                 mz += c_b * (rz - rp * mdz)
             # link j carries moment M, link j+1 carries -M: force on node j-1 = (M x e_j)/l_j and
             # on node j+1 = (M x e_j+1)/l_j+1 (both toward straight); node j balances them
-            fa0 = (my * a_[2] - mz * a_[1]) / L[j - 1]
-            fa1 = (mz * a_[0] - mx * a_[2]) / L[j - 1]
-            fa2 = (mx * a_[1] - my * a_[0]) / L[j - 1]
-            fb0 = (my * b_[2] - mz * b_[1]) / L[j]
-            fb1 = (mz * b_[0] - mx * b_[2]) / L[j]
-            fb2 = (mx * b_[1] - my * b_[0]) / L[j]
+            fa0 = (my * a_[2] - mz * a_[1]) * inv_la
+            fa1 = (mz * a_[0] - mx * a_[2]) * inv_la
+            fa2 = (mx * a_[1] - my * a_[0]) * inv_la
+            fb0 = (my * b_[2] - mz * b_[1]) * inv_lb
+            fb1 = (mz * b_[0] - mx * b_[2]) * inv_lb
+            fb2 = (mx * b_[1] - my * b_[0]) * inv_lb
             if j - 1 > 0:
                 Q[j - 1, 0] += fa0
                 Q[j - 1, 1] += fa1
@@ -523,25 +525,25 @@ def _dynamics(
     for i in range(n):  # row i <-> link i+1
         e = E[i]
         edsq = ED[i, 0] ** 2 + ED[i, 1] ** 2 + ED[i, 2] ** 2
-        mi = M[i + 1]
+        inv_mi = 1.0 / M[i + 1]
         if i + 1 < n:
             cnext = e[0] * E[i + 1, 0] + e[1] * E[i + 1, 1] + e[2] * E[i + 1, 2]
-            tc[i] = -cnext / mi
+            tc[i] = -cnext * inv_mi
         else:
             tc[i] = 0.0
         eq_i = e[0] * Q[i + 1, 0] + e[1] * Q[i + 1, 1] + e[2] * Q[i + 1, 2]
         if i == 0:
             ta[i] = 0.0
-            tb[i] = 1.0 / mi
+            tb[i] = inv_mi
             ea0 = e[0] * tow_a_N[0] + e[1] * tow_a_N[1] + e[2] * tow_a_N[2]
-            td[i] = ea0 - eq_i / mi + L[0] * edsq
+            td[i] = ea0 - eq_i * inv_mi + L[0] * edsq
         else:
-            mp = M[i]
+            inv_mp = 1.0 / M[i]
             cprev = e[0] * E[i - 1, 0] + e[1] * E[i - 1, 1] + e[2] * E[i - 1, 2]
-            ta[i] = -cprev / mp
-            tb[i] = 1.0 / mp + 1.0 / mi
+            ta[i] = -cprev * inv_mp
+            tb[i] = inv_mp + inv_mi
             eqp = e[0] * Q[i, 0] + e[1] * Q[i, 1] + e[2] * Q[i, 2]
-            td[i] = L[i] * edsq + eqp / mp - eq_i / mi
+            td[i] = L[i] * edsq + eqp * inv_mp - eq_i * inv_mi
 
     l1dd = 0.0
     l1_rate = 0.0
@@ -573,9 +575,10 @@ def _dynamics(
         A[0, k] = tow_a_N[k]
     for i in range(1, n + 1):
         tnext = T[i] if i < n else 0.0
+        inv_m = 1.0 / M[i]
         for k in range(3):
             en = E[i, k] if i < n else 0.0
-            A[i, k] = (T[i - 1] * E[i - 1, k] - tnext * en + Q[i, k]) / M[i]
+            A[i, k] = (T[i - 1] * E[i - 1, k] - tnext * en + Q[i, k]) * inv_m
 
     # ---- angle accelerations (§3.3) ----
     for i in range(n):

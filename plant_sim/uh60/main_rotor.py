@@ -103,6 +103,7 @@ import math
 import numpy as np
 from numba import njit
 
+from plant_sim.trig import atan2
 from plant_sim.uh60.interp import (
     bilinear,
     interp1_uniform,
@@ -261,6 +262,60 @@ def _section_cl_cd(alpha_y: float, cg: float, mach: float, a1: float, a2: float,
     return cl, cd + dcd
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def _section_cl_cd_inv(alpha_y: float, cg: float, mach: float, a1: float, a2: float, a3: float,
+                       a4: float, amax: float, ms0: float, inv_msd: float, as0: float,
+                       inv_asd: float, af0: float, inv_afd: float, dcd: float, ncl0: int,
+                       ncl1: int, ncd0: int, ncd1: int, nclf: int, ncdf: int,
+                       cl_s: np.ndarray, cd_s: np.ndarray, cl_f: np.ndarray,
+                       cd_f: np.ndarray) -> tuple[float, float]:  # fmt: skip
+    """:func:`_section_cl_cd` with the grid steps passed as their reciprocals (a product per
+    table coordinate instead of a quotient: equal to rounding, ``test_kernel_speedups.py``)."""
+    at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
+    m = min(max(mach, 0.0), 1.0)
+    sm = (m - ms0) * inv_msd
+    if abs(at) <= amax:
+        i0, i1, tx, ty = _cell2(sm, ncl0, (at - as0) * inv_asd, ncl1)
+        cl = bilinear(cl_s[i0, i1], cl_s[i0, i1 + 1], cl_s[i0 + 1, i1],
+                      cl_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+    else:
+        cl = _lin1(cl_f, nclf, (at - af0) * inv_afd)
+    if abs(alpha_y) <= amax:
+        i0, i1, tx, ty = _cell2(sm, ncd0, (alpha_y - as0) * inv_asd, ncd1)
+        cd = bilinear(cd_s[i0, i1], cd_s[i0, i1 + 1], cd_s[i0 + 1, i1],
+                      cd_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+    else:
+        cd = _lin1(cd_f, ncdf, (alpha_y - af0) * inv_afd)
+    return cl, cd + dcd
+
+
+@njit(cache=True, inline="always")
+def _cell2(sx: float, nx: int, sy: float, ny: int) -> tuple[int, int, float, float]:
+    """``uniform2_cell`` on the scaled coordinates sx = (x - x0)/dx, sy = (y - y0)/dy."""
+    sx = min(max(sx, 0.0), nx - 1.0)
+    sy = min(max(sy, 0.0), ny - 1.0)
+    i = int(sx)
+    if i > nx - 2:
+        i = nx - 2
+    j = int(sy)
+    if j > ny - 2:
+        j = ny - 2
+    return i, j, sx - i, sy - j
+
+
+@njit(cache=True, inline="always")
+def _lin1(ys: np.ndarray, n: int, s: float) -> float:
+    """``interp1_uniform`` on the scaled coordinate s = (x - x0)/dx."""
+    if s <= 0.0:
+        return float(ys[0])
+    if s >= n - 1:
+        return float(ys[n - 1])
+    i = int(s)
+    if i > n - 2:
+        i = n - 2
+    return float(ys[i] + (s - i) * (ys[i + 1] - ys[i]))
+
+
 @njit(cache=True, fastmath=False)
 def main_rotor_kernel(beta: np.ndarray, beta_dot: np.ndarray, lam: np.ndarray, psi1: float,
                       omega: float, omega_dot: float, v_S: np.ndarray, w_S: np.ndarray,
@@ -401,6 +456,17 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
         th_dt_tip = kdt * g0 * area_q / 4.0
 
     half_rho_c = 0.5 * rho * chord * OR * OR * R  # x (nondim velocity)^2 x d(r/R) -> N
+    or_a = OR / a_sound  # Mach number per unit nondimensional speed
+    inv_msd = 1.0 / msd
+    inv_asd = 1.0 / asd
+    inv_afd = 1.0 / afd
+
+    # segment pitch theta_b + c_j, c_j = twist + elastic twist (the same on every blade):
+    # tan(theta_b + c_j) = (tan theta_b + tan c_j) / (1 - tan theta_b tan c_j), so one tan
+    # per segment and one per blade instead of one per element
+    tan_c = np.empty(nseg)
+    for j in range(nseg):
+        tan_c[j] = math.tan(seg_twist[j] + th_dt_tip * seg_dt_mode[j])
 
     # blade azimuths psi1 + i pi/2 by exact quarter-turn rotations; swashplate phase likewise
     cps_next = math.cos(psi1)
@@ -431,60 +497,83 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
         cpd = cps * cdsp - sps * sdsp  # cos(psi + dsp)
         spd = sps * cdsp + cps * sdsp  # sin(psi + dsp)
         theta_b = theta0 + theta1c * cpd + theta1s * spd - td3 * bet
-        lam_h = l1c * cps + l1s * sps  # harmonic inflow per unit in-plane radius (of R)
+        lam_h = (l1c * cps + l1s * sps) / R  # harmonic inflow per metre of in-plane radius
+        tan_b = math.tan(theta_b)
 
         # --- aerodynamics over the segments ---
-        m_flap_a = 0.0
+        # An element at rh from the hinge sits at p = e e_r + rh e_b (x_in = e + rh cos beta
+        # from the shaft), so its velocity relative to the air, V = v + w x p + x_in Omega e_t
+        # + rh beta_dot e_n, and the inflow lam_loc = (l0 + lam_h x_in) Omega R are affine in
+        # rh: U_T, U_P, U_R = (value at the hinge) + rh (slope), the terms grouped per blade.
+        # Likewise the loads: sum over the elements of p x dF = e e_r x F + e_b x sum(rh dF).
+        w_erx = -wz * ery  # w x e_r (e_r has no z component)
+        w_ery = wz * erx
+        w_erz = wx * ery - wy * erx
+        v0x = vx + e * w_erx + e * omega * etx
+        v0y = vy + e * w_ery + e * omega * ety
+        v0z = vz + e * w_erz
+        v1x = (wy * ebz - wz * eby) + cb * omega * etx + dbet * enx
+        v1y = (wz * ebx - wx * ebz) + cb * omega * ety + dbet * eny
+        v1z = (wx * eby - wy * ebx) + dbet * enz
+        lam0_or = (l0 + lam_h * e) * OR
+        lam1_or = lam_h * cb * OR
+        # W = lam_loc z - V in blade components, of Omega R: U_T = -W.e_t, U_P = W.e_n, U_R = W.e_b
+        ut0 = (v0x * etx + v0y * ety) * inv_or
+        ut1 = (v1x * etx + v1y * ety) * inv_or
+        up0 = (-v0x * enx - v0y * eny + (lam0_or - v0z) * enz) * inv_or
+        up1 = (-v1x * enx - v1y * eny + (lam1_or - v1z) * enz) * inv_or
+        ur0 = (-v0x * ebx - v0y * eby + (lam0_or - v0z) * ebz) * inv_or
+        ur1 = (-v1x * ebx - v1y * eby + (lam1_or - v1z) * ebz) * inv_or
+        sum_n = 0.0  # sums of the element loads along e_n, -e_t, e_b
+        sum_d = 0.0
+        sum_r = 0.0
+        m_flap_a = 0.0  # sum of rh times the loads along e_n (the aerodynamic flap moment)
+        mom_d = 0.0  # and along -e_t (along e_b: no moment about the hinge)
         for j in range(nseg):
-            rr = seg_r[j] * R  # span position from the shaft (m), unflapped
-            rh = rr - e  # distance from the hinge along the blade
-            xin = e + rh * cb  # in-plane distance from the shaft
-            px = e * erx + rh * ebx
-            py = e * ery + rh * eby
-            pz = rh * ebz
-            # element velocity relative to the air
-            Vx = vx + (wy * pz - wz * py) + xin * omega * etx + rh * dbet * enx
-            Vy = vy + (wz * px - wx * pz) + xin * omega * ety + rh * dbet * eny
-            Vz = vz + (wx * py - wy * px) + rh * dbet * enz
-            lam_loc = (l0 + lam_h * xin / R) * OR
-            # air relative to the element W = lam_loc z - V, in blade components (of Omega R)
-            Wx = -Vx
-            Wy = -Vy
-            Wz = lam_loc - Vz
-            ut = -(Wx * etx + Wy * ety) * inv_or
-            up = (Wx * enx + Wy * eny + Wz * enz) * inv_or
-            ur = (Wx * ebx + Wy * eby + Wz * ebz) * inv_or
+            rh = seg_r[j] * R - e  # distance from the hinge along the blade
+            ut = ut0 + rh * ut1
+            up = up0 + rh * up1
+            ur = ur0 + rh * ur1
             utr2 = ut * ut + ur * ur
             utr = math.sqrt(utr2)
             if utr < 1e-9:
                 utr = 1e-9
-            cg = abs(ut) / utr
+            inv_utr = 1.0 / utr
+            cg = abs(ut) * inv_utr
             utot = math.sqrt(utr2 + up * up)
-            th = theta_b + seg_twist[j] + th_dt_tip * seg_dt_mode[j]
-            tth = math.tan(th)
-            alpha_y = _R2D * math.atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
-            mach = math.sqrt(ut * ut + up * up) * OR / a_sound
-            # section coefficients: _section_cl_cd, inlined at numba's IR level (no table
+            tth = (tan_b + tan_c[j]) / (1.0 - tan_b * tan_c[j])  # tan(segment pitch)
+            alpha_y = _R2D * atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
+            mach = math.sqrt(ut * ut + up * up) * or_a
+            # section coefficients: _section_cl_cd_inv, inlined at numba's IR level (no table
             # handed to a helper per element, interp.uniform1_cell's note)
-            cl, cd = _section_cl_cd(alpha_y, cg, mach, a1, a2, a3, a4, amax, ms0, msd, as0,
-                                    asd, af0, afd, dcd, ncl0, ncl1, ncd0, ncd1, nclf, ncdf,
-                                    cl_s, cd_s, cl_f, cd_f)  # fmt: skip
+            cl, cd = _section_cl_cd_inv(alpha_y, cg, mach, a1, a2, a3, a4, amax, ms0,
+                                        inv_msd, as0, inv_asd, af0, inv_afd, dcd, ncl0,
+                                        ncl1, ncd0, ncd1, nclf, ncdf, cl_s, cd_s, cl_f,
+                                        cd_f)  # fmt: skip
             cl = cl * seg_lift[j]  # tip loss: no lift outboard of B R (rotor_data)
             k = half_rho_c * seg_dr[j] * utot
             sgn_ut = 1.0 if ut >= 0.0 else -1.0
             f_n = k * (cl * sgn_ut * utr + cd * up)  # along e_n (up)
             f_d = k * (cd * ut - cl * up * cg)  # in-plane drag, along -e_t
-            f_r = k * (cd - cl * up * sgn_ut / utr) * ur  # along e_b
-            dFx = f_n * enx - f_d * etx + f_r * ebx
-            dFy = f_n * eny - f_d * ety + f_r * eby
-            dFz = f_n * enz + f_r * ebz
-            FAx += dFx
-            FAy += dFy
-            FAz += dFz
-            MAx += py * dFz - pz * dFy
-            MAy += pz * dFx - px * dFz
-            MAz += px * dFy - py * dFx
+            f_r = k * (cd - cl * up * sgn_ut * inv_utr) * ur  # along e_b
+            sum_n += f_n
+            sum_d += f_d
+            sum_r += f_r
             m_flap_a += rh * f_n
+            mom_d += rh * f_d
+        dFx = sum_n * enx - sum_d * etx + sum_r * ebx
+        dFy = sum_n * eny - sum_d * ety + sum_r * eby
+        dFz = sum_n * enz + sum_r * ebz
+        FAx += dFx
+        FAy += dFy
+        FAz += dFz
+        # e e_r x F + e_b x (m_flap_a e_n - mom_d e_t)
+        gx = m_flap_a * enx - mom_d * etx
+        gy = m_flap_a * eny - mom_d * ety
+        gz = m_flap_a * enz
+        MAx += e * (ery * dFz) + (eby * gz - ebz * gy)
+        MAy += e * (-erx * dFz) + (ebz * gx - ebx * gz)
+        MAz += e * (erx * dFy - ery * dFx) + (ebx * gy - eby * gx)
 
         # --- inertia: two lumped masses (exact for the moments m_b, S_beta, I_beta) ---
         m_flap_i = 0.0
