@@ -829,3 +829,39 @@ def _dynamics_ref(
     diag_out[DG_F_DR] = fd0
     diag_out[DG_F_DR + 1] = fd1
     diag_out[DG_F_DR + 2] = fd2
+
+
+@njit(cache=True)
+def hose_deriv_after_nodes_ref(
+    xh: np.ndarray,
+    tow_p_N: np.ndarray,
+    tow_v_N: np.ndarray,
+    tow_a_N: np.ndarray,
+    wind_mid_N: np.ndarray,
+    wind_drogue_N: np.ndarray,
+    f_contact_N: np.ndarray,
+    rho: float,
+    nu: float,
+    xh_dot_out: np.ndarray,
+    diag_out: np.ndarray,
+    lengths: np.ndarray,
+    hp: np.ndarray,
+    work3: np.ndarray,
+    work1: np.ndarray,
+) -> None:
+    """``plant_sim.hose.hose_deriv_after_nodes`` before its speed-up."""
+    _dynamics_ref(
+        xh,
+        tow_a_N,
+        wind_mid_N,
+        wind_drogue_N,
+        f_contact_N,
+        rho,
+        nu,
+        xh_dot_out,
+        diag_out,
+        lengths,
+        hp,
+        work3,
+        work1,
+    )
