@@ -67,6 +67,8 @@ import math
 import numpy as np
 from numba import njit
 
+from plant_sim.trig import atan2_over_y
+
 G0 = 9.80665  # m/s^2, standard gravity (ICAO Doc 7488)
 
 # ---- hp (float parameter vector) indices ----
@@ -428,6 +430,7 @@ def _dynamics(
     # ---- bending spring-damper at joints 1..N-1 (momentum-consistent couples, §3.5) ----
     ei_b = hp[HP_EI]
     c_b = hp[HP_CB]
+    inv_lb = 1.0
     if ei_b > 0.0 or c_b > 0.0:
         for j in range(1, n):
             a_ = E[j - 1]  # link j (above node j)
@@ -436,11 +439,10 @@ def _dynamics(
             bx = a_[1] * b_[2] - a_[2] * b_[1]
             by = a_[2] * b_[0] - a_[0] * b_[2]
             bz = a_[0] * b_[1] - a_[1] * b_[0]
-            s = math.sqrt(bx * bx + by * by + bz * bz)
-            beta = math.atan2(s, c)
-            ratio = beta / s if s > 1e-12 else 1.0
+            # beta / sin(beta), beta = atan2(s, c) the joint's bend, s = |b|
+            ratio = atan2_over_y(bx * bx + by * by + bz * bz, c)
             kb = ei_b / (0.5 * (L[j - 1] + L[j]))
-            inv_la = 1.0 / L[j - 1]
+            inv_la = inv_lb if j > 1 else 1.0 / L[0]
             inv_lb = 1.0 / L[j]
             # spring moment on link j: kb * beta * b_hat = kb * (beta/s) * b
             mx = kb * ratio * bx

@@ -89,3 +89,21 @@ def atan2(y: float, x: float) -> float:
         if y < 0.0 and y > -math.inf:
             return (atan_nonneg(y / x) - _PI_LO) - _PI
     return math.atan2(y, x)
+
+
+@njit(cache=True, inline="always")
+def atan2_over_y(y2: float, x: float) -> float:
+    """atan2(y, x) / y for y = sqrt(y2) >= 0 (1 at y = 0, x > 0): the angle between two unit
+    vectors over the sine, from the squared sine and the cosine. Where x > 0 and y < 7/16 x
+    (fdlibm's first range: the angle under 23.6 deg) it is (1 - P(y^2/x^2)) / x with
+    :func:`_poly`'s polynomial, no square root, arc tangent or second quotient; else
+    ``math.atan2(y, x) / y`` (1.0 for y <= 1e-12)."""
+    if x > 0.0 and y2 < 0.19140625 * x * x:  # (7/16)^2
+        inv_x = 1.0 / x
+        z = y2 * inv_x * inv_x
+        w = z * z
+        s1 = z * (_T0 + w * (_T2 + w * (_T4 + w * (_T6 + w * (_T8 + w * _T10)))))
+        s2 = w * (_T1 + w * (_T3 + w * (_T5 + w * (_T7 + w * _T9))))
+        return (1.0 - (s1 + s2)) * inv_x
+    y = math.sqrt(y2)
+    return math.atan2(y, x) / y if y > 1e-12 else 1.0

@@ -70,6 +70,22 @@ def test_atan2_within_two_ulp_of_the_c_library() -> None:
     assert math.isnan(trig.atan2(math.nan, 1.0)) and math.isnan(trig.atan2(1.0, math.nan))
 
 
+def test_atan2_over_y_is_the_bend_over_its_sine() -> None:
+    """The hose joints' beta / sin(beta) from sin^2 and cos, against atan2(s, c) / s."""
+    rng = np.random.default_rng(7)
+    beta = np.concatenate(
+        [
+            rng.uniform(0.0, math.pi, 20_000),
+            10.0 ** rng.uniform(-14, -1, 5000),
+            [0.0, 1e-13, math.atan(0.4375), np.nextafter(math.atan(0.4375), 1.0)],
+        ]
+    )
+    s, c = np.sin(beta), np.cos(beta)  # of two unit vectors
+    got = np.array([trig.atan2_over_y(float(a * a), float(b)) for a, b in zip(s, c, strict=True)])
+    want = np.where(s > 1e-12, np.arctan2(s, c) / np.maximum(s, 1e-300), 1.0)
+    assert np.allclose(got, want, rtol=1e-14, atol=0.0)
+
+
 def test_section_coefficients_with_reciprocal_steps(core: PlantCore) -> None:
     g, _r, _dr, _tw, _dt, cl_s, cd_s, cl_f, cd_f, _lift = core.model.packed[1]
     rng = np.random.default_rng(4)
