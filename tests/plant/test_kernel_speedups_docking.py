@@ -3,9 +3,10 @@ the kernels to ~1e-12): docking runs of the three laws flown with the plant as i
 the plant rebuilt on the reference kernels (``kernel_reference``: the main rotor and the hose
 dynamics as first written, swapped into fresh, uncached compilations of the UH-60 derivative,
 the trim's averaged derivative and the joint RK4), in steady air (paper) and in light
-turbulence (kc130j-110kt). Measured (seed 7, runs 0-9, the campaign's rows): at most 7e-14 m
-(paper) and 2.6e-12 m (kc130j-110kt), the same runs docked at the same times. Compiles the
-reference plant (minutes): slow."""
+turbulence (kc130j-110kt). Measured here: at most 6e-14 m (paper) and 2.7e-13 m
+(kc130j-110kt); over the campaigns' runs 0-9 (docs/performance.md, "Plant step") 8e-14 m and
+2.0e-12 m, the same runs docked at the same times. Compiles the reference plant (~1.5 min):
+slow."""
 
 from __future__ import annotations
 
