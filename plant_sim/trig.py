@@ -6,7 +6,17 @@ are the classic FreeBSD/Sun fdlibm ``s_atan.c`` and ``e_atan2.c`` algorithms (ar
 reduction to |x| < 7/16 by atan(x) = atan(c) + atan((x - c)/(1 + c x)) with c in {1/2, 1,
 3/2, inf}, then an 11-term odd polynomial; error < 1 ulp), written on scalars for numba. Off
 the finite, nonzero quadrants (x or y zero, infinite or NaN) :func:`atan2` returns
-``math.atan2`` itself. ``tests/plant/test_trig.py`` bounds the difference (at most 2 ulp).
+``math.atan2`` itself. ``tests/plant/test_kernel_speedups.py`` bounds the difference (at most
+2 ulp).
+
+The algorithms and constants are fdlibm's, which carries this notice:
+
+    Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
+
+    Developed at SunPro, a Sun Microsystems, Inc. business.
+    Permission to use, copy, modify, and distribute this
+    software is freely granted, provided that this notice
+    is preserved.
 """
 
 from __future__ import annotations
