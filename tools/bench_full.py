@@ -247,6 +247,6 @@ if __name__ == "__main__":
     import sys
 
     if sys.argv[1:] != ["--parts"]:
-        print("usage: python -m tools.bench_full --parts")
+        print("usage: python -m tools.bench_full --parts (or aar bench plant --full --parts)")
         sys.exit(2)
     print(json.dumps({k: round(v, 2) for k, v in profile_parts().items()}, indent=1))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 
 import numpy as np
@@ -33,10 +34,16 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--wind-hold-s", type=float_in("wind_hold_s", 0.0, 0.1), default=None,
                    help="--full: hold of the wake and bow wave, s (0: every stage; "
                    "default the plant's 0.01)")  # fmt: skip
+    p.add_argument("--parts", action="store_true",
+                   help="--full: thread CPU per call of one full derivative and of each of "
+                   "its parts, us (numba loops of 20,000 calls)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.parts and not args.full:
+        print("aar bench plant: --parts needs --full", file=sys.stderr)
+        return 2
     if args.full:
         return _run_full(args)
     from plant_sim.atmosphere import isa
@@ -87,11 +94,18 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run_full(args: argparse.Namespace) -> int:
-    from tools.bench_full import bench_full
+    from tools.bench_full import bench_full, profile_parts
 
     if abs(float(args.dt) - 0.005) > 1e-12:
         print("aar bench plant: --full runs at the plant's 200 Hz step (drop --dt)")
         return 2
+    if args.parts:
+        parts = {k: round(v, 2) for k, v in profile_parts().items()}
+        if args.json:
+            print_json(parts)
+        else:
+            print("us per call: " + ", ".join(f"{k} {v:g}" for k, v in parts.items()))
+        return 0
     out = bench_full(float(args.seconds), wind_hold_s=args.wind_hold_s)
     if args.json:
         print_json(out)
