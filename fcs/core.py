@@ -381,9 +381,7 @@ class FcsState:
     lever_N_m: Vec3 | None = None  # predictive law, not closing: the probe's latched lever
     kf: KfState | None = None  # drogue estimate (predictive law)
     dob: DobState = DOB_ZERO  # disturbance observer (predictive law)
-    tip_vz_f_m_s: float | None = (
-        None  # predictive law: the tip's rotational vertical rate, low-passed
-    )
+    tip_vz_f_m_s: float | None = None  # predictive: the tip's rotational vz, low-passed
 
 
 def _advance(
@@ -776,18 +774,9 @@ class FcsCore:
         # ---- telemetry
         t_dock = seg.t_dock_s if isinstance(seg, ApproachSegment) else None
         self.state = _advance(
-            st,
-            inner,
-            drogue_last,
-            theta_bar,
-            phi_bar,
-            last_c,
-            _t3(w_own),
-            own.time_us,
-            kf,
-            dob,
+            st, inner, drogue_last, theta_bar, phi_bar, last_c, _t3(w_own), own.time_us, kf, dob,
             tip_vz_f,
-        )
+        )  # fmt: skip
         cmd = ActuatorCommand(
             time_us=own.time_us, step=own.step, lat_pct=u[0], lon_pct=u[1],
             col_pct=u[2], ped_pct=u[3], throttle_pct=100.0,
