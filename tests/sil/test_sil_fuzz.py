@@ -138,7 +138,14 @@ def test_realtime_flight_under_fuzz_and_64k_datagrams(tmp_path, ports) -> None:
     assert fs["hil_auth"]["foreign_source"] * n >= FRAMES_PER_ENDPOINT
     assert ps["hil_auth"]["foreign_source"] * n >= FRAMES_PER_ENDPOINT
     assert fs["gcs_decoder"]["frames"] > 0
-    assert fs["gcs_decoder"]["oversize"] > 0
+    # not asserted: that a 64 KB datagram reached the ground-station decoder. In the flood
+    # that port's receive buffer stays full (the FCS reads at most 1,000 of its datagrams a
+    # second) and the kernel drops every datagram that does not fit, uncounted: ``oversize``
+    # was 0 in 3 of 4 flights here and in 1 of 2 at the previous head. Pausing the flood to
+    # let one through raised the flood on the other ports and the FCS then missed 10-31
+    # ticks. The decoder's oversize rule is tested on its own
+    # (tests/link/test_decoder_robustness.py); the worst-case datagrams' sending is asserted
+    # below, and the loops' rates with them
     assert fs["hil_auth"]["accepted"] <= ps["steps"] + 2  # only the plant's own frames
     assert all(w >= 300 for w in worst.values()), worst
     assert sil["exit_status"] == {"plant": 0, "fcs": 0}
