@@ -5,7 +5,9 @@ cache) and the trim are done before the clock starts; the steps run in chunks of
 simulated second per numba call (``plant_sim.integrator.uh60_rk4_steps``).
 
 ``--full``: the whole plant (UH-60 + tanker + hose-drogue + wind, turbulence on), same
-keys; see :mod:`tools.bench_full`.
+keys; see :mod:`tools.bench_full`. ``--full --parts``: the thread CPU per call of one full
+derivative and of each of its parts (``tools.bench_full.profile_parts``; docs/performance.md,
+"Plant step").
 """
 
 from __future__ import annotations
