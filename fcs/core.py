@@ -566,9 +566,10 @@ class FcsCore:
                 (p0[0] + v0[0] * age, p0[1] + v0[1] * age, p0[2] + v0[2] * age), _t3(v0), age
             )
         # the tip's rotational vertical rate (omega x lever, NED down), low-passed (predictive)
-        tip_vz = v_P[2] - float(own.v_N_m_s[2])
+        tip_vz = 0.0
         tip_vz_f = None
         if kc.predictive and kc.tip_vz_wn > 0.0:
+            tip_vz = v_P[2] - float(own.v_N_m_s[2])
             f0 = st.tip_vz_f_m_s
             tip_vz_f = tip_vz if f0 is None else f0 + (tip_vz - f0) * min(dt_s * kc.tip_vz_wn, 1.0)
         kf = st.kf

@@ -95,7 +95,13 @@ def interp2_uniform(
 def uniform1_cell(x0: float, dx: float, n: int, x: float) -> tuple[int, float, int]:
     """(i, t, side) of :func:`interp1_uniform` on n points: side -1 below the grid (value
     ys[0]), +1 above it (ys[n-1]), else 0 and the value is ys[i] + t (ys[i+1] - ys[i])."""
-    s = (x - x0) / dx
+    return scaled1_cell((x - x0) / dx, n)
+
+
+@njit(cache=True, inline="always")
+def scaled1_cell(s: float, n: int) -> tuple[int, float, int]:
+    """:func:`uniform1_cell` on the scaled coordinate s = (x - x0) / dx (a kernel that holds
+    1 / dx forms it with a product)."""
     if s <= 0.0:
         return 0, 0.0, -1
     if s >= n - 1:
@@ -111,8 +117,12 @@ def uniform2_cell(
     x0: float, dx: float, nx: int, y0: float, dy: float, ny: int, x: float, y: float
 ) -> tuple[int, int, float, float]:
     """(i, j, tx, ty) of :func:`interp2_uniform` on an (nx, ny) table, both clamped."""
-    sx = (x - x0) / dx
-    sy = (y - y0) / dy
+    return scaled2_cell((x - x0) / dx, nx, (y - y0) / dy, ny)
+
+
+@njit(cache=True, inline="always")
+def scaled2_cell(sx: float, nx: int, sy: float, ny: int) -> tuple[int, int, float, float]:
+    """:func:`uniform2_cell` on the scaled coordinates sx = (x - x0) / dx, sy = (y - y0) / dy."""
     sx = min(max(sx, 0.0), nx - 1.0)
     sy = min(max(sy, 0.0), ny - 1.0)
     i = int(sx)

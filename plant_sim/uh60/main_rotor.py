@@ -108,8 +108,8 @@ from plant_sim.uh60.interp import (
     bilinear,
     interp1_uniform,
     interp2_uniform,
-    uniform1_cell,
-    uniform2_cell,
+    scaled1_cell,
+    scaled2_cell,
 )
 from plant_sim.uh60.rotor_data import (
     G_ACL1,
@@ -225,63 +225,28 @@ def section_coeffs(
 
 
 @njit(cache=True, fastmath=False, inline="always")
-def _section_cl_cd(alpha_y: float, cg: float, mach: float, a1: float, a2: float, a3: float,
-                   a4: float, amax: float, ms0: float, msd: float, as0: float, asd: float,
-                   af0: float, afd: float, dcd: float, ncl0: int, ncl1: int, ncd0: int,
-                   ncd1: int, nclf: int, ncdf: int, cl_s: np.ndarray, cd_s: np.ndarray,
-                   cl_f: np.ndarray, cd_f: np.ndarray) -> tuple[float, float]:  # fmt: skip
-    """(CL, CD + delta CD) as :func:`section_coeffs`, the blade-element loop's form: the table
-    cells and the bilinear/linear interpolation written out, the table sizes passed in
-    (tested to the bit against ``section_coeffs``)."""
-    at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
-    m = min(max(mach, 0.0), 1.0)
-    if abs(at) <= amax:
-        i0, i1, tx, ty = uniform2_cell(ms0, msd, ncl0, as0, asd, ncl1, m, at)
-        cl = bilinear(cl_s[i0, i1], cl_s[i0, i1 + 1], cl_s[i0 + 1, i1],
-                      cl_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
-    else:
-        i0, tx, side = uniform1_cell(af0, afd, nclf, at)
-        if side < 0:
-            cl = cl_f[0]
-        elif side > 0:
-            cl = cl_f[nclf - 1]
-        else:
-            cl = cl_f[i0] + tx * (cl_f[i0 + 1] - cl_f[i0])
-    if abs(alpha_y) <= amax:
-        i0, i1, tx, ty = uniform2_cell(ms0, msd, ncd0, as0, asd, ncd1, m, alpha_y)
-        cd = bilinear(cd_s[i0, i1], cd_s[i0, i1 + 1], cd_s[i0 + 1, i1],
-                      cd_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
-    else:
-        i0, tx, side = uniform1_cell(af0, afd, ncdf, alpha_y)
-        if side < 0:
-            cd = cd_f[0]
-        elif side > 0:
-            cd = cd_f[ncdf - 1]
-        else:
-            cd = cd_f[i0] + tx * (cd_f[i0 + 1] - cd_f[i0])
-    return cl, cd + dcd
-
-
-@njit(cache=True, fastmath=False, inline="always")
 def _section_cl_cd_inv(alpha_y: float, cg: float, mach: float, a1: float, a2: float, a3: float,
                        a4: float, amax: float, ms0: float, inv_msd: float, as0: float,
                        inv_asd: float, af0: float, inv_afd: float, dcd: float, ncl0: int,
                        ncl1: int, ncd0: int, ncd1: int, nclf: int, ncdf: int,
                        cl_s: np.ndarray, cd_s: np.ndarray, cl_f: np.ndarray,
                        cd_f: np.ndarray) -> tuple[float, float]:  # fmt: skip
-    """:func:`_section_cl_cd` with the grid steps passed as their reciprocals (a product per
-    table coordinate instead of a quotient: equal to rounding, ``test_kernel_speedups.py``)."""
+    """(CL, CD + delta CD) as :func:`section_coeffs`, the blade-element loop's form: the table
+    cells and interpolation written out, the table sizes passed in, the grid steps as their
+    reciprocals (a product per table coordinate instead of a quotient). Equal to rounding to
+    the quotient form (``tests/plant/kernel_reference.py`` ``_section_cl_cd``, itself equal to
+    the bit to ``section_coeffs``; ``tests/plant/test_kernel_speedups.py``)."""
     at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
     m = min(max(mach, 0.0), 1.0)
     sm = (m - ms0) * inv_msd
     if abs(at) <= amax:
-        i0, i1, tx, ty = _cell2(sm, ncl0, (at - as0) * inv_asd, ncl1)
+        i0, i1, tx, ty = scaled2_cell(sm, ncl0, (at - as0) * inv_asd, ncl1)
         cl = bilinear(cl_s[i0, i1], cl_s[i0, i1 + 1], cl_s[i0 + 1, i1],
                       cl_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
     else:
         cl = _lin1(cl_f, nclf, (at - af0) * inv_afd)
     if abs(alpha_y) <= amax:
-        i0, i1, tx, ty = _cell2(sm, ncd0, (alpha_y - as0) * inv_asd, ncd1)
+        i0, i1, tx, ty = scaled2_cell(sm, ncd0, (alpha_y - as0) * inv_asd, ncd1)
         cd = bilinear(cd_s[i0, i1], cd_s[i0, i1 + 1], cd_s[i0 + 1, i1],
                       cd_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
     else:
@@ -290,30 +255,14 @@ def _section_cl_cd_inv(alpha_y: float, cg: float, mach: float, a1: float, a2: fl
 
 
 @njit(cache=True, inline="always")
-def _cell2(sx: float, nx: int, sy: float, ny: int) -> tuple[int, int, float, float]:
-    """``uniform2_cell`` on the scaled coordinates sx = (x - x0)/dx, sy = (y - y0)/dy."""
-    sx = min(max(sx, 0.0), nx - 1.0)
-    sy = min(max(sy, 0.0), ny - 1.0)
-    i = int(sx)
-    if i > nx - 2:
-        i = nx - 2
-    j = int(sy)
-    if j > ny - 2:
-        j = ny - 2
-    return i, j, sx - i, sy - j
-
-
-@njit(cache=True, inline="always")
 def _lin1(ys: np.ndarray, n: int, s: float) -> float:
     """``interp1_uniform`` on the scaled coordinate s = (x - x0)/dx."""
-    if s <= 0.0:
+    i, t, side = scaled1_cell(s, n)
+    if side < 0:
         return float(ys[0])
-    if s >= n - 1:
+    if side > 0:
         return float(ys[n - 1])
-    i = int(s)
-    if i > n - 2:
-        i = n - 2
-    return float(ys[i] + (s - i) * (ys[i + 1] - ys[i]))
+    return float(ys[i] + t * (ys[i + 1] - ys[i]))
 
 
 @njit(cache=True, fastmath=False)

@@ -61,7 +61,8 @@ from plant_sim.hose import (
     cf_ro_kamman,
     cn_ro_kamman,
 )
-from plant_sim.uh60.main_rotor import _K_PP, _MINV0, _MINV1, _R2D, _section_cl_cd
+from plant_sim.uh60.interp import bilinear, uniform1_cell, uniform2_cell
+from plant_sim.uh60.main_rotor import _K_PP, _MINV0, _MINV1, _R2D, yawed_alpha_transform
 from plant_sim.uh60.rotor_data import (
     G_ACL1,
     G_ACL2,
@@ -93,6 +94,44 @@ from plant_sim.uh60.rotor_data import (
     G_TD3,
     KT_M_S,
 )
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _section_cl_cd(alpha_y: float, cg: float, mach: float, a1: float, a2: float, a3: float,
+                   a4: float, amax: float, ms0: float, msd: float, as0: float, asd: float,
+                   af0: float, afd: float, dcd: float, ncl0: int, ncl1: int, ncd0: int,
+                   ncd1: int, nclf: int, ncdf: int, cl_s: np.ndarray, cd_s: np.ndarray,
+                   cl_f: np.ndarray, cd_f: np.ndarray) -> tuple[float, float]:  # fmt: skip
+    """(CL, CD + delta CD) as :func:`section_coeffs`, the blade-element loop's form: the table
+    cells and the bilinear/linear interpolation written out, the table sizes passed in
+    (tested to the bit against ``section_coeffs``)."""
+    at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
+    m = min(max(mach, 0.0), 1.0)
+    if abs(at) <= amax:
+        i0, i1, tx, ty = uniform2_cell(ms0, msd, ncl0, as0, asd, ncl1, m, at)
+        cl = bilinear(cl_s[i0, i1], cl_s[i0, i1 + 1], cl_s[i0 + 1, i1],
+                      cl_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+    else:
+        i0, tx, side = uniform1_cell(af0, afd, nclf, at)
+        if side < 0:
+            cl = cl_f[0]
+        elif side > 0:
+            cl = cl_f[nclf - 1]
+        else:
+            cl = cl_f[i0] + tx * (cl_f[i0 + 1] - cl_f[i0])
+    if abs(alpha_y) <= amax:
+        i0, i1, tx, ty = uniform2_cell(ms0, msd, ncd0, as0, asd, ncd1, m, alpha_y)
+        cd = bilinear(cd_s[i0, i1], cd_s[i0, i1 + 1], cd_s[i0 + 1, i1],
+                      cd_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+    else:
+        i0, tx, side = uniform1_cell(af0, afd, ncdf, alpha_y)
+        if side < 0:
+            cd = cd_f[0]
+        elif side > 0:
+            cd = cd_f[ncdf - 1]
+        else:
+            cd = cd_f[i0] + tx * (cd_f[i0 + 1] - cd_f[i0])
+    return cl, cd + dcd
 
 
 @njit(cache=True, fastmath=False, error_model="numpy")

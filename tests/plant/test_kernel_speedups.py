@@ -10,13 +10,13 @@ import math
 
 import numpy as np
 import pytest
-from kernel_reference import hose_deriv_ref, main_rotor_loads_ref
+from kernel_reference import _section_cl_cd, hose_deriv_ref, main_rotor_loads_ref
 
 from plant_sim import hose as H
 from plant_sim import trig
 from plant_sim.plant import PlantConfig, PlantCore
 from plant_sim.runs import RunDraw
-from plant_sim.uh60.main_rotor import _section_cl_cd, _section_cl_cd_inv, main_rotor_loads
+from plant_sim.uh60.main_rotor import _section_cl_cd_inv, main_rotor_loads
 from plant_sim.uh60.rotor_data import (
     G_ACL1,
     G_ACL2,

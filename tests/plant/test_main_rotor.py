@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from kernel_reference import _section_cl_cd
 from scipy.optimize import fsolve
 
 from link.params import ParamError
@@ -35,7 +36,6 @@ from plant_sim.uh60.main_rotor import (
     O_M,
     O_Q,
     O_T,
-    _section_cl_cd,
     main_rotor_kernel,
     rotor_loads,
     section_coeffs,
@@ -672,9 +672,10 @@ def test_turning_the_whole_case_about_the_shaft_turns_the_answer(rotor, d, psi1,
     mach=st.floats(-0.1, 1.2, allow_nan=False),
 )
 def test_blade_element_lookup_is_section_coeffs(rotor, alpha, cg, mach):
-    """The blade-element loop's lookup (``_section_cl_cd``, inlined into
-    ``main_rotor_loads``) is :func:`section_coeffs`, bit for bit, over the whole alpha range
-    (both tables), any yaw and Mach beyond the table's ends."""
+    """The blade-element lookup in its quotient form (``_section_cl_cd``,
+    tests/plant/kernel_reference.py; the loop's reciprocal form ``_section_cl_cd_inv`` is held
+    to it in tests/plant/test_kernel_speedups.py) is :func:`section_coeffs`, bit for bit, over
+    the whole alpha range (both tables), any yaw and Mach beyond the table's ends."""
     geom = rotor.packed[0]
     cl_s, cd_s, cl_f, cd_f = rotor.packed[5:9]
     want = section_coeffs(alpha, cg, mach, geom, cl_s, cd_s, cl_f, cd_f)
