@@ -70,9 +70,10 @@ def test_realtime_timing(tmp_path, ports) -> None:
     # Measured on this 2-vCPU VM (aar bench sil --only realtime): with nothing else running,
     # jitter p99 0.36-0.43 ms, latency p99 1.7-1.9 ms, drogue age p99 1.8-2.4 ms; with a
     # foreign process saturating one core, jitter p99 1.2-6 ms and latency p99 2.2-9 ms
-    # (the FCS step itself slows 3x after each 9 ms sleep of the vCPU). The bands are issue
-    # 5's. Up to three flights: the best of those flown when the host woke its sleepers
-    # within HOST_NOISE_P99_MS just before must meet every band; if the host was that noisy
+    # (the FCS step itself slows 3x after each 9 ms sleep of the vCPU). The bands are the
+    # realtime SIL's timing targets. Up to three flights: the best of those flown when the
+    # host woke its sleepers within HOST_NOISE_P99_MS just before must meet every band; if
+    # the host was that noisy
     # before all three, the bands cannot be judged here and the test says so (skips) after
     # checking rate, real time and exit of every flight.
     runs, judged = [], []
