@@ -116,13 +116,10 @@ SEPARATION_LOST_M = 5.0
 # lateral station-keeping error in light turbulence, never do)
 RETRY_SETTLE_TMO_S = 15.0
 TURN_COORD_MAX_RAD = math.radians(4.0)
-# the yaw steering of the probe tip at most 8 deg off the planned heading (unlimited, a gross
-# lateral offset in moderate turbulence swung the nose 20-30 deg and the sideslip cost the
-# power the vertical channel needed: the aircraft sank 20 m and was lost; with a linear taper
-# from 0 to 4 deg light turbulence docked 87 % first pass, to 8 deg 91 %, 100 runs)
-STEER_MAX_RAD = math.radians(8.0)
-# ... with full authority up to 6 deg, tapered to none at 8 (a taper from 0 deg took half the
-# steering away 4 deg off: moderate turbulence 22/30 -> 24/30 with the late taper)
+# the yaw steering of the probe tip at most ``[predictive] yaw_steer_max_deg`` off the planned
+# heading (fcs.toml: why 12 deg), with full authority up to 2 deg short of it, tapered to none
+# at it (a taper from 0 deg took half the steering away 4 deg off: moderate turbulence
+# 22/30 -> 24/30 with the late taper)
 STEER_TAPER_RAD = math.radians(2.0)
 # the predictive law's bank at most 25 deg (docs/turbulence.md: in moderate turbulence the
 # trim estimate plus the 20 deg tilt asked 30 deg, 15 % more thrust than level flight)
@@ -306,6 +303,7 @@ class _Consts:
     pitch_ff: float
     roll_ff: float
     tip_vz_wn: float  # rad/s, 0: the tip's rotational vertical rate unfiltered
+    steer_max: float  # rad: the yaw steering's heading limit
     inner: InnerLoopParams  # the inner loop's parameters (the predictive law's faster ones)
 
 
@@ -733,9 +731,9 @@ class FcsCore:
                         kc.xbar[0] * max(math.cos(psi), 0.5)
                     )
                     if r_st * dpsi < 0.0:
-                        # at most STEER_MAX_RAD off the planned heading: the steering is for
-                        # the tip's last decimetres, a gross offset is the lateral loop's
-                        r_st *= min(max((STEER_MAX_RAD - abs(dpsi)) / STEER_TAPER_RAD, 0.0), 1.0)
+                        # at most yaw_steer_max_deg off the planned heading: the steering is
+                        # for the tip's last decimetres, a gross offset is the lateral loop's
+                        r_st *= min(max((kc.steer_max - abs(dpsi)) / STEER_TAPER_RAD, 0.0), 1.0)
                     r_yaw += r_st
                 oc = replace(oc, psidot_c_rad_s=r_yaw)
             theta_ff_c = oc.theta_c_rad
@@ -844,6 +842,7 @@ class FcsCore:
                 pitch_ff=prm.predictive.pitch_ff,
                 roll_ff=prm.predictive.roll_ff,
                 tip_vz_wn=prm.predictive.tip_vz_wn_rad_s,
+                steer_max=math.radians(prm.predictive.yaw_steer_max_deg),
                 inner=(
                     replace(
                         prm.inner,

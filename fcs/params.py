@@ -331,12 +331,16 @@ class PredictiveParams:
         metadata=_p("PR_FIN_GAIN_M", "m", 0.0, 10.0, "distance to the plane of the last metres"),
     )
     yaw_steer_1_s: float = field(
-        default=3.0,
+        default=8.0,
         metadata=_p("PR_YAW_STEER", "1/s", 0.0, 10.0, "probe steering by yaw in the last metres"),
     )
     yaw_steer_d: float = field(
         default=1.0,
         metadata=_p("PR_YAW_STEER_D", "", 0.0, 5.0, "probe steering by yaw: rate share"),
+    )
+    yaw_steer_max_deg: float = field(
+        default=12.0,
+        metadata=_p("PR_YAW_STEER_MAX", "deg", 2.5, 30.0, "probe steering by yaw: heading limit"),
     )
     pitch_steer: float = field(
         default=1.0,

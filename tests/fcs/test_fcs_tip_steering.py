@@ -1,6 +1,6 @@
 """The predictive law's tip steering (fcs/core.py, ``[predictive]`` yaw_steer / pitch_steer):
 within ``steer_m`` of the drogue plane the nose is yawed and pitched so that the 9.4 m probe's
-tip moves toward the drogue, at most STEER_MAX_RAD off the planned heading and
+tip moves toward the drogue, at most ``yaw_steer_max_deg`` off the planned heading and
 ``pitch_steer_max_deg`` in pitch; the roll and pitch feed-forwards of the tip to the vertical
 channel. Each command is compared with the same step with the steering off, so only the
 steering's share is asserted."""
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from fcs_testplant import LinearPlant, constant_schedule, helicopter_like_model
 
-from fcs.core import STEER_MAX_RAD, FcsCore
+from fcs.core import FcsCore
 from fcs.params import load_params
 from fcs.probe import probe_position
 from link.messages import DrogueState, OwnShipState
@@ -63,7 +63,7 @@ def test_yaw_steering_turns_the_nose_toward_the_drogue() -> None:
     on = _steps(_core(), off, 0.0)
     free = _steps(_core(yaw_steer_1_s=0.0), off, 0.0)
     p = load_params().predictive
-    # e_lat = +0.3 m (the drogue right of the tip), its rate 0: r = 3 x 0.3 / 9.4 rad/s
+    # e_lat = +0.3 m (the drogue right of the tip), its rate 0: r = yaw_steer x 0.3 / 9.4 rad/s
     expected = p.yaw_steer_1_s * 0.3 / 9.4
     assert on.psidot_c_rad_s - free.psidot_c_rad_s == pytest.approx(expected, rel=0.05)
     # beyond steer_m from the plane: no steering
@@ -75,7 +75,7 @@ def test_yaw_steering_turns_the_nose_toward_the_drogue() -> None:
 def test_yaw_steering_stops_at_its_heading_limit() -> None:
     # the nose already 1.25 x the limit right of the planned heading: steering further right
     # is cut to nothing, steering back left is not
-    psi = 1.25 * STEER_MAX_RAD
+    psi = 1.25 * math.radians(load_params().predictive.yaw_steer_max_deg)
     right = _steps(_core(), (3.0, 0.3, 0.0), psi)
     right_free = _steps(_core(yaw_steer_1_s=0.0), (3.0, 0.3, 0.0), psi)
     assert right.psidot_c_rad_s == pytest.approx(right_free.psidot_c_rad_s, abs=1e-12)
