@@ -144,10 +144,12 @@ def predictive_command(
     phi_bar: float,
     max_tilt: float,
     max_zddot: float,
+    fwd_max: float = 0.0,
 ) -> OuterCommand:
     """The outer loop of the predictive law: the PD of eq. 8 as ``outer_command_xyz``, but the
     tilt limit shared with the along-track axis first (heading axes), so a lateral demand at
-    the limit cannot take the authority a stop needs."""
+    the limit cannot take the authority a stop needs. ``fwd_max`` (m/s^2, 0: the tilt limit's)
+    bounds the forward acceleration alone: a stop keeps the whole tilt."""
     a0 = a_ref[0] + kd[0] * e_dot[0] + kp[0] * e[0]
     a1 = a_ref[1] + kd[1] * e_dot[1] + kp[1] * e[1]
     a2 = a_ref[2] + kd[2] * e_dot[2] + kp[2] * e[2]
@@ -155,7 +157,7 @@ def predictive_command(
     c, s = math.cos(psi_c), math.sin(psi_c)
     fwd = a0 * c + a1 * s
     lat = -a0 * s + a1 * c
-    fwd = min(max(fwd, -a_max), a_max)
+    fwd = min(max(fwd, -a_max), min(fwd_max, a_max) if fwd_max > 0.0 else a_max)
     lat_max = math.sqrt(max(a_max * a_max - fwd * fwd, 0.0))
     lat = min(max(lat, -lat_max), lat_max)
     a0, a1 = fwd * c - lat * s, fwd * s + lat * c
@@ -304,6 +306,7 @@ class _Consts:
     roll_ff: float
     tip_vz_wn: float  # rad/s, 0: the tip's rotational vertical rate unfiltered
     steer_max: float  # rad: the yaw steering's heading limit
+    fwd_max: float  # m/s^2: the predictive law's forward acceleration limit (0: the tilt's)
     inner: InnerLoopParams  # the inner loop's parameters (the predictive law's faster ones)
 
 
@@ -699,7 +702,7 @@ class FcsCore:
                     kd = (prm.predictive.brake_kd_x, kd[1], kd[2])
                 oc = predictive_command(
                     a_ref, e, e_dot, kp, kd, float(st.euler_ref_rad[2]), theta_bar, phi_bar,
-                    kc.tilt_rad, kc.max_zddot,
+                    kc.tilt_rad, kc.max_zddot, kc.fwd_max,
                 )  # fmt: skip
             else:
                 oc = outer_command_xyz(
@@ -843,6 +846,7 @@ class FcsCore:
                 roll_ff=prm.predictive.roll_ff,
                 tip_vz_wn=prm.predictive.tip_vz_wn_rad_s,
                 steer_max=math.radians(prm.predictive.yaw_steer_max_deg),
+                fwd_max=prm.predictive.fwd_accel_max_m_s2,
                 inner=(
                     replace(
                         prm.inner,

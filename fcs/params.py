@@ -338,12 +338,16 @@ class PredictiveParams:
         default=1.0,
         metadata=_p("PR_YAW_STEER_D", "", 0.0, 5.0, "probe steering by yaw: rate share"),
     )
+    fwd_accel_max_m_s2: float = field(
+        default=1.5,
+        metadata=_p("PR_FWD_AMAX", "m/s^2", 0.0, 10.0, "forward acceleration limit (0: tilt's)"),
+    )
     yaw_steer_max_deg: float = field(
         default=12.0,
         metadata=_p("PR_YAW_STEER_MAX", "deg", 2.5, 30.0, "probe steering by yaw: heading limit"),
     )
     pitch_steer: float = field(
-        default=1.0,
+        default=1.5,
         metadata=_p("PR_PITCH_STEER", "", 0.0, 3.0, "probe steering by pitch: error share"),
     )
     pitch_steer_d: float = field(

@@ -85,10 +85,11 @@ def test_yaw_steering_stops_at_its_heading_limit() -> None:
 
 
 def test_pitch_steering_points_the_tip_at_the_drogue_within_its_limit() -> None:
-    # the drogue 0.2 m below the tip (NED: +z): nose down by 0.2 / 9.4 rad
+    # the drogue 0.2 m below the tip (NED: +z): nose down by pitch_steer x 0.2 / 9.4 rad
     on = _steps(_core(), (3.0, 0.0, 0.2), 0.0)
     free = _steps(_core(pitch_steer=0.0), (3.0, 0.0, 0.2), 0.0)
-    assert on.theta_c_rad - free.theta_c_rad == pytest.approx(-0.2 / 9.4, rel=0.05)
+    k = load_params().predictive.pitch_steer
+    assert on.theta_c_rad - free.theta_c_rad == pytest.approx(-k * 0.2 / 9.4, rel=0.05)
     # 1 m above: capped
     up = _steps(_core(), (3.0, 0.0, -1.0), 0.0)
     up_free = _steps(_core(pitch_steer=0.0), (3.0, 0.0, -1.0), 0.0)
@@ -107,3 +108,32 @@ def test_predictive_bank_is_limited_whatever_the_trim_estimate() -> None:
     )  # fmt: skip
     assert oc.phi_c_rad == pytest.approx(MAX_BANK_RAD)
     assert math.degrees(MAX_BANK_RAD) == pytest.approx(25.0)
+
+
+def test_predictive_forward_acceleration_is_limited_and_a_stop_is_not() -> None:
+    from fcs.core import predictive_command
+
+    kp, kd = (0.41, 2.0, 35.0), (0.75, 2.8, 8.8)
+    tilt = math.radians(20.0)
+    fwd_max = load_params().predictive.fwd_accel_max_m_s2
+    assert 0.0 < fwd_max < 9.80665 * math.tan(tilt)
+    # the drogue 10 m ahead of its plan (a surge away): the chase is held to fwd_max, the
+    # nose down by atan(fwd_max / g) only
+    chase = predictive_command(
+        (0.0, 0.0, 0.0), (10.0, 0.0, 0.0), (0.0, 0.0, 0.0), kp, kd, 0.0, 0.0, 0.0, tilt, 5.0,
+        fwd_max,
+    )  # fmt: skip
+    assert chase.a_c_N_m_s2[0] == pytest.approx(fwd_max)
+    assert chase.theta_c_rad == pytest.approx(-math.atan(fwd_max / 9.80665), rel=1e-3)
+    # without the limit the same error takes the whole tilt
+    free = predictive_command(
+        (0.0, 0.0, 0.0), (10.0, 0.0, 0.0), (0.0, 0.0, 0.0), kp, kd, 0.0, 0.0, 0.0, tilt, 5.0,
+    )  # fmt: skip
+    assert free.a_c_N_m_s2[0] == pytest.approx(9.80665 * math.tan(tilt), rel=1e-6)
+    # 10 m too close (a stop): the whole tilt, nose up
+    stop = predictive_command(
+        (0.0, 0.0, 0.0), (-10.0, 0.0, 0.0), (0.0, 0.0, 0.0), kp, kd, 0.0, 0.0, 0.0, tilt, 5.0,
+        fwd_max,
+    )  # fmt: skip
+    assert stop.a_c_N_m_s2[0] == pytest.approx(-9.80665 * math.tan(tilt), rel=1e-6)
+    assert stop.theta_c_rad == pytest.approx(tilt, rel=1e-3)
