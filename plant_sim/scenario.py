@@ -350,3 +350,21 @@ def load_scenario(name: str) -> Scenario:
             f"unknown scenario {name!r} (known: {', '.join(known)}; or a path to a .toml file)",
         )
     return load_scenario_file(_scenario_dir() / f"{name}.toml", name)
+
+
+# the receiver's speed range: the UH-60 trims from hover to 160 kt (docs/validation.md)
+RECEIVER_SPEED_MAX_KT = 160.0
+
+
+def load_flyable_scenario(name: str) -> Scenario:
+    """:func:`load_scenario` for the commands that fly the helicopter (campaign, sweep, sil,
+    plant): a tanker faster than the receiver can trim (``rflysim-15m``'s 233 kt, a hose-only
+    validation case for ``aar drogue``) raises ParamError naming it, before anything starts."""
+    sc = load_scenario(name)
+    if sc.tanker.tas_kt > RECEIVER_SPEED_MAX_KT:
+        raise ParamError(
+            "scenario",
+            f"{sc.name}: tanker.tas_kt {sc.tanker.tas_kt:.1f} is beyond the helicopter's "
+            f"0-{RECEIVER_SPEED_MAX_KT:.0f} kt (a hose-only case: aar drogue --scenario {name})",
+        )
+    return sc

@@ -63,9 +63,9 @@ def run(args: argparse.Namespace) -> int:
 
     options: dict[str, object] = {}
     if args.scenario is not None:
-        from plant_sim.scenario import load_scenario
+        from plant_sim.scenario import load_flyable_scenario
 
-        load_scenario(args.scenario)  # an unknown name: one line, exit 2
+        load_flyable_scenario(args.scenario)  # an unknown or unflyable one: one line, exit 2
         options["scenario"] = args.scenario
     n_runs = 2 * args.runs
     rows = []

@@ -132,9 +132,10 @@ def run(args: argparse.Namespace) -> int:
     if args.max_attempts is not None:
         options["max_attempts"] = args.max_attempts
     if args.scenario is not None:
-        from plant_sim.scenario import load_scenario
+        from plant_sim.scenario import load_flyable_scenario
 
-        load_scenario(args.scenario)  # an unknown name: one line naming it, exit 2
+        # an unknown name, or a tanker the helicopter cannot fly with: one line naming it, exit 2
+        load_flyable_scenario(args.scenario)
         options["scenario"] = args.scenario
     cfg = CampaignConfig(
         runs=args.runs,

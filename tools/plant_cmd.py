@@ -71,9 +71,9 @@ def build_core(
     from plant_sim.plant import PlantCore, load_plant_config
 
     if scenario is not None:
-        from plant_sim.scenario import load_scenario
+        from plant_sim.scenario import load_flyable_scenario
 
-        load_scenario(scenario)  # an unknown one: one line naming it, exit 2
+        load_flyable_scenario(scenario)  # an unknown or unflyable one: one line, exit 2
     cfg = load_plant_config(config_path, rates, max_time_s=max_sim_s, scenario=scenario)
     return PlantCore(cfg)
 

@@ -396,9 +396,10 @@ def run(args: argparse.Namespace) -> int:
     check_cpu(args.cpu)  # before anything starts
     plant_extra: list[str] = []
     if args.scenario is not None:
-        from plant_sim.scenario import load_scenario
+        from plant_sim.scenario import load_flyable_scenario
 
-        load_scenario(args.scenario)  # an unknown name: one line, exit 2, before anything starts
+        # an unknown or unflyable one: one line, exit 2, before anything starts
+        load_flyable_scenario(args.scenario)
         plant_extra = ["--scenario", str(Path(args.scenario).resolve())
                        if args.scenario.endswith(".toml") else args.scenario]  # fmt: skip
     forward = None

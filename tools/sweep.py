@@ -303,9 +303,10 @@ class Plan:
 def base_scenario_file(scenario: str) -> tuple[Path, str]:
     """(TOML file, scenario name) of a shipped name or a path; ParamError as the loader
     raises it for an unknown name or a bad file."""
-    from plant_sim.scenario import load_scenario
+    from plant_sim.scenario import load_flyable_scenario
 
-    sc = load_scenario(scenario)  # an unknown name, a missing or bad file: one line
+    # an unknown name, a missing or bad file, a tanker the helicopter cannot fly with: one line
+    sc = load_flyable_scenario(scenario)
     if scenario.endswith(".toml"):
         return Path(scenario), sc.name
     path = Path(str(resources.files("plant_sim") / "data" / "scenarios" / f"{scenario}.toml"))

@@ -9,12 +9,11 @@ import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
+from plant_sim.scenario import RECEIVER_SPEED_MAX_KT as SPEED_MAX_KT  # the trim's 0-160 kt
 from tools.common import float_in
 
 if TYPE_CHECKING:
     from plant_sim.uh60.model import UH60Model
-
-SPEED_MAX_KT = 160.0  # the trim's speed range (docs/validation.md): 0-160 kt
 
 
 def on_off(name: str) -> Callable[[str], bool]:

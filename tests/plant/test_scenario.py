@@ -99,3 +99,23 @@ def test_cli_drogue_json(capsys):
         assert key in out
     assert len(out["link_elevation_deg"]) == 10
     assert len(out["modes_rad_s"]) == len(out["damping"]) >= 2
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["campaign", "--runs", "2", "--controllers", "predictive"],
+        ["sweep", "--param", "wind.turbulence.sigma_m_s=0,1", "--runs", "2"],
+        ["sil"],
+    ],
+)
+def test_commands_that_fly_the_helicopter_refuse_a_hose_only_scenario(tmp_path, capsys, argv):
+    # rflysim-15m's tanker flies at 233 kt, beyond the UH-60's 0-160 kt: one line naming it,
+    # exit 2, nothing written (before this check a campaign trimmed, failed every run and
+    # exited 1)
+    out = tmp_path / "out"
+    extra = [] if argv[0] == "sil" else ["--out", str(out)]
+    assert main([*argv, "--scenario", "rflysim-15m", *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "rflysim-15m" in err[0] and "tas_kt" in err[0]
+    assert not out.exists()
