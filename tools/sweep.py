@@ -303,10 +303,9 @@ class Plan:
 def base_scenario_file(scenario: str) -> tuple[Path, str]:
     """(TOML file, scenario name) of a shipped name or a path; ParamError as the loader
     raises it for an unknown name or a bad file."""
-    from plant_sim.scenario import load_flyable_scenario
+    from plant_sim.scenario import load_scenario
 
-    # an unknown name, a missing or bad file, a tanker the helicopter cannot fly with: one line
-    sc = load_flyable_scenario(scenario)
+    sc = load_scenario(scenario)  # an unknown name, a missing or bad file: one line
     if scenario.endswith(".toml"):
         return Path(scenario), sc.name
     path = Path(str(resources.files("plant_sim") / "data" / "scenarios" / f"{scenario}.toml"))
@@ -380,6 +379,9 @@ def prepare(cfg: SweepConfig) -> Plan:
         raise ParamError("param", f"no value given for {cfg.key}")
     setting = resolve_setting(cfg.key)
     base_file, base_name = base_scenario_file(cfg.scenario)
+    from plant_sim.scenario import load_flyable_scenario
+
+    load_flyable_scenario(cfg.scenario)  # a tanker the helicopter cannot fly with: one line
     with base_file.open("rb") as fh:
         base_table = tomllib.load(fh)  # the loader has just read it: it parses
     values = [parse_value(setting, t) for t in cfg.values]
