@@ -231,9 +231,10 @@ def _section_cl_cd_inv(alpha_y: float, cg: float, mach: float, a1: float, a2: fl
                        ncl1: int, ncd0: int, ncd1: int, nclf: int, ncdf: int,
                        cl_s: np.ndarray, cd_s: np.ndarray, cl_f: np.ndarray,
                        cd_f: np.ndarray) -> tuple[float, float]:  # fmt: skip
-    """(CL, CD + delta CD) as :func:`section_coeffs`, the blade-element loop's form: the table
-    cells and interpolation written out, the table sizes passed in, the grid steps as their
-    reciprocals (a product per table coordinate instead of a quotient). Equal to rounding to
+    """(CL, CD + delta CD) as :func:`section_coeffs`, the blade-element loop's form (which the
+    loop writes out itself, :func:`main_rotor_loads`): the table cells and interpolation
+    written out, the table sizes passed in, the grid steps as their reciprocals (a product per
+    table coordinate instead of a quotient). Equal to rounding to
     the quotient form (``tests/plant/kernel_reference.py`` ``_section_cl_cd``, itself equal to
     the bit to ``section_coeffs``; ``tests/plant/test_kernel_speedups.py``)."""
     at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
@@ -493,12 +494,38 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
             tth = (tan_b + tan_c[j]) / (1.0 - tan_b * tan_c[j])  # tan(segment pitch)
             alpha_y = _R2D * atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
             mach = math.sqrt(ut * ut + up * up) * or_a
-            # section coefficients: _section_cl_cd_inv, inlined at numba's IR level (no table
-            # handed to a helper per element, interp.uniform1_cell's note)
-            cl, cd = _section_cl_cd_inv(alpha_y, cg, mach, a1, a2, a3, a4, amax, ms0,
-                                        inv_msd, as0, inv_asd, af0, inv_afd, dcd, ncl0,
-                                        ncl1, ncd0, ncd1, nclf, ncdf, cl_s, cd_s, cl_f,
-                                        cd_f)  # fmt: skip
+            # section coefficients: _section_cl_cd_inv written out here, the tables read in
+            # this loop only. Inlined at numba's IR level, a helper's table arguments become
+            # copies of the tables' references, each taken and dropped per element (an
+            # atomic reference-count increment and decrement, three of each per element,
+            # about a third of the loop's time; docs/performance.md, "Plant step")
+            at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
+            sm = (min(max(mach, 0.0), 1.0) - ms0) * inv_msd
+            if abs(at) <= amax:
+                i0, i1, tx, ty = scaled2_cell(sm, ncl0, (at - as0) * inv_asd, ncl1)
+                cl = bilinear(cl_s[i0, i1], cl_s[i0, i1 + 1], cl_s[i0 + 1, i1],
+                              cl_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+            else:
+                i0, tx, side = scaled1_cell((at - af0) * inv_afd, nclf)
+                if side < 0:
+                    cl = cl_f[0]
+                elif side > 0:
+                    cl = cl_f[nclf - 1]
+                else:
+                    cl = cl_f[i0] + tx * (cl_f[i0 + 1] - cl_f[i0])
+            if abs(alpha_y) <= amax:
+                i0, i1, tx, ty = scaled2_cell(sm, ncd0, (alpha_y - as0) * inv_asd, ncd1)
+                cd = bilinear(cd_s[i0, i1], cd_s[i0, i1 + 1], cd_s[i0 + 1, i1],
+                              cd_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+            else:
+                i0, tx, side = scaled1_cell((alpha_y - af0) * inv_afd, ncdf)
+                if side < 0:
+                    cd = cd_f[0]
+                elif side > 0:
+                    cd = cd_f[ncdf - 1]
+                else:
+                    cd = cd_f[i0] + tx * (cd_f[i0 + 1] - cd_f[i0])
+            cd = cd + dcd
             cl = cl * seg_lift[j]  # tip loss: no lift outboard of B R (rotor_data)
             k = half_rho_c * seg_dr[j] * utot
             sgn_ut = 1.0 if ut >= 0.0 else -1.0
