@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from plant_sim.borrow import borrowed, keep
 from plant_sim.uh60.model import N_DIAG, uh60_deriv
 from plant_sim.uh60.states import IAZ, N_X
 
@@ -73,13 +74,14 @@ def uh60_rk4_steps_xd(
     """RK4 ``n_steps`` from ``x``; ``xdot`` (28,) is the last derivative (in/out).
     Returns the new state (``x`` is not modified)."""
     n = x.shape[0]
-    xc = x.copy()
-    xs = np.empty(n)
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    dg = np.empty(N_DIAG)
+    out = x.copy()
+    work = np.empty((5, n))
+    dg_own = np.empty(N_DIAG)
+    # borrowed views (plant_sim.borrow): the caller holds the arguments, the local arrays are
+    # kept to the end; no reference counts taken or dropped in the steps
+    xdot, u, wind_N, packed = borrowed((xdot, u, wind_N, packed))
+    xc, dg = borrowed((out, dg_own))
+    xs, k1, k2, k3, k4 = borrowed((work[0], work[1], work[2], work[3], work[4]))
     h2 = 0.5 * dt
     for _ in range(n_steps):
         uh60_deriv(xc, u, wind_N, xdot, rho, a_sound, k1, dg, *packed)
@@ -97,7 +99,9 @@ def uh60_rk4_steps_xd(
             xdot[i] = k4[i]
         az = xc[IAZ] % _TWO_PI
         xc[IAZ] = az if az >= 0.0 else az + _TWO_PI
-    return xc
+    keep(work)
+    keep(dg_own)
+    return out
 
 
 @njit(cache=True)

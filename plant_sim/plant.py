@@ -62,6 +62,7 @@ from link.settings import RateSettings
 from plant_sim import hose as H
 from plant_sim import tanker as TK
 from plant_sim.atmosphere import isa
+from plant_sim.borrow import borrowed, keep
 from plant_sim.contact import detect_docking, track_unit
 from plant_sim.runs import RunDraw
 from plant_sim.scenario import Scenario, load_scenario
@@ -352,16 +353,21 @@ def full_rk4_steps(
     derivative at the current state (in) and at the new state (out); ``dg``/``hdg`` the
     diagnostics there. ``rec`` (n_steps, N_REC) gets, at each step end (``REC_*`` columns): t, probe
     tip p (3) and v (3) NED, drogue p (3), v (3), a (3)."""
+    # below this point every array is a borrowed view (plant_sim.borrow): the caller holds the
+    # arguments for the call, and the local arrays are kept to its end; no reference counts
+    # are taken or dropped in the steps
+    (x, xh, k1x, k1h, u, cfg, tp, wind_steady, traj, r_pts_B, probe_B, rec, dg,
+     hdg) = borrowed((x, xh, k1x, k1h, u, cfg, tp, wind_steady, traj, r_pts_B, probe_B, rec,
+                      dg, hdg))  # fmt: skip
+    ws, heli_packed, hose_packed, wind_packed = borrowed(
+        (ws, heli_packed, hose_packed, wind_packed)
+    )
     nx = x.shape[0]
     nh = xh.shape[0]
-    xs = np.empty(nx)
-    hs = np.empty(nh)
-    k2x = np.empty(nx)
-    k3x = np.empty(nx)
-    k4x = np.empty(nx)
-    k2h = np.empty(nh)
-    k3h = np.empty(nh)
-    k4h = np.empty(nh)
+    work_x = np.empty((4, nx))
+    work_h = np.empty((4, nh))
+    xs, k2x, k3x, k4x = borrowed((work_x[0], work_x[1], work_x[2], work_x[3]))
+    hs, k2h, k3h, k4h = borrowed((work_h[0], work_h[1], work_h[2], work_h[3]))
     p_nodes = ws[WS_P_NODES]
     v_nodes = ws[WS_V_NODES]
     c = ws[WS_C]
@@ -398,6 +404,8 @@ def full_rk4_steps(
             rec[s, REC_P_DROGUE + i] = p_nodes[n, i]
             rec[s, REC_V_DROGUE + i] = v_nodes[n, i]
             rec[s, REC_A_DROGUE + i] = hdg[H.DG_A_DR + i]
+    keep(work_x)
+    keep(work_h)
 
 
 @njit(cache=True)
