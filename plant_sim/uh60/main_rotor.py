@@ -103,6 +103,7 @@ import math
 import numpy as np
 from numba import njit
 
+from plant_sim.borrow import borrowed, keep
 from plant_sim.trig import atan2
 from plant_sim.uh60.interp import (
     bilinear,
@@ -414,7 +415,13 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
     # segment pitch theta_b + c_j, c_j = twist + elastic twist (the same on every blade):
     # tan(theta_b + c_j) = (tan theta_b + tan c_j) / (1 - tan theta_b tan c_j), so one tan
     # per segment and one per blade instead of one per element
-    tan_c = np.empty(nseg)
+    # work rows: tan c_j, then per element of the blade in hand: |(U_T, U_R)|, its reciprocal,
+    # cos of the yaw angle, |U|, the yawed-flow alpha (deg), the Mach number
+    # (borrowed views, plant_sim.borrow: wk is kept to the end)
+    wk = np.empty((7, nseg))
+    tan_c, w_utr, w_inv_utr, w_cg, w_utot, w_alpha, w_mach = borrowed(
+        (wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6])
+    )
     for j in range(nseg):
         tan_c[j] = math.tan(seg_twist[j] + th_dt_tip * seg_dt_mode[j])
 
@@ -479,6 +486,12 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
         sum_r = 0.0
         m_flap_a = 0.0  # sum of rh times the loads along e_n (the aerodynamic flap moment)
         mom_d = 0.0  # and along -e_t (along e_b: no moment about the hinge)
+        # Two passes over the elements: the flow and angle of attack of each (square roots,
+        # quotients, the arc tangent: long chains of dependent operations, independent from
+        # one element to the next), then the section tables and the loads. Split, the
+        # processor overlaps the chains of several elements; in one loop body it held about
+        # one element at a time (docs/performance.md, "Plant step"). The same operations on
+        # the same values as one pass.
         for j in range(nseg):
             rh = seg_r[j] * R - e  # distance from the hinge along the blade
             ut = ut0 + rh * ut1
@@ -490,10 +503,24 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
                 utr = 1e-9
             inv_utr = 1.0 / utr
             cg = abs(ut) * inv_utr
-            utot = math.sqrt(utr2 + up * up)
             tth = (tan_b + tan_c[j]) / (1.0 - tan_b * tan_c[j])  # tan(segment pitch)
-            alpha_y = _R2D * atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
-            mach = math.sqrt(ut * ut + up * up) * or_a
+            w_utr[j] = utr
+            w_inv_utr[j] = inv_utr
+            w_cg[j] = cg
+            w_utot[j] = math.sqrt(utr2 + up * up)
+            w_alpha[j] = _R2D * atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
+            w_mach[j] = math.sqrt(ut * ut + up * up) * or_a
+        for j in range(nseg):
+            rh = seg_r[j] * R - e
+            ut = ut0 + rh * ut1
+            up = up0 + rh * up1
+            ur = ur0 + rh * ur1
+            utr = w_utr[j]
+            inv_utr = w_inv_utr[j]
+            cg = w_cg[j]
+            utot = w_utot[j]
+            alpha_y = w_alpha[j]
+            mach = w_mach[j]
             # section coefficients: _section_cl_cd_inv written out here, the tables read in
             # this loop only. Inlined at numba's IR level, a helper's table arguments become
             # copies of the tables' references, each taken and dropped per element (an
@@ -649,6 +676,7 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
         q1s += 0.5 * bdd_c * sps
         qd += 0.25 * bdd_c * sgn
 
+    keep(wk)
     Fx += FAx
     Fy += FAy
     Fz += FAz
