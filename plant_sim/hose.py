@@ -432,6 +432,12 @@ def _dynamics(
     c_b = hp[HP_CB]
     inv_lb = 1.0
     if ei_b > 0.0 or c_b > 0.0:
+        # Two passes over the joints: the moments (A's rows 1..N-1 hold them until the node
+        # accelerations overwrite A), then the forces they put on the nodes. Each joint's
+        # moment is a long chain of dependent operations (the bend's polynomial, the damping's
+        # square root and quotient) independent of the other joints', which the processor
+        # overlaps once the node updates are out of the loop (docs/performance.md, "Plant
+        # step"); the same operations on the same values as one pass.
         for j in range(1, n):
             a_ = E[j - 1]  # link j (above node j)
             b_ = E[j]  # link j+1 (below node j)
@@ -442,8 +448,6 @@ def _dynamics(
             # beta / sin(beta), beta = atan2(s, c) the joint's bend, s = |b|
             ratio = atan2_over_y(bx * bx + by * by + bz * bz, c)
             kb = ei_b / (0.5 * (L[j - 1] + L[j]))
-            inv_la = inv_lb if j > 1 else 1.0 / L[0]
-            inv_lb = 1.0 / L[j]
             # spring moment on link j: kb * beta * b_hat = kb * (beta/s) * b
             mx = kb * ratio * bx
             my = kb * ratio * by
@@ -471,6 +475,17 @@ def _dynamics(
                 mx += c_b * (rx - rp * mdx)
                 my += c_b * (ry - rp * mdy)
                 mz += c_b * (rz - rp * mdz)
+            A[j, 0] = mx
+            A[j, 1] = my
+            A[j, 2] = mz
+        for j in range(1, n):
+            a_ = E[j - 1]
+            b_ = E[j]
+            mx = A[j, 0]
+            my = A[j, 1]
+            mz = A[j, 2]
+            inv_la = inv_lb if j > 1 else 1.0 / L[0]
+            inv_lb = 1.0 / L[j]
             # link j carries moment M, link j+1 carries -M: force on node j-1 = (M x e_j)/l_j and
             # on node j+1 = (M x e_j+1)/l_j+1 (both toward straight); node j balances them
             fa0 = (my * a_[2] - mz * a_[1]) * inv_la

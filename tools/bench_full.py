@@ -118,11 +118,13 @@ def profile_parts(n_calls: int = 20000, scenario: str = "kc130j-110kt") -> dict[
     ``uh60_deriv`` (of which ``main_rotor_loads``), the hose (``hose_nodes`` +
     ``hose_deriv_after_nodes``, of which ``hose_nodes``), the wind at the hose points and at
     the helicopter's (``wind_at_held``, the time advancing by a quarter step per call so the
-    held wake is refreshed as in a run) and the tow point."""
+    held wake is refreshed as in a run) and the tow point. Each loop runs on borrowed views of
+    its arrays (``plant_sim.borrow``), as ``full_rk4_steps`` does."""
     from numba import njit
 
     from plant_sim import hose as H
     from plant_sim import tanker as TK
+    from plant_sim.borrow import borrowed
     from plant_sim.plant import (
         WS_BW,
         WS_BW_OFF,
@@ -160,17 +162,22 @@ def profile_parts(n_calls: int = 20000, scenario: str = "kc130j-110kt") -> dict[
     def loop_full(m: int, x: Any, xh: Any, u: Any, kx: Any, cfg: Any, tp: Any, wsd: Any,
                   traj: Any, r: Any, xd: Any, xhd: Any, dg: Any, hdg: Any, ws: Any, hp: Any,
                   hsp: Any, wp: Any) -> None:  # fmt: skip
+        (x, xh, u, kx, cfg, tp, wsd, traj, r, xd, xhd, dg, hdg, ws, hp, hsp,
+         wp) = borrowed((x, xh, u, kx, cfg, tp, wsd, traj, r, xd, xhd, dg, hdg, ws, hp, hsp,
+                         wp))  # fmt: skip
         for i in range(m):
             full_deriv(1.0 + quarter * i, x, xh, u, kx, cfg, tp, wsd, traj, r, xd, xhd, dg,
                        hdg, ws, hp, hsp, wp)  # fmt: skip
 
     @njit
     def loop_uh60(m: int, x: Any, u: Any, w: Any, kx: Any, xd: Any, dg: Any, hp: Any) -> None:
+        x, u, w, kx, xd, dg, hp = borrowed((x, u, w, kx, xd, dg, hp))
         for _ in range(m):
             uh60_deriv(x, u, w, kx, 1.0, 330.0, xd, dg, *hp)
 
     @njit
     def loop_rotor(m: int, x: Any, rt: Any) -> float:
+        x, rt = borrowed((x, rt))
         s = 0.0
         for i in range(m):
             r = main_rotor_loads(x[S.IB0], x[S.IB0 + 1], x[S.IB0 + 2], x[S.IB0 + 3],
@@ -186,6 +193,8 @@ def profile_parts(n_calls: int = 20000, scenario: str = "kc130j-110kt") -> dict[
     def loop_hose(m: int, nodes_only: bool, xh: Any, tp: Any, tv: Any, ta: Any, pn: Any,
                   vn: Any, wm: Any, wd: Any, fc: Any, xhd: Any, hdg: Any,
                   hsp: Any) -> None:  # fmt: skip
+        (xh, tp, tv, ta, pn, vn, wm, wd, fc, xhd, hdg,
+         hsp) = borrowed((xh, tp, tv, ta, pn, vn, wm, wd, fc, xhd, hdg, hsp))  # fmt: skip
         for _ in range(m):
             H.hose_nodes(xh, tp, tv, pn, vn, *hsp)
             if not nodes_only:
@@ -193,11 +202,13 @@ def profile_parts(n_calls: int = 20000, scenario: str = "kc130j-110kt") -> dict[
 
     @njit
     def loop_wind(m: int, pts: Any, out: Any, bw: Any, hold: Any, wp: Any) -> None:
+        pts, out, bw, hold, wp = borrowed((pts, out, bw, hold, wp))
         for i in range(m):
             wind_at_held(pts, 1.0 + quarter * i, out, bw, hold, *wp)
 
     @njit
     def loop_tow(m: int, tp: Any, wsd: Any, traj: Any, p: Any, v: Any, a: Any) -> None:
+        tp, wsd, traj, p, v, a = borrowed((tp, wsd, traj, p, v, a))
         for i in range(m):
             TK.tow_point_into(1.0 + quarter * i, tp, wsd, traj, p, v, a)
 
