@@ -161,22 +161,24 @@ def cf_ro_kamman(re: float) -> float:
 
 @njit(cache=True)
 def _link_vectors(
-    i: int, th: float, ps: float, e: np.ndarray, eth: np.ndarray, eps: np.ndarray, work1: np.ndarray
+    i: int, th: float, ps: float, E: np.ndarray, ETH: np.ndarray, EPS: np.ndarray, work1: np.ndarray
 ) -> None:
+    """Link i's unit vectors into row i of E, ETH, EPS (rows written in place: a row view
+    handed over per link would cost its reference count, plant_sim.borrow)."""
     ct, st, cp, sp = math.cos(th), math.sin(th), math.cos(ps), math.sin(ps)
     work1[_CT, i] = ct
     work1[_ST, i] = st
     work1[_CPS, i] = cp
     work1[_SPS, i] = sp
-    e[0] = ct * cp
-    e[1] = sp
-    e[2] = -st * cp
-    eth[0] = -st * cp
-    eth[1] = 0.0
-    eth[2] = -ct * cp
-    eps[0] = -ct * sp
-    eps[1] = cp
-    eps[2] = st * sp
+    E[i, 0] = ct * cp
+    E[i, 1] = sp
+    E[i, 2] = -st * cp
+    ETH[i, 0] = -st * cp
+    ETH[i, 1] = 0.0
+    ETH[i, 2] = -ct * cp
+    EPS[i, 0] = -ct * sp
+    EPS[i, 1] = cp
+    EPS[i, 2] = st * sp
 
 
 @njit(cache=True)
@@ -203,7 +205,7 @@ def _kinematics(
         P[0, k] = tow_p_N[k]
         V[0, k] = tow_v_N[k]
     for i in range(n):
-        _link_vectors(i, xh[i], xh[n + i], E[i], ETH[i], EPS[i], work1)
+        _link_vectors(i, xh[i], xh[n + i], E, ETH, EPS, work1)
         thd = xh[2 * n + i]
         psd = xh[3 * n + i]
         li = lengths[i]
@@ -439,12 +441,12 @@ def _dynamics(
         # overlaps once the node updates are out of the loop (docs/performance.md, "Plant
         # step"); the same operations on the same values as one pass.
         for j in range(1, n):
-            a_ = E[j - 1]  # link j (above node j)
-            b_ = E[j]  # link j+1 (below node j)
-            c = a_[0] * b_[0] + a_[1] * b_[1] + a_[2] * b_[2]
-            bx = a_[1] * b_[2] - a_[2] * b_[1]
-            by = a_[2] * b_[0] - a_[0] * b_[2]
-            bz = a_[0] * b_[1] - a_[1] * b_[0]
+            # a_ = E[j - 1]: link j (above node j); b_ = E[j]: link j+1 (below node j),
+            # indexed in place (no row views: plant_sim.borrow)
+            c = E[j - 1, 0] * E[j, 0] + E[j - 1, 1] * E[j, 1] + E[j - 1, 2] * E[j, 2]
+            bx = E[j - 1, 1] * E[j, 2] - E[j - 1, 2] * E[j, 1]
+            by = E[j - 1, 2] * E[j, 0] - E[j - 1, 0] * E[j, 2]
+            bz = E[j - 1, 0] * E[j, 1] - E[j - 1, 1] * E[j, 0]
             # beta / sin(beta), beta = atan2(s, c) the joint's bend, s = |b|
             ratio = atan2_over_y(bx * bx + by * by + bz * bz, c)
             kb = ei_b / (0.5 * (L[j - 1] + L[j]))
@@ -455,18 +457,18 @@ def _dynamics(
             if c_b > 0.0:
                 # damping on the relative angular velocity of the two links, perpendicular to
                 # their mean direction (omega_k = e_k x e_k')
-                w0x = a_[1] * ED[j - 1, 2] - a_[2] * ED[j - 1, 1]
-                w0y = a_[2] * ED[j - 1, 0] - a_[0] * ED[j - 1, 2]
-                w0z = a_[0] * ED[j - 1, 1] - a_[1] * ED[j - 1, 0]
-                w1x = b_[1] * ED[j, 2] - b_[2] * ED[j, 1]
-                w1y = b_[2] * ED[j, 0] - b_[0] * ED[j, 2]
-                w1z = b_[0] * ED[j, 1] - b_[1] * ED[j, 0]
+                w0x = E[j - 1, 1] * ED[j - 1, 2] - E[j - 1, 2] * ED[j - 1, 1]
+                w0y = E[j - 1, 2] * ED[j - 1, 0] - E[j - 1, 0] * ED[j - 1, 2]
+                w0z = E[j - 1, 0] * ED[j - 1, 1] - E[j - 1, 1] * ED[j - 1, 0]
+                w1x = E[j, 1] * ED[j, 2] - E[j, 2] * ED[j, 1]
+                w1y = E[j, 2] * ED[j, 0] - E[j, 0] * ED[j, 2]
+                w1z = E[j, 0] * ED[j, 1] - E[j, 1] * ED[j, 0]
                 rx = w1x - w0x
                 ry = w1y - w0y
                 rz = w1z - w0z
-                mdx = a_[0] + b_[0]
-                mdy = a_[1] + b_[1]
-                mdz = a_[2] + b_[2]
+                mdx = E[j - 1, 0] + E[j, 0]
+                mdy = E[j - 1, 1] + E[j, 1]
+                mdz = E[j - 1, 2] + E[j, 2]
                 inv_mm = 1.0 / math.sqrt(mdx * mdx + mdy * mdy + mdz * mdz)
                 mdx *= inv_mm
                 mdy *= inv_mm
@@ -479,8 +481,6 @@ def _dynamics(
             A[j, 1] = my
             A[j, 2] = mz
         for j in range(1, n):
-            a_ = E[j - 1]
-            b_ = E[j]
             mx = A[j, 0]
             my = A[j, 1]
             mz = A[j, 2]
@@ -488,12 +488,12 @@ def _dynamics(
             inv_lb = 1.0 / L[j]
             # link j carries moment M, link j+1 carries -M: force on node j-1 = (M x e_j)/l_j and
             # on node j+1 = (M x e_j+1)/l_j+1 (both toward straight); node j balances them
-            fa0 = (my * a_[2] - mz * a_[1]) * inv_la
-            fa1 = (mz * a_[0] - mx * a_[2]) * inv_la
-            fa2 = (mx * a_[1] - my * a_[0]) * inv_la
-            fb0 = (my * b_[2] - mz * b_[1]) * inv_lb
-            fb1 = (mz * b_[0] - mx * b_[2]) * inv_lb
-            fb2 = (mx * b_[1] - my * b_[0]) * inv_lb
+            fa0 = (my * E[j - 1, 2] - mz * E[j - 1, 1]) * inv_la
+            fa1 = (mz * E[j - 1, 0] - mx * E[j - 1, 2]) * inv_la
+            fa2 = (mx * E[j - 1, 1] - my * E[j - 1, 0]) * inv_la
+            fb0 = (my * E[j, 2] - mz * E[j, 1]) * inv_lb
+            fb1 = (mz * E[j, 0] - mx * E[j, 2]) * inv_lb
+            fb2 = (mx * E[j, 1] - my * E[j, 0]) * inv_lb
             if j - 1 > 0:
                 Q[j - 1, 0] += fa0
                 Q[j - 1, 1] += fa1
@@ -540,26 +540,25 @@ def _dynamics(
 
     # ---- tridiagonal tension system (§3.2) ----
     for i in range(n):  # row i <-> link i+1
-        e = E[i]
         edsq = ED[i, 0] ** 2 + ED[i, 1] ** 2 + ED[i, 2] ** 2
         inv_mi = 1.0 / M[i + 1]
         if i + 1 < n:
-            cnext = e[0] * E[i + 1, 0] + e[1] * E[i + 1, 1] + e[2] * E[i + 1, 2]
+            cnext = E[i, 0] * E[i + 1, 0] + E[i, 1] * E[i + 1, 1] + E[i, 2] * E[i + 1, 2]
             tc[i] = -cnext * inv_mi
         else:
             tc[i] = 0.0
-        eq_i = e[0] * Q[i + 1, 0] + e[1] * Q[i + 1, 1] + e[2] * Q[i + 1, 2]
+        eq_i = E[i, 0] * Q[i + 1, 0] + E[i, 1] * Q[i + 1, 1] + E[i, 2] * Q[i + 1, 2]
         if i == 0:
             ta[i] = 0.0
             tb[i] = inv_mi
-            ea0 = e[0] * tow_a_N[0] + e[1] * tow_a_N[1] + e[2] * tow_a_N[2]
+            ea0 = E[i, 0] * tow_a_N[0] + E[i, 1] * tow_a_N[1] + E[i, 2] * tow_a_N[2]
             td[i] = ea0 - eq_i * inv_mi + L[0] * edsq
         else:
             inv_mp = 1.0 / M[i]
-            cprev = e[0] * E[i - 1, 0] + e[1] * E[i - 1, 1] + e[2] * E[i - 1, 2]
+            cprev = E[i, 0] * E[i - 1, 0] + E[i, 1] * E[i - 1, 1] + E[i, 2] * E[i - 1, 2]
             ta[i] = -cprev * inv_mp
             tb[i] = inv_mp + inv_mi
-            eqp = e[0] * Q[i, 0] + e[1] * Q[i, 1] + e[2] * Q[i, 2]
+            eqp = E[i, 0] * Q[i, 0] + E[i, 1] * Q[i, 1] + E[i, 2] * Q[i, 2]
             td[i] = L[i] * edsq + eqp * inv_mp - eq_i * inv_mi
 
     l1dd = 0.0
