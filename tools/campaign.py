@@ -6,8 +6,10 @@ Run ``i`` of root seed ``S`` is ``plant_sim.runs.draw_run(S, i)`` for every cont
 docking itself is flown by a *runner*, a function ``runner(draw, controller, **options) ->
 RunResult`` named ``"module:function"`` (default :data:`DEFAULT_RUNNER`, the in-process
 closed loop); it is resolved by name inside each worker, so any function importable there
-will do. Workers return each run's record and history bytes (:func:`fly_one`); this
-process alone writes the files, so workers need no shared file system.
+will do. A task is one draw: its laws flown in turn by one worker (:func:`fly_draw`, so the
+worker's set-up cache serves all but the first). Workers return each run's record and
+history bytes (:func:`fly_one`); this process alone writes the files, so workers need no
+shared file system.
 
 Files written into the output directory ``DIR``::
 
@@ -45,6 +47,7 @@ import os
 import platform
 import subprocess
 import time
+import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -135,6 +138,23 @@ def fly_one(
             f"for {controller} #{draw.index}"
         )
     return result_record(result), npz_bytes(result.history)
+
+
+def fly_draw(
+    runner: str, draw: RunDraw, controllers: tuple[str, ...], options: dict[str, Any]
+) -> list[tuple[str, tuple[dict[str, Any], bytes] | TaskFailure]]:
+    """Worker: fly the laws ``controllers`` of one draw in turn, one task, so that the
+    worker's set-up cache (``plant_sim.plant``, the trims and the hose equilibrium of its last
+    draws) serves every law after the first; the numbers are the same as each law flown
+    alone. Returns each law's outcome in order: :func:`fly_one`'s, or a TaskFailure for a run
+    that raised (the draw's other laws are flown all the same)."""
+    outs: list[tuple[str, tuple[dict[str, Any], bytes] | TaskFailure]] = []
+    for c in controllers:
+        try:
+            outs.append((c, fly_one(runner, draw, c, options)))
+        except Exception as exc:
+            outs.append((c, TaskFailure(type(exc).__name__, str(exc), traceback.format_exc())))
+    return outs
 
 
 def store_failure(
@@ -388,21 +408,29 @@ def _fly(
     engine: Engine,
     progress: bool,
 ) -> list[str]:
-    """Fly ``todo`` on ``engine``, storing each run as it comes back; return the failures'
-    one-line descriptions in the order they came."""
-    tasks = [((c, i), (cfg.runner, draws[i], c, dict(cfg.options))) for c, i in todo]
+    """Fly ``todo`` on ``engine``, one task per draw (:func:`fly_draw`: its laws in turn on
+    one worker), storing each run as its draw comes back; return the failures' one-line
+    descriptions in the order they came. A worker lost mid-draw costs that draw's task,
+    flown again elsewhere; nothing is stored before the whole draw is back."""
+    laws: dict[int, list[str]] = {}
+    for c, i in todo:
+        laws.setdefault(i, []).append(c)
+    tasks = [(i, (cfg.runner, draws[i], tuple(cs), dict(cfg.options))) for i, cs in laws.items()]
     failures: list[str] = []
     last_csv = time.monotonic()
     clean = False
     try:
-        for key, res in engine.map(fly_one, tasks, progress=progress, desc="campaign"):
-            c, i = cast(tuple[str, int], key)
-            if isinstance(res, TaskFailure):
-                store_failure(out, c, i, cfg.seed, res)
-                failures.append(f"run {c} #{i} failed: {res}")
-            else:
-                rec, data = res
-                store_run(out, c, i, rec, data)
+        for key, res in engine.map(fly_draw, tasks, progress=progress, desc="campaign",
+                                   unit="draw"):  # fmt: skip
+            i = cast(int, key)
+            outcomes = [(c, res) for c in laws[i]] if isinstance(res, TaskFailure) else res
+            for c, r in outcomes:
+                if isinstance(r, TaskFailure):
+                    store_failure(out, c, i, cfg.seed, r)
+                    failures.append(f"run {c} #{i} failed: {r}")
+                else:
+                    rec, data = r
+                    store_run(out, c, i, rec, data)
             if time.monotonic() - last_csv > CSV_PERIOD_S:
                 write_runs_csv(out, collect(out, cfg))
                 last_csv = time.monotonic()

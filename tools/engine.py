@@ -267,10 +267,11 @@ class Engine:
         *,
         progress: bool = True,
         desc: str = "runs",
+        unit: str = "run",
     ) -> Iterator[tuple[Hashable, Any]]:
         """Run ``fn(*args)`` for every ``(key, args)`` of ``tasks``; yield ``(key, result)``
         as each completes, ``result`` a :class:`TaskFailure` if the task raised (module
-        doc)."""
+        doc). ``unit``: what the progress bar counts (one per task)."""
         from distributed import as_completed
         from tqdm import tqdm
 
@@ -284,7 +285,7 @@ class Engine:
         if len(set(futures.values())) != len(futures):
             client.cancel(list(futures))
             raise ValueError("tasks: repeated key")
-        bar = tqdm(total=len(futures), desc=desc, unit="run", file=sys.stderr,
+        bar = tqdm(total=len(futures), desc=desc, unit=unit, file=sys.stderr,
                    disable=not progress)  # fmt: skip
         left = dict(futures)
         try:

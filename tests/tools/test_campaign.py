@@ -474,3 +474,23 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def test_fly_draw_flies_a_draws_laws_in_turn() -> None:
+    """One task per draw (the worker's set-up cache serves its later laws): each law's outcome
+    in order, a law that raises a TaskFailure with its traceback, the others flown all the
+    same and equal to the laws flown one by one."""
+    from plant_sim.runs import draw_run
+    from tools.campaign import fly_draw, fly_one
+    from tools.engine import TaskFailure
+
+    draw = draw_run(11, STOP_AT)
+    laws = ("standard", "probe", "predictive")
+    outs = fly_draw(f"{HERE}:failing_runner", draw, laws, {})
+    assert [c for c, _ in outs] == list(laws)
+    failed = outs[1][1]
+    assert isinstance(failed, TaskFailure)
+    assert str(failed) == "ValueError: trim did not converge"
+    assert "in failing_runner" in failed.traceback
+    for c, out in (outs[0], outs[2]):
+        assert out == fly_one(f"{HERE}:failing_runner", draw, c, {})
