@@ -416,11 +416,11 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
     # tan(theta_b + c_j) = (tan theta_b + tan c_j) / (1 - tan theta_b tan c_j), so one tan
     # per segment and one per blade instead of one per element
     # work rows: tan c_j, then per element of the blade in hand: |(U_T, U_R)|, its reciprocal,
-    # cos of the yaw angle, |U|, the yawed-flow alpha (deg), the Mach number
+    # cos of the yaw angle, |U|, the yawed-flow alpha (deg), the Mach number, CL, CD
     # (borrowed views, plant_sim.borrow: wk is kept to the end)
-    wk = np.empty((7, nseg))
-    tan_c, w_utr, w_inv_utr, w_cg, w_utot, w_alpha, w_mach = borrowed(
-        (wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6])
+    wk = np.empty((9, nseg))
+    tan_c, w_utr, w_inv_utr, w_cg, w_utot, w_alpha, w_mach, w_cl, w_cd = borrowed(
+        (wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6], wk[7], wk[8])
     )
     for j in range(nseg):
         tan_c[j] = math.tan(seg_twist[j] + th_dt_tip * seg_dt_mode[j])
@@ -486,12 +486,12 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
         sum_r = 0.0
         m_flap_a = 0.0  # sum of rh times the loads along e_n (the aerodynamic flap moment)
         mom_d = 0.0  # and along -e_t (along e_b: no moment about the hinge)
-        # Two passes over the elements: the flow and angle of attack of each (square roots,
+        # Three passes over the elements: the flow and angle of attack of each (square roots,
         # quotients, the arc tangent: long chains of dependent operations, independent from
-        # one element to the next), then the section tables and the loads. Split, the
-        # processor overlaps the chains of several elements; in one loop body it held about
-        # one element at a time (docs/performance.md, "Plant step"). The same operations on
-        # the same values as one pass.
+        # one element to the next), the section tables, then the loads. Split, the processor
+        # overlaps the chains of several elements; in one loop body it held about one
+        # element at a time (docs/performance.md, "Plant step"). The same operations on the
+        # same values as one pass.
         for j in range(nseg):
             rh = seg_r[j] * R - e  # distance from the hinge along the blade
             ut = ut0 + rh * ut1
@@ -511,14 +511,7 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
             w_alpha[j] = _R2D * atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
             w_mach[j] = math.sqrt(ut * ut + up * up) * or_a
         for j in range(nseg):
-            rh = seg_r[j] * R - e
-            ut = ut0 + rh * ut1
-            up = up0 + rh * up1
-            ur = ur0 + rh * ur1
-            utr = w_utr[j]
-            inv_utr = w_inv_utr[j]
             cg = w_cg[j]
-            utot = w_utot[j]
             alpha_y = w_alpha[j]
             mach = w_mach[j]
             # section coefficients: _section_cl_cd_inv written out here, the tables read in
@@ -552,8 +545,19 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
                     cd = cd_f[ncdf - 1]
                 else:
                     cd = cd_f[i0] + tx * (cd_f[i0 + 1] - cd_f[i0])
-            cd = cd + dcd
-            cl = cl * seg_lift[j]  # tip loss: no lift outboard of B R (rotor_data)
+            w_cd[j] = cd + dcd
+            w_cl[j] = cl * seg_lift[j]  # tip loss: no lift outboard of B R (rotor_data)
+        for j in range(nseg):
+            rh = seg_r[j] * R - e
+            ut = ut0 + rh * ut1
+            up = up0 + rh * up1
+            ur = ur0 + rh * ur1
+            utr = w_utr[j]
+            inv_utr = w_inv_utr[j]
+            cg = w_cg[j]
+            utot = w_utot[j]
+            cl = w_cl[j]
+            cd = w_cd[j]
             k = half_rho_c * seg_dr[j] * utot
             sgn_ut = 1.0 if ut >= 0.0 else -1.0
             f_n = k * (cl * sgn_ut * utr + cd * up)  # along e_n (up)
