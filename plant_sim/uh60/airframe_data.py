@@ -494,6 +494,20 @@ def interp1(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
 def interp1_row(xs: np.ndarray, table: np.ndarray, row: int, x: float) -> float:
     """interp1 on ``table[row, :]`` (no copy)."""
     i, t = _locate(xs, x)
+    return row_at(table, row, i, t)
+
+
+@njit(cache=True, inline="always")
+def grid_cell(xs: np.ndarray, x: float) -> tuple[int, float]:
+    """The interval and fraction of ``x`` on ``xs`` as the interpolations here find them
+    (binary search, clamped), for :func:`row_at`."""
+    return _locate(xs, x)
+
+
+@njit(cache=True, inline="always")
+def row_at(table: np.ndarray, row: int, i: int, t: float) -> float:
+    """:func:`interp1_row` at the interval and fraction ``_locate`` found: rows of one table
+    (or tables on one grid) looked up at the same point share the search."""
     return float(table[row, i] + t * (table[row, i + 1] - table[row, i]))
 
 

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from plant_sim.uh60.airframe_data import interp1, interp1_row, p_index
+from plant_sim.uh60.airframe_data import grid_cell, interp1, p_index, row_at
 
 _BIAS, _MIN, _MAX = p_index("ST_BIAS"), p_index("ST_MIN"), p_index("ST_MAX")
 _VG, _V0, _VSPAN = p_index("ST_VG"), p_index("ST_V0"), p_index("ST_VSPAN")
@@ -204,8 +204,9 @@ def surface_loads_sc(
     alf = math.atan2(wt, ut)
     sa, ca = wt / vxz, ut / vxz
     sb, cb = vt / vtot, vxz / vtot
-    lift = qt * area * interp1_row(emp_alpha, emp_cl, row, alf)
-    drag = qt * area * interp1_row(emp_alpha, emp_cd, row, alf)
+    i, t = grid_cell(emp_alpha, alf)  # one search for both tables (interp1_row's values)
+    lift = qt * area * row_at(emp_cl, row, i, t)
+    drag = qt * area * row_at(emp_cd, row, i, t)
     # Tw2t [-D, 0, -L]
     a = -cb * ca * drag + cb * sa * lift
     b = -sb * ca * drag + sb * sa * lift

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from plant_sim.uh60.airframe_data import interp1_row, interp2_k4_sc, p_index
+from plant_sim.uh60.airframe_data import grid_cell, interp2_k4_sc, p_index, row_at
 
 _FX = p_index("FUS_X")
 N_OUT_FUS = 9
@@ -117,16 +117,16 @@ def fuselage_loads_sc(
     cb = math.cos(bet)
     psi = -bet
     q = 0.5 * rho * (vy * vy + fv)
-    cd = interp1_row(fus_alpha, fus_tab_alpha, 0, alf) + interp1_row(
-        fus_abs_beta, fus_tab_abs_beta, 0, abs(psi)
-    )
-    cl = interp1_row(fus_alpha, fus_tab_alpha, 1, alf) + interp1_row(fus_beta, fus_tab_beta, 0, psi)
-    cm = interp1_row(fus_alpha, fus_tab_alpha, 2, alf) + interp1_row(
-        fus_abs_beta, fus_tab_abs_beta, 1, abs(psi)
-    )
-    cy = interp1_row(fus_beta, fus_tab_beta, 1, psi)
-    cr = interp1_row(fus_beta, fus_tab_beta, 2, psi)
-    cn = interp1_row(fus_beta, fus_tab_beta, 3, psi)
+    # one search per grid, shared by its table's rows (the values of interp1_row)
+    ia, ta = grid_cell(fus_alpha, alf)
+    ib, tb = grid_cell(fus_abs_beta, abs(psi))
+    ip, tp = grid_cell(fus_beta, psi)
+    cd = row_at(fus_tab_alpha, 0, ia, ta) + row_at(fus_tab_abs_beta, 0, ib, tb)
+    cl = row_at(fus_tab_alpha, 1, ia, ta) + row_at(fus_tab_beta, 0, ip, tp)
+    cm = row_at(fus_tab_alpha, 2, ia, ta) + row_at(fus_tab_abs_beta, 1, ib, tb)
+    cy = row_at(fus_tab_beta, 1, ip, tp)
+    cr = row_at(fus_tab_beta, 2, ip, tp)
+    cn = row_at(fus_tab_beta, 3, ip, tp)
     # wind -> body: Tbw = [[ca cb, ca sb, -sa], [sb, -cb, 0], [sa cb, sa sb, ca]]
     a, b, c = -q * cd, -q * cy, -q * cl
     fx = ca * cb * a + ca * sb * b - sa * c
