@@ -103,6 +103,7 @@ import math
 import numpy as np
 from numba import njit
 
+from plant_sim.borrow import borrowed, keep
 from plant_sim.trig import atan2
 from plant_sim.uh60.interp import (
     bilinear,
@@ -231,9 +232,10 @@ def _section_cl_cd_inv(alpha_y: float, cg: float, mach: float, a1: float, a2: fl
                        ncl1: int, ncd0: int, ncd1: int, nclf: int, ncdf: int,
                        cl_s: np.ndarray, cd_s: np.ndarray, cl_f: np.ndarray,
                        cd_f: np.ndarray) -> tuple[float, float]:  # fmt: skip
-    """(CL, CD + delta CD) as :func:`section_coeffs`, the blade-element loop's form: the table
-    cells and interpolation written out, the table sizes passed in, the grid steps as their
-    reciprocals (a product per table coordinate instead of a quotient). Equal to rounding to
+    """(CL, CD + delta CD) as :func:`section_coeffs`, the blade-element loop's form (which the
+    loop writes out itself, :func:`main_rotor_loads`): the table cells and interpolation
+    written out, the table sizes passed in, the grid steps as their reciprocals (a product per
+    table coordinate instead of a quotient). Equal to rounding to
     the quotient form (``tests/plant/kernel_reference.py`` ``_section_cl_cd``, itself equal to
     the bit to ``section_coeffs``; ``tests/plant/test_kernel_speedups.py``)."""
     at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
@@ -413,7 +415,13 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
     # segment pitch theta_b + c_j, c_j = twist + elastic twist (the same on every blade):
     # tan(theta_b + c_j) = (tan theta_b + tan c_j) / (1 - tan theta_b tan c_j), so one tan
     # per segment and one per blade instead of one per element
-    tan_c = np.empty(nseg)
+    # work rows: tan c_j, then per element of the blade in hand: |(U_T, U_R)|, its reciprocal,
+    # cos of the yaw angle, |U|, the yawed-flow alpha (deg), the Mach number, CL, CD
+    # (borrowed views, plant_sim.borrow: wk is kept to the end)
+    wk = np.empty((9, nseg))
+    tan_c, w_utr, w_inv_utr, w_cg, w_utot, w_alpha, w_mach, w_cl, w_cd = borrowed(
+        (wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6], wk[7], wk[8])
+    )
     for j in range(nseg):
         tan_c[j] = math.tan(seg_twist[j] + th_dt_tip * seg_dt_mode[j])
 
@@ -478,6 +486,12 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
         sum_r = 0.0
         m_flap_a = 0.0  # sum of rh times the loads along e_n (the aerodynamic flap moment)
         mom_d = 0.0  # and along -e_t (along e_b: no moment about the hinge)
+        # Three passes over the elements: the flow and angle of attack of each (square roots,
+        # quotients, the arc tangent: long chains of dependent operations, independent from
+        # one element to the next), the section tables, then the loads. Split, the processor
+        # overlaps the chains of several elements; in one loop body it held about one
+        # element at a time (docs/performance.md, "Plant step"). The same operations on the
+        # same values as one pass.
         for j in range(nseg):
             rh = seg_r[j] * R - e  # distance from the hinge along the blade
             ut = ut0 + rh * ut1
@@ -489,17 +503,61 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
                 utr = 1e-9
             inv_utr = 1.0 / utr
             cg = abs(ut) * inv_utr
-            utot = math.sqrt(utr2 + up * up)
             tth = (tan_b + tan_c[j]) / (1.0 - tan_b * tan_c[j])  # tan(segment pitch)
-            alpha_y = _R2D * atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
-            mach = math.sqrt(ut * ut + up * up) * or_a
-            # section coefficients: _section_cl_cd_inv, inlined at numba's IR level (no table
-            # handed to a helper per element, interp.uniform1_cell's note)
-            cl, cd = _section_cl_cd_inv(alpha_y, cg, mach, a1, a2, a3, a4, amax, ms0,
-                                        inv_msd, as0, inv_asd, af0, inv_afd, dcd, ncl0,
-                                        ncl1, ncd0, ncd1, nclf, ncdf, cl_s, cd_s, cl_f,
-                                        cd_f)  # fmt: skip
-            cl = cl * seg_lift[j]  # tip loss: no lift outboard of B R (rotor_data)
+            w_utr[j] = utr
+            w_inv_utr[j] = inv_utr
+            w_cg[j] = cg
+            w_utot[j] = math.sqrt(utr2 + up * up)
+            w_alpha[j] = _R2D * atan2((ut * tth + up) * cg, ut - up * tth * cg * cg)
+            w_mach[j] = math.sqrt(ut * ut + up * up) * or_a
+        for j in range(nseg):
+            cg = w_cg[j]
+            alpha_y = w_alpha[j]
+            mach = w_mach[j]
+            # section coefficients: _section_cl_cd_inv written out here, the tables read in
+            # this loop only. Inlined at numba's IR level, a helper's table arguments become
+            # copies of the tables' references, each taken and dropped per element (an
+            # atomic reference-count increment and decrement, three of each per element,
+            # about a third of the loop's time; docs/performance.md, "Plant step")
+            at = yawed_alpha_transform(alpha_y, cg, a1, a2, a3, a4)
+            sm = (min(max(mach, 0.0), 1.0) - ms0) * inv_msd
+            if abs(at) <= amax:
+                i0, i1, tx, ty = scaled2_cell(sm, ncl0, (at - as0) * inv_asd, ncl1)
+                cl = bilinear(cl_s[i0, i1], cl_s[i0, i1 + 1], cl_s[i0 + 1, i1],
+                              cl_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+            else:
+                i0, tx, side = scaled1_cell((at - af0) * inv_afd, nclf)
+                if side < 0:
+                    cl = cl_f[0]
+                elif side > 0:
+                    cl = cl_f[nclf - 1]
+                else:
+                    cl = cl_f[i0] + tx * (cl_f[i0 + 1] - cl_f[i0])
+            if abs(alpha_y) <= amax:
+                i0, i1, tx, ty = scaled2_cell(sm, ncd0, (alpha_y - as0) * inv_asd, ncd1)
+                cd = bilinear(cd_s[i0, i1], cd_s[i0, i1 + 1], cd_s[i0 + 1, i1],
+                              cd_s[i0 + 1, i1 + 1], tx, ty)  # fmt: skip
+            else:
+                i0, tx, side = scaled1_cell((alpha_y - af0) * inv_afd, ncdf)
+                if side < 0:
+                    cd = cd_f[0]
+                elif side > 0:
+                    cd = cd_f[ncdf - 1]
+                else:
+                    cd = cd_f[i0] + tx * (cd_f[i0 + 1] - cd_f[i0])
+            w_cd[j] = cd + dcd
+            w_cl[j] = cl * seg_lift[j]  # tip loss: no lift outboard of B R (rotor_data)
+        for j in range(nseg):
+            rh = seg_r[j] * R - e
+            ut = ut0 + rh * ut1
+            up = up0 + rh * up1
+            ur = ur0 + rh * ur1
+            utr = w_utr[j]
+            inv_utr = w_inv_utr[j]
+            cg = w_cg[j]
+            utot = w_utot[j]
+            cl = w_cl[j]
+            cd = w_cd[j]
             k = half_rho_c * seg_dr[j] * utot
             sgn_ut = 1.0 if ut >= 0.0 else -1.0
             f_n = k * (cl * sgn_ut * utr + cd * up)  # along e_n (up)
@@ -622,6 +680,7 @@ def main_rotor_loads(b0: float, b1c: float, b1s: float, bd: float, db0: float, d
         q1s += 0.5 * bdd_c * sps
         qd += 0.25 * bdd_c * sgn
 
+    keep(wk)
     Fx += FAx
     Fy += FAy
     Fz += FAz
