@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 from plant_sim.runs import draw_run
-from tools.campaign import CampaignConfig, fly_one, run_campaign
+from tools.campaign import CampaignConfig, fly_draw, run_campaign
 from tools.engine import Engine, EngineError, TaskFailure, fingerprint
 
 DASK = str(Path(sys.executable).parent / "dask")
@@ -144,25 +144,30 @@ def test_cluster_campaign_equals_local_run_for_run(cluster: tuple[str, list], lo
 
 def test_a_killed_worker_loses_nothing_and_repeats_nothing(cluster: tuple[str, list],
                                                           local: Path) -> None:  # fmt: skip
+    # the campaign's own tasks: one per draw, its laws in turn (tools.campaign.fly_draw)
+    laws = ("standard", "probe")
+    tasks = [(i, ("tools.closed_loop:fly_docking", draw_run(5, i), laws, {}))
+             for i in range(RUNS)]  # fmt: skip
     address, workers = cluster
-    tasks = [((c, i), ("tools.closed_loop:fly_docking", draw_run(5, i), c, {}))
-             for i in range(RUNS) for c in ("standard", "probe")]  # fmt: skip
     got: list = []
     with Engine(scheduler=address) as eng:
-        for key, out in eng.map(fly_one, tasks, progress=False):
+        for key, out in eng.map(fly_draw, tasks, progress=False):
             got.append((key, out))
-            if len(got) == 2:  # both workers busy with the next runs: kill one
+            if len(got) == 1:  # both workers busy with the next draws: kill one
                 os.kill(workers[0].pid, signal.SIGKILL)
                 workers[0].wait(timeout=10)
     keys = [k for k, _ in got]
-    assert sorted(keys) == sorted(k for k, _ in tasks)  # every run, exactly once
+    assert sorted(keys) == list(range(RUNS))  # every draw, exactly once
     ref = _results(local)
-    for (c, i), out in got:
-        assert not isinstance(out, TaskFailure), out
-        rec, data = out
-        rec = {k: v for k, v in rec.items() if k != "wall_s"}
-        assert rec == ref[f"{c}_{i:04d}"]["result"]
-        assert data == (local / "histories" / f"{c}_{i:04d}.npz").read_bytes()
+    for i, outs in got:
+        assert not isinstance(outs, TaskFailure), outs
+        assert [c for c, _ in outs] == list(laws)
+        for c, out in outs:
+            assert not isinstance(out, TaskFailure), out
+            rec, data = out
+            rec = {k: v for k, v in rec.items() if k != "wall_s"}
+            assert rec == ref[f"{c}_{i:04d}"]["result"]
+            assert data == (local / "histories" / f"{c}_{i:04d}.npz").read_bytes()
 
 
 def test_a_worker_with_other_sources_is_refused(tmp_path: Path) -> None:
