@@ -25,9 +25,11 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
+from link.params import ParamError
 from tools.common import int_at_least, print_json
 
 HELP = "per-run cost of fly_docking here against another checkout (--base DIR)"
@@ -70,28 +72,39 @@ def register(p: argparse.ArgumentParser) -> None:
 
 
 class _Worker:
-    def __init__(self, tree: Path, scenario: str, seed: int, law: str) -> None:
+    def __init__(self, tree: Path, scenario: str, seed: int, law: str, side: str) -> None:
         env = {**os.environ, "PYTHONPATH": str(tree)}
         self.tree = tree
+        self.side = side
+        # the worker's stderr kept aside: a worker that cannot start (a scenario or law its
+        # checkout does not have) is one line naming its last error, not its traceback
+        self._err = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115 (closed by close())
         self.proc = subprocess.Popen(
             [sys.executable, "-c", _WORKER, scenario, str(seed), law],
             cwd=tree,
             env=env,
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
+            stderr=self._err,
             text=True,
         )
         ready = self._read()
         origin = Path(str(ready["ready"])).resolve()
         if tree.resolve() not in origin.parents:
             self.close()
-            raise RuntimeError(f"the worker for {tree} imported plant_sim from {origin}")
+            raise ParamError(side, f"{tree} holds no plant_sim (its worker imported {origin})")
 
     def _read(self) -> dict[str, Any]:
         assert self.proc.stdout is not None
         line = self.proc.stdout.readline()
         if not line:
-            raise RuntimeError(f"the worker for {self.tree} exited ({self.proc.wait()})")
+            rc = self.proc.wait()
+            self._err.seek(0)
+            lines = [ln.strip() for ln in self._err.read().splitlines() if ln.strip()]
+            raise ParamError(
+                self.side,
+                f"the worker for {self.tree} exited ({rc}): {lines[-1] if lines else 'no output'}",
+            )
         out: dict[str, Any] = json.loads(line)
         return out
 
@@ -109,13 +122,21 @@ class _Worker:
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait()
+        self._err.close()
 
 
 def bench_base(
     base: Path, scenario: str, laws: list[str], runs: int, seed: int, new: Path | None = None
 ) -> dict[str, Any]:
     sides = {"base": Path(base), "new": ROOT if new is None else Path(new)}
-    workers = {k: _Worker(p, scenario, seed, laws[0]) for k, p in sides.items()}
+    workers: dict[str, _Worker] = {}
+    try:
+        for k, p in sides.items():
+            workers[k] = _Worker(p, scenario, seed, laws[0], f"--{k}")
+    except BaseException:
+        for w in workers.values():
+            w.close()
+        raise
     times: dict[str, dict[str, list[dict[str, Any]]]] = {
         law: {k: [] for k in sides} for law in laws
     }
