@@ -147,6 +147,9 @@ def test_mavproxy_sets_a_parameter_and_commands_the_approach_by_name(tmp_path, p
         time.sleep(0.5)  # lockstep, held: several seconds of simulation, thousands of frames
         say("link")
         text = wait_text(r"link 1 OK \(\d+ packets", 30.0)
+        # MAVProxy sets only a parameter it has received: in the full suite its first fetch
+        # of the list was once still under way here, and the set was dropped
+        wait_text(r"Received \d+ parameters", 60.0)
         say("param set MD_APPR_DELAY 3")
         say("mode APPROACH")
         wait_text(r"DO_SET_MODE: ACCEPTED", 60.0)
