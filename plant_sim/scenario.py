@@ -365,6 +365,6 @@ def load_flyable_scenario(name: str) -> Scenario:
         raise ParamError(
             "scenario",
             f"{sc.name}: tanker.tas_kt {sc.tanker.tas_kt:.1f} is beyond the helicopter's "
-            f"0-{RECEIVER_SPEED_MAX_KT:.0f} kt (a hose-only case: aar drogue --scenario {name})",
+            f"0-{RECEIVER_SPEED_MAX_KT:.0f} kt (a case for the hose alone: aar drogue)",
         )
     return sc

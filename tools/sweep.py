@@ -356,7 +356,7 @@ def campaign_config(plan: Plan, v: Variant) -> Any:
 def prepare(cfg: SweepConfig) -> Plan:
     """Check everything and build every variant scenario, writing nothing: ParamError names
     the first bad field (a controller, the key, a value the loader refuses, the directory)."""
-    from plant_sim.scenario import load_scenario
+    from plant_sim.scenario import load_flyable_scenario
     from tools.campaign import resolve_runner, validate
     from tools.closed_loop import CONTROLLERS
 
@@ -379,9 +379,6 @@ def prepare(cfg: SweepConfig) -> Plan:
         raise ParamError("param", f"no value given for {cfg.key}")
     setting = resolve_setting(cfg.key)
     base_file, base_name = base_scenario_file(cfg.scenario)
-    from plant_sim.scenario import load_flyable_scenario
-
-    load_flyable_scenario(cfg.scenario)  # a tanker the helicopter cannot fly with: one line
     with base_file.open("rb") as fh:
         base_table = tomllib.load(fh)  # the loader has just read it: it parses
     values = [parse_value(setting, t) for t in cfg.values]
@@ -404,12 +401,13 @@ def prepare(cfg: SweepConfig) -> Plan:
                 "Every other value is the base scenario's; its file cites their sources."
             )
             text = toml_dumps(table, header)
-            # The loader itself judges the value (type, bounds, cross-checks), on a copy
-            # outside DIR, named as the base so that its message reads base.<key>.
+            # The loader itself judges the value (type, bounds, cross-checks, a tanker the
+            # helicopter can fly with), on a copy outside DIR, named as the base so that its
+            # message reads base.<key>.
             probe = Path(tmp) / f"{_SAFE.sub('_', base_name) or 'scenario'}.toml"
             probe.write_text(text)
             try:
-                load_scenario(str(probe))
+                load_flyable_scenario(str(probe))
             except ParamError as exc:
                 raise ParamError(exc.field, f"{exc.message} (sweep value {label})") from None
             stem = f"{cfg.key}={label}"

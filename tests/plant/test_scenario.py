@@ -105,7 +105,7 @@ def test_cli_drogue_json(capsys):
     "argv",
     [
         ["campaign", "--runs", "2", "--controllers", "predictive"],
-        ["sweep", "--param", "wind.turbulence.sigma_m_s=0,1", "--runs", "2"],
+        ["sweep", "--param", "drogue.cd=0.7,0.8", "--runs", "2"],
         ["sil"],
     ],
 )
@@ -118,4 +118,14 @@ def test_commands_that_fly_the_helicopter_refuse_a_hose_only_scenario(tmp_path, 
     assert main([*argv, "--scenario", "rflysim-15m", *extra]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "rflysim-15m" in err[0] and "tas_kt" in err[0]
+    assert not out.exists()
+
+
+def test_a_sweep_to_a_speed_the_helicopter_cannot_fly_is_one_line(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["sweep", "--scenario", "paper", "--param", "tanker.tas_kt=110,200", "--runs", "1",
+            "--out", str(out)]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "tas_kt" in err[0] and "200" in err[0]
     assert not out.exists()
