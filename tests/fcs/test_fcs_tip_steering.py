@@ -112,11 +112,12 @@ def test_predictive_bank_is_limited_whatever_the_trim_estimate() -> None:
 
 def test_predictive_forward_acceleration_is_limited_and_a_stop_is_not() -> None:
     from fcs.core import predictive_command
+    from fcs.outer_loop import G_M_S2
 
     kp, kd = (0.41, 2.0, 35.0), (0.75, 2.8, 8.8)
     tilt = math.radians(20.0)
     fwd_max = load_params().predictive.fwd_accel_max_m_s2
-    assert 0.0 < fwd_max < 9.80665 * math.tan(tilt)
+    assert 0.0 < fwd_max < G_M_S2 * math.tan(tilt)
     # the drogue 10 m ahead of its plan (a surge away): the chase is held to fwd_max, the
     # nose down by atan(fwd_max / g) only
     chase = predictive_command(
@@ -124,16 +125,16 @@ def test_predictive_forward_acceleration_is_limited_and_a_stop_is_not() -> None:
         fwd_max,
     )  # fmt: skip
     assert chase.a_c_N_m_s2[0] == pytest.approx(fwd_max)
-    assert chase.theta_c_rad == pytest.approx(-math.atan(fwd_max / 9.80665), rel=1e-3)
+    assert chase.theta_c_rad == pytest.approx(-math.atan(fwd_max / G_M_S2), rel=1e-3)
     # without the limit the same error takes the whole tilt
     free = predictive_command(
         (0.0, 0.0, 0.0), (10.0, 0.0, 0.0), (0.0, 0.0, 0.0), kp, kd, 0.0, 0.0, 0.0, tilt, 5.0,
     )  # fmt: skip
-    assert free.a_c_N_m_s2[0] == pytest.approx(9.80665 * math.tan(tilt), rel=1e-6)
+    assert free.a_c_N_m_s2[0] == pytest.approx(G_M_S2 * math.tan(tilt), rel=1e-6)
     # 10 m too close (a stop): the whole tilt, nose up
     stop = predictive_command(
         (0.0, 0.0, 0.0), (-10.0, 0.0, 0.0), (0.0, 0.0, 0.0), kp, kd, 0.0, 0.0, 0.0, tilt, 5.0,
         fwd_max,
     )  # fmt: skip
-    assert stop.a_c_N_m_s2[0] == pytest.approx(-9.80665 * math.tan(tilt), rel=1e-6)
+    assert stop.a_c_N_m_s2[0] == pytest.approx(-G_M_S2 * math.tan(tilt), rel=1e-6)
     assert stop.theta_c_rad == pytest.approx(tilt, rel=1e-3)
