@@ -10,6 +10,11 @@ the young generations itself every :data:`GC_EVERY` steps, after a step's frame 
 then, and a full collection (tens of milliseconds with numba loaded: docs/performance.md)
 must not fall inside the first steps, to which the realtime grid locks.
 
+Exit: :func:`skip_final_collection` makes a process's exit skip the interpreter's last full
+collection over everything start-up left tracked (numba's compiler objects: ~120,000 with
+the plant and the FCS loaded), which took 0.2 s of every exit (docs/performance.md,
+"Start-up and exit").
+
 Spinning: after sending, a shell busy-polls its sockets for a short time before blocking
 (``link.udp.wait_readable``), saving a sleeping process's wake-up, only where the process may
 use more than one CPU (``link.udp.spin_allowed``): a spin on a single CPU would starve its
@@ -18,6 +23,8 @@ peer.
 
 from __future__ import annotations
 
+import atexit
+import functools
 import gc
 import json
 import signal
@@ -68,6 +75,17 @@ def quiet_gc() -> None:
     gc.collect()
     gc.freeze()
     gc.disable()
+
+
+@functools.cache
+def skip_final_collection() -> None:
+    """At this process's exit, freeze the tracked objects (``gc.freeze`` in an ``atexit``
+    hook, which runs before the interpreter's finalisation) so that the finalisation's
+    full collection has nothing to traverse; the memory goes back to the system with the
+    process. Cyclic garbage then left uncollected is what a killed process leaves too: the
+    processes here hold no finaliser that writes anything (files are written atomically and
+    closed where they are written). Idempotent."""
+    atexit.register(gc.freeze)
 
 
 def collect_between_steps(steps: int) -> None:

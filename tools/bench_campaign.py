@@ -72,8 +72,8 @@ def run(args: argparse.Namespace) -> int:
     first: dict[str, object] | None = None
     identical = True
     with tempfile.TemporaryDirectory(prefix="aar-bench-campaign-") as tmp:
-        for k in args.workers:
-            out = Path(tmp) / f"w{k}"
+        for n, k in enumerate(args.workers):  # a count may repeat (a warm-up, a re-measure)
+            out = Path(tmp) / f"{n}-w{k}"
             cfg = CampaignConfig(runs=args.runs, seed=args.seed, controllers=("standard", "probe"),
                                  out=out, workers=k, options=options, plots=False)  # fmt: skip
             t0 = time.perf_counter()

@@ -64,6 +64,9 @@ def _build(argv: list[str]) -> tuple[argparse.ArgumentParser, object | None]:
 
 def main(argv: list[str] | None = None) -> int:
     from link.params import ParamError
+    from link.shell import skip_final_collection
+
+    skip_final_collection()  # an exit 0.2 s sooner once numba is loaded (link.shell)
 
     argv = list(sys.argv[1:] if argv is None else argv)
     parser, module = _build(argv)

@@ -67,6 +67,7 @@ from pathlib import Path
 from typing import Any
 
 from link.params import ParamError
+from link.shell import skip_final_collection
 
 DIST_NAME = "aar-sil"
 PACKAGES = ("fcs", "plant_sim", "link", "tools")  # the distribution's top-level packages
@@ -140,7 +141,10 @@ _PROBE = (
 
 def _call(fn: Callable[..., Any], args: tuple[Any, ...]) -> Any:
     """Worker side: ``fn(*args)``, an Exception turned into a TaskFailure (so the task
-    itself succeeds and only its own result says it failed)."""
+    itself succeeds and only its own result says it failed). The worker process's exit then
+    skips its final collection (:func:`link.shell.skip_final_collection`): closing a local
+    cluster whose workers flew runs took 0.3 s, 0.2 s of it that collection."""
+    skip_final_collection()
     try:
         return fn(*args)
     except Exception as exc:
@@ -207,7 +211,7 @@ class Engine:
                     processes=True,
                     host="127.0.0.1",
                     scheduler_port=0,
-                    dashboard_address="127.0.0.1:0",  # HTTP routes only (no bokeh), loopback
+                    dashboard_address=None,  # nothing reads it; 0.06 s of every start
                     silence_logs=logging.ERROR,
                 )
             self._client = Client(self._cluster)
