@@ -98,13 +98,25 @@ ABORT_T_GO_S = 0.6
 ABORT_WINDOW_M = 0.5
 # the shortest pre-contact hold before a commit, and the closure ramp of the final run-in (s)
 COMMIT_MIN_HOLD_S = 0.5
-# a re-attempt after an abort starts once the aircraft has held the retreat point across the
-# track within 0.5 m and 0.5 m/s for 2 s (along it the paper's slow loop wanders +-1 m); after
-# 1 s of hold whatever the offset, a re-attempt in light turbulence started 3-6 m off and
-# ended 11 m off the drogue
+# a re-attempt after an abort starts once the point the loops hold (the CG plus the probe
+# lever, below: not the tip, which the attitudes swing by +-0.5 m) has stayed at the retreat
+# point across the track within 0.5 m and 0.5 m/s for 1 s (along it the paper's slow loop
+# wanders +-1 m); after 1 s of hold whatever the offset, a re-attempt in light turbulence
+# started 3-6 m off and ended 11 m off the drogue. Judged on the tip, and for 2 s, it almost
+# never started: light turbulence with aborts forced (PR_ABORT_M 0.5), seeds 7 / 11 / 13, 100
+# runs each, docked within three attempts 44 / 47 / 37 % (first pass 43 / 47 / 37 %); on
+# the held point for 1 s and with the lever below 78 / 77 / 68 % (docs/turbulence.md, "Making
+# the re-attempt happen")
 RETRY_SETTLE_M = 0.5
 RETRY_SETTLE_M_S = 0.5
-RETRY_SETTLE_S = 2.0
+RETRY_SETTLE_S = 1.0
+# after a stop, the probe lever the loops fly eases from the one latched when the closing
+# ended to the probe's at the planned attitude with this time constant. Latched for good,
+# the 10 deg of heading the yaw steering had left at an abort put the tip 1.7 m across the
+# track from the retreat point for the whole hold (moderate, seed 7, run 0, an abort forced
+# with PR_ABORT_M 1). The same light-turbulence runs as above, the lever latched / eased at
+# 1 s / 4 s: 68 / 71 / 65 %, 78 / 77 / 68 %, 75 / 77 / 65 %
+LEVER_EASE_S = 1.0
 # the separation guard (every law with terminal guidance): a probe more than this far across
 # the track from the drogue (radially, measured) while tracking has lost it. The FCS breaks
 # away and the episode is over; no re-attempt. Measured (moderate, 100 runs of seed 7, the
@@ -586,8 +598,9 @@ class FcsCore:
 
         # ---- modes
         st, last_c = self._modes(
-            st, t_s, (phi, theta, psi), p_P, v_P, dr if drogue_ok else None, a_D_est, dr_dead
-        )
+            st, t_s, (phi, theta, psi), p_P, v_P, dr if drogue_ok else None, a_D_est, dr_dead,
+            (_t3(own.p_N_m), _t3(own.v_N_m_s)),
+        )  # fmt: skip
         if not drogue_ok and st.phase == RefuelPhase.BREAKAWAY and dr_dead is not None:
             dr, drogue_ok = dr_dead, True  # the back-off flies on the dead-reckoned drogue
             a_D_est = _ZERO3
@@ -677,6 +690,18 @@ class FcsCore:
                         po = own.p_N_m
                         lever = (p_P[0] - po[0], p_P[1] - po[1], p_P[2] - po[2])
                         lever = (float(lever[0]), float(lever[1]), float(lever[2]))
+                        st = replace(st, lever_N_m=lever)
+                    elif st.abort_stage != 1:
+                        # once the closure is stopped, the lever eases to the probe's at the
+                        # planned attitude (LEVER_EASE_S): latched as it was, the heading a
+                        # closing tip's yaw steering had left held the tip off the track
+                        lp = self._xbar_N_at(st.euler_ref_rad, kc.xbar)
+                        f = min(dt_s / LEVER_EASE_S, 1.0)
+                        lever = (
+                            lever[0] + f * (lp[0] - lever[0]),
+                            lever[1] + f * (lp[1] - lever[1]),
+                            lever[2] + f * (lp[2] - lever[2]),
+                        )
                         st = replace(st, lever_N_m=lever)
                     px, py, pz = _t3(own.p_N_m)
                     vx, vy, vz = _t3(own.v_N_m_s)
@@ -909,10 +934,12 @@ class FcsCore:
         dr: _Drogue | None,
         a_D: Vec3 = _ZERO3,
         dr_dead: _Drogue | None = None,
+        cg: tuple[Vec3, Vec3] | None = None,
     ) -> tuple[FcsState, Vec3 | None]:
         """The mode logic; returns the new state and the probe-drogue offset measured now
         (the next step's ``last_c_PD_N_m``, stored by the caller). ``a_D``: the drogue's
-        estimated acceleration (predictive law; zeros otherwise)."""
+        estimated acceleration (predictive law; zeros otherwise); ``cg``: the aircraft's
+        position and velocity (NED), for the point the loops hold on a latched lever."""
         prm = self.params
         self._miss = None
         pending = list(st.pending)
@@ -973,7 +1000,14 @@ class FcsCore:
                     st = self._start_backoff(st, t_s, measured_c, mcd)
                 st = replace(st, separation_lost=True)
             else:
-                st = self._terminal(st, t_s, measured_c, mcd, a_D)
+                hp, hp_dot = measured_c, mcd
+                lv = st.lever_N_m
+                if lv is not None and cg is not None:
+                    # the loops fly the CG on the lever (stopping, retreating, holding)
+                    (q0, q1, q2), (w0, w1, w2) = cg
+                    hp = (q0 + lv[0] - dr.p[0], q1 + lv[1] - dr.p[1], q2 + lv[2] - dr.p[2])
+                    hp_dot = (w0 - dr.v[0], w1 - dr.v[1], w2 - dr.v[2])
+                st = self._terminal(st, t_s, measured_c, mcd, a_D, hp, hp_dot)
 
         # stale or missing drogue telemetry while tracking: break away, backing off from the
         # drogue dead-reckoned at its last velocity (own state only from here on)
@@ -1034,20 +1068,31 @@ class FcsCore:
     def _precontact(self) -> Vec3:
         return (-self.params.predictive.precontact_m, 0.0, 0.0)
 
-    def _terminal(self, st: FcsState, t_s: float, c: Vec3, c_dot: Vec3, a_D: Vec3) -> FcsState:
-        """Pre-contact hold, commit, abort and re-attempt (fcs.predictive module doc)."""
+    def _terminal(
+        self,
+        st: FcsState,
+        t_s: float,
+        c: Vec3,
+        c_dot: Vec3,
+        a_D: Vec3,
+        hp: Vec3,
+        hp_dot: Vec3,
+    ) -> FcsState:
+        """Pre-contact hold, commit, abort and re-attempt (fcs.predictive module doc). ``c``,
+        ``c_dot``: the probe tip minus the drogue; ``hp``, ``hp_dot``: the same for the
+        point the loops hold (the tip itself unless they fly the CG on a latched lever)."""
         prm = self.params
         pp = prm.predictive
         if st.phase == RefuelPhase.STATION_KEEP and st.attempts > 0 and st.t_hold_s is not None:
-            # after an abort: a new attempt once settled at the retreat point (within
-            # RETRY_SETTLE_M and RETRY_SETTLE_M_S of it for RETRY_SETTLE_S), while attempts
-            # remain; the settling clock restarts whenever the aircraft is not
+            # after an abort: a new attempt once the held point has settled at the retreat
+            # point (within RETRY_SETTLE_M and RETRY_SETTLE_M_S of it for RETRY_SETTLE_S),
+            # while attempts remain; the settling clock restarts whenever it has not
             seg = st.segment
             t_settle = st.t_settle_s
             if isinstance(seg, HoldSegment):
                 h = seg.c_N_m
-                off = math.hypot(c[1] - h[1], c[2] - h[2])
-                if off > RETRY_SETTLE_M or math.hypot(c_dot[1], c_dot[2]) > RETRY_SETTLE_M_S:
+                off = math.hypot(hp[1] - h[1], hp[2] - h[2])
+                if off > RETRY_SETTLE_M or math.hypot(hp_dot[1], hp_dot[2]) > RETRY_SETTLE_M_S:
                     t_settle = None
                 elif t_settle is None:
                     t_settle = t_s

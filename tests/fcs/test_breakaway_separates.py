@@ -30,7 +30,10 @@ def _fly(controller: str, t_fault: float, fault: str, t_end: float = 14.0):
             t_break = t
         info = plant.info
         along.append((t, float(info.p_probe_N[0] - info.p_drogue_N[0])))
-        vert.append((t, float(own.p_N_m[2])))
+        # the height of the point the loops hold: the CG plus the probe lever they fly it on
+        # while not closing (the latched one, easing to the planned attitude's), else the CG
+        lever = fcs.state.lever_N_m
+        vert.append((t, float(own.p_N_m[2]) + (lever[2] if lever is not None else 0.0)))
         own, drogue, event = plant.step(cmd)
         assert event is None, f"the probe reached the drogue plane at {event.time_us * 1e-6} s"
     return np.array(along), t_break, fcs, np.array(vert)
@@ -57,11 +60,13 @@ def test_breakaway_stops_the_closure_and_reaches_the_standoff(
     assert settled.size and np.max(np.abs(settled[:, 1] - c_hold)) < 0.8
     assert abs(settled[-1, 1] - c_hold) < 0.5
     assert fcs.state.phase in (RefuelPhase.BREAKAWAY, RefuelPhase.STATION_KEEP)
-    # and the predictive law keeps its height: calm air, the CG within 0.5 m of its height at
-    # the breakaway (measured 0.08-0.42 m; the tip moves more, by the pitch of the brake and
-    # the retreat on its 9.4 m lever). Before it flew the CG when not closing, and before the
-    # back-off was limited in acceleration, the aircraft sank 5-20 m after a breakaway. The
-    # paper's probe-aware law flies the tip by design (eq. 8): its CG moves 0.4-1.7 m
+    # and the predictive law keeps its height: calm air, the point its loops hold (the CG on
+    # the probe lever) within 0.5 m of its height at the breakaway (measured 0.07-0.42 m; the
+    # tip moves more, by the pitch of the brake and the retreat on its 9.4 m lever, and the
+    # CG 0.19-0.75 m, as the lever eases from the attitude at the breakaway to the planned
+    # one). Before it flew the CG when not closing, and before the back-off was limited in
+    # acceleration, the aircraft sank 5-20 m after a breakaway. The paper's probe-aware law
+    # flies the tip by design (eq. 8): its CG moves 0.4-1.7 m
     if controller == "predictive":
         v_after = vert[vert[:, 0] >= t_break]
         assert np.max(np.abs(v_after[:, 1] - v_after[0, 1])) < 0.5
