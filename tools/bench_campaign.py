@@ -11,6 +11,14 @@ median of the runs' own wall times (a median that grows with the worker count me
 workers did not get a core each: other load on the machine). It also checks that every
 count gave the same per-run results bit for bit (all fields but the run's own wall time,
 and the history files) and prints it as ``identical``.
+
+Every count is timed the same way: an untimed one-run campaign on one worker goes first, so
+that what a process pays once (Dask's client-side imports, multiprocessing's first spawn,
+the manifest's first version lookups) is in no count's wall. It had been in the first
+count's only, 0.3-0.5 s, which flattered the ratio when that count was one worker
+(docs/performance.md, "Start-up and exit"). The workers start cold for every count (a new
+local cluster each time). What a fresh ``aar campaign`` process waits for besides (the
+interpreter and its imports, about 0.7 s for either count) is not in these walls.
 """
 
 from __future__ import annotations
@@ -72,6 +80,10 @@ def run(args: argparse.Namespace) -> int:
     first: dict[str, object] | None = None
     identical = True
     with tempfile.TemporaryDirectory(prefix="aar-bench-campaign-") as tmp:
+        warm = CampaignConfig(runs=1, seed=args.seed, controllers=("standard",),
+                              out=Path(tmp) / "warm-up", workers=1, options=options,
+                              plots=False)  # fmt: skip
+        run_campaign(warm, progress=False)  # untimed: the process's one-time costs (above)
         for n, k in enumerate(args.workers):  # a count may repeat (a warm-up, a re-measure)
             out = Path(tmp) / f"{n}-w{k}"
             cfg = CampaignConfig(runs=args.runs, seed=args.seed, controllers=("standard", "probe"),
