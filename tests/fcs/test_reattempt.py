@@ -59,4 +59,5 @@ def test_the_lever_is_latched_while_stopping_then_eases_to_the_planned_attitude(
     assert len(set(braking)) == 1, "the lever moved while the closure was being stopped"
     assert after and after[0][1] > 0.3  # latched 0.5 m from the planned attitude's lever
     settled = [d for t, d in after if t >= 3.0 * LEVER_EASE_S]
-    assert settled and max(settled) < 0.06  # e^-3 of the latched difference
+    # three time constants leave e^-3 of the latched 0.5 m: 0.025 m (bound 0.06 m)
+    assert settled and max(settled) < 0.06
