@@ -599,7 +599,7 @@ class FcsCore:
         # ---- modes
         st, last_c = self._modes(
             st, t_s, (phi, theta, psi), p_P, v_P, dr if drogue_ok else None, a_D_est, dr_dead,
-            (_t3(own.p_N_m), _t3(own.v_N_m_s)),
+            (own.p_N_m, own.v_N_m_s),
         )  # fmt: skip
         if not drogue_ok and st.phase == RefuelPhase.BREAKAWAY and dr_dead is not None:
             dr, drogue_ok = dr_dead, True  # the back-off flies on the dead-reckoned drogue
@@ -934,7 +934,7 @@ class FcsCore:
         dr: _Drogue | None,
         a_D: Vec3 = _ZERO3,
         dr_dead: _Drogue | None = None,
-        cg: tuple[Vec3, Vec3] | None = None,
+        cg: tuple[Any, Any] | None = None,
     ) -> tuple[FcsState, Vec3 | None]:
         """The mode logic; returns the new state and the probe-drogue offset measured now
         (the next step's ``last_c_PD_N_m``, stored by the caller). ``a_D``: the drogue's
@@ -1004,7 +1004,7 @@ class FcsCore:
                 lv = st.lever_N_m
                 if lv is not None and cg is not None:
                     # the loops fly the CG on the lever (stopping, retreating, holding)
-                    (q0, q1, q2), (w0, w1, w2) = cg
+                    (q0, q1, q2), (w0, w1, w2) = _t3(cg[0]), _t3(cg[1])
                     hp = (q0 + lv[0] - dr.p[0], q1 + lv[1] - dr.p[1], q2 + lv[2] - dr.p[2])
                     hp_dot = (w0 - dr.v[0], w1 - dr.v[1], w2 - dr.v[2])
                 st = self._terminal(st, t_s, measured_c, mcd, a_D, hp, hp_dot)
