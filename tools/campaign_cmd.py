@@ -124,6 +124,10 @@ def register(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.scheduler is None:
+        from tools.engine import start_forkserver
+
+        start_forkserver()  # its imports overlap with this process's (tools.engine)
     from tools.campaign import DEFAULT_RUNNER, CampaignConfig, CampaignError, run_campaign
 
     options: dict[str, object] = {}

@@ -42,7 +42,8 @@ once; the workers write nothing, so they need no shared file system. Per-task be
 One engine can serve many campaigns (a sweep): ``tools.campaign.run_campaign(cfg,
 engine=eng)`` flies on ``eng`` and leaves it open, so the cluster starts once. A script
 that starts a local cluster must guard its entry point with ``if __name__ ==
-"__main__":`` (the workers are spawned processes that import the main module).
+"__main__":`` (the workers, forked from a fork server, import the main module as spawned
+processes do; :data:`FORKSERVER_PRELOAD`).
 
 Tasks are submitted in order, so with fewer workers than tasks the early ones run first.
 The progress bar (tqdm, on stderr) counts completed tasks. The local cluster's worker
@@ -57,7 +58,9 @@ import dataclasses
 import functools
 import hashlib
 import importlib.metadata
+import json
 import logging
+import multiprocessing
 import os
 import sys
 import traceback
@@ -139,11 +142,66 @@ _PROBE = (
 )
 
 
+# The local cluster's workers are forked from a fork server (``multiprocessing``'s
+# ``forkserver``, Dask's ``distributed.worker.multiprocessing-method``) that has imported the
+# package and flown one draw (:mod:`tools.engine_preload`): a worker then starts with the
+# imports, numba's kernels and its set-up done, not 1.3 s away from its first run. The server
+# is started by the process's first local cluster and serves every later one; it exits with
+# the process (it watches a pipe from it), and a worker it forked still watches its nanny's
+# pipe, so a killed campaign leaves no process behind either way.
+FORKSERVER_PRELOAD = ("distributed", "tools.engine_preload")
+_ENV_KEYS = "AAR_ENGINE_ENV_KEYS"  # the client's variable names, for the worker to match
+_env_matched = False
+
+
+def _start_method() -> str:
+    return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+
+
+def start_forkserver() -> None:
+    """Start the fork server now (it preloads in the background), so that its imports and
+    its draw overlap with the caller's own imports; the first local cluster would start it
+    anyway. A command that will start a local cluster calls it first (``aar campaign``,
+    ``aar sweep``): a fresh ``aar campaign`` then starts its workers about 1 s sooner. If
+    the command then stops on bad input, the server exits by itself once loaded (at most
+    about 2 s later). Does nothing where the platform has no fork server."""
+    if _start_method() != "forkserver":
+        return
+    import multiprocessing.forkserver
+
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(list(FORKSERVER_PRELOAD))
+    multiprocessing.forkserver.ensure_running()
+
+
+def _match_environment() -> None:
+    """Worker side, once: the environment the client had when it started the cluster. A
+    forked worker inherits the fork server's environment (the client's when the server
+    started) and the nanny then sets the client's current variables; this removes those the
+    client no longer has. Dask's own (``distributed.nanny.*environ``) stay."""
+    global _env_matched
+    if _env_matched:
+        return
+    _env_matched = True
+    names = os.environ.pop(_ENV_KEYS, None)
+    if names is None:
+        return  # not a local cluster's worker
+    import dask
+
+    keep = set(json.loads(names)) | {"PYTHONHASHSEED"}  # the nanny sets it for its workers
+    for key in ("distributed.nanny.pre-spawn-environ", "distributed.nanny.environ"):
+        keep.update(dask.config.get(key, {}) or {})
+    for name in list(os.environ):
+        if name not in keep:
+            del os.environ[name]
+
+
 def _call(fn: Callable[..., Any], args: tuple[Any, ...]) -> Any:
     """Worker side: ``fn(*args)``, an Exception turned into a TaskFailure (so the task
     itself succeeds and only its own result says it failed). The worker process's exit then
     skips its final collection (:func:`link.shell.skip_final_collection`): closing a local
     cluster whose workers flew runs took 0.3 s, 0.2 s of it that collection."""
+    _match_environment()
     skip_final_collection()
     try:
         return fn(*args)
@@ -204,7 +262,20 @@ class Engine:
             # from the flight (measured, 12-run campaigns: no difference on a quiet machine,
             # half the runs' summed wall time with both cores shared); the nanny hands this
             # configuration to the worker processes it starts
-            with dask.config.set({"distributed.worker.profile.enabled": False}):
+            method = _start_method()
+            cfg = {
+                "distributed.worker.profile.enabled": False,
+                "distributed.worker.multiprocessing-method": method,
+            }
+            env = dict(os.environ)
+            env[_ENV_KEYS] = json.dumps(sorted(env))
+            with dask.config.set(cfg):
+                if method == "forkserver":
+                    from distributed.utils import get_mp_context
+
+                    # Dask sets its own preload list once, on its first call; ours replaces
+                    # it, and counts only until the server has started
+                    get_mp_context().set_forkserver_preload(list(FORKSERVER_PRELOAD))
                 self._cluster = LocalCluster(
                     n_workers=n,
                     threads_per_worker=1,
@@ -213,6 +284,7 @@ class Engine:
                     scheduler_port=0,
                     dashboard_address=None,  # nothing reads it; 0.06 s of every start
                     silence_logs=logging.ERROR,
+                    env=env,
                 )
             self._client = Client(self._cluster)
             return

@@ -123,6 +123,9 @@ def _f(x: float | None) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tools.engine import start_forkserver
+
+    start_forkserver()  # its imports overlap with this process's (tools.engine)
     from tools.campaign import CampaignError
     from tools.sweep import SweepConfig, result_rows, run_sweep
 

@@ -1,7 +1,7 @@
 """The campaign's file logic: reproducible files, interruption and --resume, the summary
 statistics, bad arguments. The docking itself is replaced by :func:`fake_runner` (the real
 closed loop is tested with the closed loop). The runs fly on the real Dask engine (a local
-cluster of spawned worker processes, which import this module by name)."""
+cluster of worker processes forked from a fork server, which import this module by name)."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ from tools.cli import main
 from tools.closed_loop import RunResult
 from tools.results import csv_columns, read_runs_csv, summarize
 
-HERE = f"{__name__}"  # workers import this module by name (spawn copies sys.path)
+HERE = f"{__name__}"  # workers import this module by name (they get the client's sys.path)
 STOP_AT = 2  # the interrupting runners stop at run index 2
 ONLY_ENV = "AAR_TEST_ONLY_RUNS"  # fake_runner refuses runs not listed here (when set)
 SLOW_ENV = "AAR_TEST_RUN_SLEEP_S"  # fake_runner sleeps this long per run (when set)
