@@ -16,9 +16,15 @@ Every count is timed the same way: an untimed one-run campaign on one worker goe
 that what a process pays once (Dask's client-side imports, multiprocessing's first spawn,
 the manifest's first version lookups) is in no count's wall. It had been in the first
 count's only, 0.3-0.5 s, which flattered the ratio when that count was one worker
-(docs/performance.md, "Start-up and exit"). The workers start cold for every count (a new
-local cluster each time). What a fresh ``aar campaign`` process waits for besides (the
-interpreter and its imports, about 0.7 s for either count) is not in these walls.
+(docs/performance.md, "Start-up and exit"). Every count starts a new local cluster, whose
+workers the engine forks from its fork server, started by that warm-up with the package
+loaded (``tools.engine``): so these walls are what a process that flies more than one
+campaign waits for (a script, a notebook, the test suite).
+
+``--fresh`` times each count as a user's own command instead: ``aar campaign`` in a new
+process (``python -m tools.cli campaign --runs N --seed S --workers K --out DIR``), timed
+from its start to its exit, so its interpreter, its imports, the fork server's loading and
+the campaign's four figures are in the wall; there is then no warm-up.
 """
 
 from __future__ import annotations
@@ -26,6 +32,8 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -52,6 +60,8 @@ def register(p: argparse.ArgumentParser) -> None:
                    help="comma-separated worker counts (default 1,2)")  # fmt: skip
     p.add_argument("--seed", type=int_at_least("seed", 0), default=0)
     p.add_argument("--scenario", default=None, help="plant scenario (default: paper)")
+    p.add_argument("--fresh", action="store_true",
+                   help="time each count as a new aar campaign process (figures in)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -64,6 +74,21 @@ def _results(out: Path) -> tuple[dict[str, object], list[float]]:
         recs[p.stem] = (rec, doc["history"]["sha256"])
         walls.append(float(doc["result"]["wall_s"]))
     return recs, walls
+
+
+def _fresh_campaign(args: argparse.Namespace, workers: int, out: Path) -> str | None:
+    """``aar campaign`` as a user runs it, in a new process (``--fresh``); its last line of
+    error if it failed."""
+    argv = [sys.executable, "-m", "tools.cli", "campaign", "--runs", str(args.runs),
+            "--seed", str(args.seed), "--controllers", "standard,probe",
+            "--workers", str(workers), "--out", str(out)]  # fmt: skip
+    if args.scenario is not None:
+        argv += ["--scenario", args.scenario]
+    proc = subprocess.run(argv, capture_output=True, text=True, timeout=1800, check=False)
+    if proc.returncode != 0:
+        tail = (proc.stderr.strip().splitlines() or ["no message"])[-1]
+        return f"aar campaign --workers {workers} exited {proc.returncode}: {tail}"
+    return None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -80,16 +105,24 @@ def run(args: argparse.Namespace) -> int:
     first: dict[str, object] | None = None
     identical = True
     with tempfile.TemporaryDirectory(prefix="aar-bench-campaign-") as tmp:
-        warm = CampaignConfig(runs=1, seed=args.seed, controllers=("standard",),
-                              out=Path(tmp) / "warm-up", workers=1, options=options,
-                              plots=False)  # fmt: skip
-        run_campaign(warm, progress=False)  # untimed: the process's one-time costs (above)
+        if not args.fresh:
+            warm = CampaignConfig(runs=1, seed=args.seed, controllers=("standard",),
+                                  out=Path(tmp) / "warm-up", workers=1, options=options,
+                                  plots=False)  # fmt: skip
+            run_campaign(warm, progress=False)  # untimed: the process's one-time costs (above)
         for n, k in enumerate(args.workers):  # a count may repeat (a warm-up, a re-measure)
             out = Path(tmp) / f"{n}-w{k}"
-            cfg = CampaignConfig(runs=args.runs, seed=args.seed, controllers=("standard", "probe"),
-                                 out=out, workers=k, options=options, plots=False)  # fmt: skip
             t0 = time.perf_counter()
-            run_campaign(cfg, progress=False)
+            if args.fresh:
+                err = _fresh_campaign(args, k, out)
+                if err is not None:
+                    print(f"aar bench campaign: error: {err}", file=sys.stderr)
+                    return 1
+            else:
+                cfg = CampaignConfig(runs=args.runs, seed=args.seed,
+                                     controllers=("standard", "probe"), out=out, workers=k,
+                                     options=options, plots=False)  # fmt: skip
+                run_campaign(cfg, progress=False)
             wall = time.perf_counter() - t0
             res, walls = _results(out)
             if first is None:
@@ -100,7 +133,8 @@ def run(args: argparse.Namespace) -> int:
     for r in rows:
         r["wall_ratio"] = r["wall_s"] / rows[0]["wall_s"]
     out_doc = {"runs": n_runs, "seed": args.seed, "scenario": args.scenario or "paper",
-               "by_workers": rows, "identical": identical}  # fmt: skip
+               "fresh": bool(args.fresh), "by_workers": rows,
+               "identical": identical}  # fmt: skip
     if args.json:
         print_json(out_doc)
     else:

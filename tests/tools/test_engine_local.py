@@ -50,3 +50,19 @@ def test_workers_are_preloaded_and_see_the_clients_environment(tmp_path) -> None
     # whose child it is (not the client's, as a spawned worker would be)
     assert first["preloaded"] and second["preloaded"]
     assert first["client"] != out["pid"] and first["client"] == second["client"]
+
+
+def test_bench_campaign_fresh_times_a_users_command() -> None:
+    """``aar bench campaign --fresh``: each count is a new ``aar campaign`` process (the
+    figure docs/performance.md quotes for a user's own command)."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "tools.cli", "bench", "campaign", "--fresh", "--runs", "1",
+         "--workers", "1,1", "--json"],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc["fresh"] is True and doc["identical"] is True and doc["runs"] == 2
+    walls = [r["wall_s"] for r in doc["by_workers"]]
+    # a new interpreter, its imports and the figures: more than a second, whatever the host
+    assert len(walls) == 2 and min(walls) > 1.0
