@@ -51,7 +51,14 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from fcs.inner_loop import KT_TO_M_S, InnerState, inner_law, inner_reset
+from fcs.inner_loop import (
+    KT_TO_M_S,
+    STICK_MAX_PCT,
+    STICK_MIN_PCT,
+    InnerState,
+    inner_law,
+    inner_reset,
+)
 from fcs.outer_loop import (
     G_M_S2,
     OuterCommand,
@@ -88,6 +95,7 @@ from fcs.predictive import (
 )
 from fcs.probe import rot_body_to_ned
 from fcs.schedule import Schedule
+from fcs.servo_comp import Coeffs, CompState, comp_coeffs, comp_rest, comp_step
 from link.messages import ActuatorCommand, DrogueState, OwnShipState, RefuelPhase
 
 Vec3 = tuple[float, float, float]
@@ -319,6 +327,7 @@ class _Consts:
     tip_vz_wn: float  # rad/s, 0: the tip's rotational vertical rate unfiltered
     steer_max: float  # rad: the yaw steering's heading limit
     fwd_max: float  # m/s^2: the predictive law's forward acceleration limit (0: the tilt's)
+    servo_abt: tuple[float, float, float] | None  # servo compensation (a, b, tau); None: off
     inner: InnerLoopParams  # the inner loop's parameters (the predictive law's faster ones)
 
 
@@ -395,6 +404,7 @@ class FcsState:
     kf: KfState | None = None  # drogue estimate (predictive law)
     dob: DobState = DOB_ZERO  # disturbance observer (predictive law)
     tip_vz_f_m_s: float | None = None  # predictive: the tip's rotational vz, low-passed
+    servo_comp: CompState | None = None  # servo compensation's filter (fcs.servo_comp)
 
 
 def _advance(
@@ -409,6 +419,7 @@ def _advance(
     kf: KfState | None,
     dob: DobState,
     tip_vz_f_m_s: float | None,
+    servo_comp: CompState | None,
 ) -> FcsState:
     """``replace(st, ...)`` of the fields every step changes, as one constructor call with
     every field named (cheaper than ``dataclasses.replace``, docs/performance.md; the
@@ -444,6 +455,7 @@ def _advance(
         kf=kf,
         dob=dob,
         tip_vz_f_m_s=tip_vz_f_m_s,
+        servo_comp=servo_comp,
     )
 
 
@@ -469,6 +481,7 @@ class FcsCore:
         self._kc: _Consts | None = None
         self._miss: float | None = None  # the last step's predicted miss (telemetry)
         self._xbar_ref: tuple[tuple[Vec3, Vec3], Vec3] | None = None
+        self._servo_c: tuple[tuple[tuple[float, float, float], float], Coeffs] | None = None
 
     @property
     def episode_over(self) -> bool:
@@ -798,11 +811,21 @@ class FcsCore:
             kc.inner, dt_s,
         )  # fmt: skip
 
+        sc = st.servo_comp
+        if kc.servo_abt is not None:
+            # the inverse of the plant's primary servos ahead of them (fcs.servo_comp)
+            cf = self._servo_coeffs(kc.servo_abt, dt_s)
+            if sc is None:
+                sc = comp_rest(cf, u)
+            (c0, c1, c2), sc = comp_step(cf, sc, u)
+            lo, hi = STICK_MIN_PCT, STICK_MAX_PCT
+            u = (min(max(c0, lo), hi), min(max(c1, lo), hi), min(max(c2, lo), hi), u[3])
+
         # ---- telemetry
         t_dock = seg.t_dock_s if isinstance(seg, ApproachSegment) else None
         self.state = _advance(
             st, inner, drogue_last, theta_bar, phi_bar, last_c, _t3(w_own), own.time_us, kf, dob,
-            tip_vz_f,
+            tip_vz_f, sc,
         )  # fmt: skip
         cmd = ActuatorCommand(
             time_us=own.time_us, step=own.step, lat_pct=u[0], lon_pct=u[1],
@@ -872,6 +895,11 @@ class FcsCore:
                 tip_vz_wn=prm.predictive.tip_vz_wn_rad_s,
                 steer_max=math.radians(prm.predictive.yaw_steer_max_deg),
                 fwd_max=prm.predictive.fwd_accel_max_m_s2,
+                servo_abt=(
+                    (prm.inner.servo_a_s2, prm.inner.servo_b_s, prm.inner.servo_comp_tau_s)
+                    if prm.inner.servo_comp_tau_s > 0.0
+                    else None
+                ),
                 inner=(
                     replace(
                         prm.inner,
@@ -888,6 +916,15 @@ class FcsCore:
             )
             self._kc = kc
         return kc
+
+    def _servo_coeffs(self, abt: tuple[float, float, float], dt_s: float) -> Coeffs:
+        """The servo compensator's biquad at this period, cached."""
+        key = (abt, dt_s)
+        c = self._servo_c
+        if c is None or c[0] != key:
+            c = (key, comp_coeffs(abt[0], abt[1], abt[2], dt_s))
+            self._servo_c = c
+        return c[1]
 
     def _xbar_N_at(self, euler_ref: Vec3, xbar: Vec3) -> Vec3:
         """R(euler_ref) xbar, cached: the planned attitude is fixed per engagement."""

@@ -152,6 +152,17 @@ class InnerLoopParams:
         default=0.8,
         metadata=_p("IL_HV_COMP_Z", "", 0.1, 3.0, "damping the compensator puts in its place"),
     )
+    servo_comp_tau_s: float = field(
+        default=0.0,
+        metadata=_p("IL_SRV_TAU", "s", 0.0, 0.1, "servo compensation: filter tau (0: off)"),
+    )
+    servo_a_s2: float = field(
+        default=0.00114,
+        metadata=_p("IL_SRV_A", "s^2", 1e-6, 0.1, "servo model: s^2 coefficient"),
+    )
+    servo_b_s: float = field(
+        default=0.0473, metadata=_p("IL_SRV_B", "s", 1e-4, 1.0, "servo model: s coefficient")
+    )
 
 
 @dataclass(frozen=True)

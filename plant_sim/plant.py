@@ -70,6 +70,7 @@ from plant_sim.uh60 import states as S
 from plant_sim.uh60.model import D_THRUST, D_VEQ, N_DIAG, UH60Model, uh60_deriv
 from plant_sim.uh60.pba import PitchBiasActuator
 from plant_sim.uh60.rigid_body import c_body_to_ned_into
+from plant_sim.uh60.servos import PrimaryServos
 from plant_sim.wind.bow_wave import HS_P, HS_PSI, HS_THRUST, HS_V, HS_VALID, HS_VI, N_HELI
 from plant_sim.wind.field import make_hold, pack_wind, wind_at, wind_at_held
 from plant_sim.wind.layout import W_TDEV
@@ -111,6 +112,10 @@ class PlantConfig:
     pba: bool = field(
         default=True,
         metadata=spec(doc="pitch-bias actuator in the control path (uh60.pba; off: bare path)"),
+    )
+    servos: bool = field(
+        default=False,
+        metadata=spec(doc="primary servo lag on lat/lon/col (uh60.servos; off: at once)"),
     )
 
     def __post_init__(self) -> None:
@@ -737,6 +742,10 @@ class PlantCore:
         self.pba.reset(float(x[S.ITHETA]), float(x[S.IQ]), self._veq_start_m_s)
         self.u_eff = u_tr.copy()
         self.u_eff[S.ULON] += self.pba.value_pct
+        # primary servos (uh60.servos), at rest at the trim's inputs (the PBA's included)
+        self.servos = PrimaryServos(cfg.fcs_period_us * 1e-6) if cfg.servos else None
+        if self.servos is not None:
+            self.servos.reset(self.u_eff[: S.UCOL + 1])
         self.k1x = np.zeros(S.N_X)
         self.k1h = np.zeros(len(self.xh))
         self.dg = np.zeros(N_DIAG)
@@ -873,6 +882,8 @@ class PlantCore:
             u_eff[S.ULON] += self.pba.step(
                 cfg.fcs_period_us, float(x[S.ITHETA]), float(x[S.IQ]), float(self.dg[D_VEQ])
             )
+        if self.servos is not None:  # their mean position over the period
+            u_eff[: S.UCOL + 1] = self.servos.step(u_eff[: S.UCOL + 1])
         self.u_eff = u_eff
         full_rk4_steps(
             t0,

@@ -115,6 +115,12 @@ def register(p: argparse.ArgumentParser) -> None:
         "of a .toml file (default: paper)",
     )
     p.add_argument(
+        "--servos",
+        action="store_true",
+        help="the plant with its primary servos and the FCS with its servo compensation "
+        "(docs/turbulence.md, 'Actuator dynamics'; default: neither)",
+    )
+    p.add_argument(
         "--runner",
         default=None,
         metavar="MODULE:FUNCTION",
@@ -135,6 +141,8 @@ def run(args: argparse.Namespace) -> int:
         options["max_time_s"] = args.max_time_s
     if args.max_attempts is not None:
         options["max_attempts"] = args.max_attempts
+    if args.servos:
+        options["servos"] = True
     if args.scenario is not None:
         from plant_sim.scenario import load_flyable_scenario
 

@@ -84,6 +84,16 @@ def _default_params(_mtime_ns: int, _size: int) -> FcsParams:
     return load_params()
 
 
+#: The FCS for a plant with its primary servos (``fly_docking(servos=True)``, ``aar campaign
+#: --servos``; docs/turbulence.md, "Actuator dynamics"): the servo compensation at 0.01 s
+#: (fcs/data/fcs.toml [inner] servo_comp_tau_s) and the predictive law's attitude loops at
+#: 5 rad/s instead of 6 (its roll loop and command model; the servos' lag leaves less margin
+#: there). Predictive law, 100 runs, first pass: light 52 % with the servos and none of
+#: this, 100 % with the compensation; moderate 83 % with the compensation at 6 rad/s,
+#: 88 / 86 / 85 % at 5 rad/s (seeds 7 / 11 / 13; without the servos 93 / 88 / 85 %).
+SERVO_FCS_PARAMS: dict[str, object] = {"IL_SRV_TAU": 0.01, "PR_ROLL_WN": 5.0, "PR_ATT_CMD_WN": 5.0}
+
+
 def fly_docking(
     draw: RunDraw,
     controller: str,
@@ -91,12 +101,15 @@ def fly_docking(
     scenario: str | None = None,
     record: bool = True,
     max_attempts: int | None = None,
+    servos: bool = False,
     **fcs_params: object,
 ) -> RunResult:
     """Fly run ``draw`` with ``controller`` ('standard' or 'probe') in-process: PlantCore
     and FcsCore wired directly, the plant stepping one FCS period per FCS step, the drogue
     telemetry handed over on the steps the plant publishes it (50 Hz), exactly as the SIL
     processes exchange them. ``fcs_params``: FCS parameter overrides by MAVLink param id.
+    ``servos``: the plant with its primary servos (``PlantConfig.servos``) and the FCS set
+    for them (:data:`SERVO_FCS_PARAMS`, each unless given in ``fcs_params``).
 
     delta_D = max_t ||xdd_D - xdd_D*|| with xdd_D* = 0 (the planned drogue moves at constant
     velocity); delta_R = max_t ||(Rdd* - Rdd) xbar|| with Rdd* = 0 (constant planned
@@ -117,6 +130,9 @@ def fly_docking(
         cfg_kw["max_time_s"] = float(max_time_s)
     if scenario is not None:
         cfg_kw["scenario"] = scenario
+    if servos:
+        cfg_kw["servos"] = True
+        fcs_params = {**SERVO_FCS_PARAMS, **fcs_params}
     plant = PlantCore(PlantConfig(**cfg_kw))  # type: ignore[arg-type]
     if max_attempts is not None:
         fcs_params = {**fcs_params, "MD_MAX_ATT": int(max_attempts)}

@@ -204,11 +204,12 @@ def test_advance_carries_every_field() -> None:
         kf=(5, (1.0,) * 9),
         dob=(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2),
         tip_vz_f_m_s=0.25,
+        servo_comp=(1.0, 2.0, 3.0, 4.0, 5.0, 6.0),
     )
     assert all(getattr(st, f.name) != f.default for f in dataclasses.fields(FcsState))
     new = dict(
         inner=InnerState(), drogue=None, theta_bar_rad=-1.0, phi_bar_rad=-2.0,
         last_c_PD_N_m=None, last_omega_B_rad_s=(1.0, 2.0, 3.0), last_time_us=123,
-        kf=(7, (2.0,) * 9), dob=(1.0,) * 12, tip_vz_f_m_s=-0.5,
+        kf=(7, (2.0,) * 9), dob=(1.0,) * 12, tip_vz_f_m_s=-0.5, servo_comp=(0.5,) * 6,
     )  # fmt: skip
     assert _advance(st, **new) == dataclasses.replace(st, **new)
