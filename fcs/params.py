@@ -529,6 +529,19 @@ def _ref(param_id: str) -> _Ref:
     raise ParamError(param_id, "unknown parameter id")
 
 
+def params_toml(overrides: dict[str, float]) -> str:
+    """A partial parameter file (``aar fcs --params``) that sets scalar parameters by id:
+    ``{"IL_SRV_TAU": 0.01}`` -> ``[inner]`` ``servo_comp_tau_s = 0.01``. ParamError for an
+    unknown id or one of a 3-vector's elements."""
+    tables: dict[str, list[str]] = {}
+    for pid, value in overrides.items():
+        ref = _ref(pid)
+        if ref.idx is not None or ref.kind != "float":
+            raise ParamError(pid, "only scalar float parameters can be written this way")
+        tables.setdefault(ref.group, []).append(f"{ref.name} = {float(value)!r}")
+    return "".join(f"[{g}]\n" + "\n".join(lines) + "\n" for g, lines in tables.items())
+
+
 def param_kind(param_id: str) -> str:
     """How a parameter is typed on the wire: "float", "bool" (0/1) or "controller" (an
     enum, index into CONTROLLERS); ParamError for an unknown id."""

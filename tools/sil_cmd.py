@@ -84,6 +84,12 @@ def register(p: argparse.ArgumentParser) -> None:
         default=None,
         help="plant scenario: a shipped name or a .toml path (default: the plant's, paper)",
     )
+    p.add_argument(
+        "--servos",
+        action="store_true",
+        help="the plant with its primary servos and the FCS set for them "
+        "(docs/turbulence.md, 'Actuator dynamics')",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument(
         "--tlog",
@@ -402,6 +408,22 @@ def run(args: argparse.Namespace) -> int:
         load_flyable_scenario(args.scenario)
         plant_extra = ["--scenario", str(Path(args.scenario).resolve())
                        if args.scenario.endswith(".toml") else args.scenario]  # fmt: skip
+    fcs_extra: list[str] = []
+    if args.servos:
+        # the plant's [plant] servos and the FCS's parameters for them, as files the two
+        # processes read (tools.closed_loop.SERVO_FCS_PARAMS: the in-process runner's)
+        import tempfile
+
+        from fcs.params import params_toml
+        from tools.closed_loop import SERVO_FCS_PARAMS
+
+        tmp = tempfile.TemporaryDirectory(prefix="aar-sil-servos-")
+        cfg_dir = Path(tmp.name)  # removed with tmp, when this function returns
+        (cfg_dir / "plant.toml").write_text("[plant]\nservos = true\n")
+        fcs_set = {k: float(v) for k, v in SERVO_FCS_PARAMS.items()}  # type: ignore[arg-type]
+        (cfg_dir / "fcs.toml").write_text(params_toml(fcs_set))
+        plant_extra += ["--plant-config", str(cfg_dir / "plant.toml")]
+        fcs_extra += ["--params", str(cfg_dir / "fcs.toml")]
     forward = None
     if args.gcs_forward:
         host, _, port = args.gcs_forward.rpartition(":")
@@ -427,6 +449,7 @@ def run(args: argparse.Namespace) -> int:
             rt_priority=args.rt_priority,
             cpu=args.cpu,
             plant_extra=plant_extra,
+            fcs_extra=fcs_extra,
             hold=args.hold,
             signing_key=args.signing_key,
         )

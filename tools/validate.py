@@ -330,6 +330,14 @@ def frequency_response(lin: Any, out_state: int, in_idx: int, w: np.ndarray) -> 
     return np.array([np.linalg.solve(1j * wk * np.eye(n) - A, B[:, in_idx])[out_state] for wk in w])
 
 
+def _servo(w: np.ndarray) -> np.ndarray:
+    """The primary servos' response (plant_sim.uh60.servos) at ``w`` rad/s."""
+    from plant_sim.uh60.servos import SERVO_A_S2, SERVO_B_S
+
+    s = 1j * np.asarray(w, dtype=float)
+    return np.asarray(1.0 / (SERVO_A_S2 * s * s + SERVO_B_S * s + 1.0))
+
+
 def validate_bode() -> dict[str, Any]:
     from plant_sim.uh60 import states as S
     from plant_sim.uh60.linearize import linearize
@@ -359,10 +367,17 @@ def validate_bode() -> dict[str, Any]:
         hp = frequency_response(lins[cond], si, ui, wp) * k
         e_mag = [20.0 * math.log10(abs(h)) - y for h, (_, y) in zip(hm, mags, strict=True)]
         e_ph = [_wrap_deg(math.degrees(np.angle(h)) - y) for h, (_, y) in zip(hp, phs, strict=True)]
+        # the same with the primary servos (PlantConfig.servos, off in these figures)
+        hms, hps = hm * _servo(wm), hp * _servo(wp)
+        e_mag_s = [20.0 * math.log10(abs(h)) - y for h, (_, y) in zip(hms, mags, strict=True)]
+        e_ph_s = [
+            _wrap_deg(math.degrees(np.angle(h)) - y) for h, (_, y) in zip(hps, phs, strict=True)
+        ]
         hplot = frequency_response(lins[cond], si, ui, w_plot) * k
         out["responses"][f"{resp}_{cond}"] = {
             "magnitude_db": _stats(e_mag),
             "phase_deg": _stats(e_ph),
+            "with_servos": {"magnitude_db": _stats(e_mag_s), "phase_deg": _stats(e_ph_s)},
             "flight": {"magnitude_db": mags, "phase_deg": phs},
             "model": {
                 "w": w_plot.tolist(),
@@ -577,13 +592,20 @@ def report_md(s: dict[str, Any]) -> str:
         "",
         "![bode](bode.png)",
         "",
-        "| response | magnitude RMS / max dB | phase RMS / max deg |",
-        "|---|---|---|",
+        "The last two columns: the same responses with the primary servos",
+        "(`PlantConfig.servos`, off by default and in the first two columns;",
+        'docs/turbulence.md, "Actuator dynamics").',
+        "",
+        "| response | magnitude RMS / max dB | phase RMS / max deg | with servos: magnitude"
+        " RMS dB | with servos: phase RMS deg |",
+        "|---|---|---|---|---|",
     ]
     for name, r in sorted(s["bode"]["responses"].items()):
+        ws = r["with_servos"]
         L.append(
             f"| {name} | {r['magnitude_db']['rms']:.2f} / {r['magnitude_db']['max_abs']:.2f}"
-            f" | {r['phase_deg']['rms']:.1f} / {r['phase_deg']['max_abs']:.1f} |"
+            f" | {r['phase_deg']['rms']:.1f} / {r['phase_deg']['max_abs']:.1f}"
+            f" | {ws['magnitude_db']['rms']:.2f} | {ws['phase_deg']['rms']:.1f} |"
         )
     L += [
         "",
