@@ -85,13 +85,18 @@ def _default_params(_mtime_ns: int, _size: int) -> FcsParams:
 
 
 #: The FCS for a plant with its primary servos (``fly_docking(servos=True)``, ``aar campaign
-#: --servos``; docs/turbulence.md, "Actuator dynamics"): the servo compensation at 0.01 s
+#: --servos``; docs/turbulence.md, "Actuator dynamics"): the servo compensation at 0.008 s
 #: (fcs/data/fcs.toml [inner] servo_comp_tau_s) and the predictive law's attitude loops at
 #: 5 rad/s instead of 6 (its roll loop and command model; the servos' lag leaves less margin
 #: there). Predictive law, 100 runs, first pass: light 52 % with the servos and none of
-#: this, 100 % with the compensation; moderate 83 % with the compensation at 6 rad/s,
-#: 88 / 86 / 85 % at 5 rad/s (seeds 7 / 11 / 13; without the servos 93 / 88 / 85 %).
-SERVO_FCS_PARAMS: dict[str, object] = {"IL_SRV_TAU": 0.01, "PR_ROLL_WN": 5.0, "PR_ATT_CMD_WN": 5.0}
+#: this, 100 % with the compensation; moderate 83 % with the compensation at 0.01 s and
+#: 6 rad/s, 88 / 86 / 85 % at 5 rad/s, 90 / 88 / 85 % at 0.008 s and 5 rad/s (seeds 7 / 11 /
+#: 13; without the servos 93 / 88 / 85 %; light at 0.008 s: 100 / 99 %, seeds 7 / 11).
+SERVO_FCS_PARAMS: dict[str, object] = {
+    "IL_SRV_TAU": 0.008,
+    "PR_ROLL_WN": 5.0,
+    "PR_ATT_CMD_WN": 5.0,
+}
 
 
 def fly_docking(
