@@ -117,8 +117,9 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--servos",
         action="store_true",
-        help="the plant with its primary servos and the FCS with its servo compensation "
-        "(docs/turbulence.md, 'Actuator dynamics'; default: neither)",
+        help="the plant with its primary servos and the FCS set for them: the servo "
+        "compensation, the predictive law's attitude loops at 5 rad/s (docs/turbulence.md, "
+        "'Actuator dynamics'; default: neither)",
     )
     p.add_argument(
         "--runner",

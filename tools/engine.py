@@ -162,9 +162,10 @@ def start_forkserver() -> None:
     """Start the fork server now (it preloads in the background), so that its imports and
     its draw overlap with the caller's own imports; the first local cluster would start it
     anyway. A command that will start a local cluster calls it first (``aar campaign``,
-    ``aar sweep``): a fresh ``aar campaign`` then starts its workers about 1 s sooner. If
-    the command then stops on bad input, the server exits by itself once loaded (at most
-    about 2 s later). Does nothing where the platform has no fork server."""
+    ``aar sweep``): a fresh ``aar campaign`` then ends 0.1-0.4 s sooner (docs/performance.md,
+    "Start-up and exit"). If the command then stops on bad input, the server exits by itself
+    once loaded (at most about 2 s later). Does nothing where the platform has no fork
+    server."""
     if _start_method() != "forkserver":
         return
     import multiprocessing.forkserver
