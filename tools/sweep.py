@@ -281,6 +281,7 @@ class SweepConfig:
     max_time_s: float | None = None
     runner: str | None = None
     resume: bool = False
+    servos: bool = False  # the plant's primary servos and the FCS set for them (runner option)
 
 
 @dataclass(frozen=True)
@@ -331,6 +332,8 @@ def _sweep_options(cfg: SweepConfig, scenario_file: Path) -> dict[str, Any]:
         opts["max_time_s"] = cfg.max_time_s
     if cfg.max_attempts > 1:  # a runner that predates attempts does not take the option
         opts["max_attempts"] = cfg.max_attempts
+    if cfg.servos:
+        opts["servos"] = True
     opts["scenario"] = str(scenario_file)
     return opts
 
@@ -443,8 +446,10 @@ def _check_out(plan: Plan) -> None:
             old = json.loads(doc_path.read_text())
         except (OSError, ValueError):
             raise ParamError("out", f"{doc_path} is unreadable") from None
-        for name, now in (("key", cfg.key), ("scenario", cfg.scenario), ("seed", cfg.seed)):
-            if old.get(name) != now:
+        checks = (("key", cfg.key), ("scenario", cfg.scenario), ("seed", cfg.seed),
+                  ("servos", cfg.servos))  # fmt: skip
+        for name, now in checks:
+            if old.get(name, False if name == "servos" else None) != now:
                 raise ParamError(
                     name, f"{now!r} differs from the sweep's {old.get(name)!r} in {out}"
                 )
@@ -633,6 +638,7 @@ def run_sweep(cfg: SweepConfig, *, progress: bool = True) -> dict[str, Any]:
         "seed": cfg.seed,
         "max_attempts": cfg.max_attempts,
         "max_time_s": cfg.max_time_s,
+        "servos": cfg.servos,
         "workers": cfg.workers,
         "runner": cfg.runner,
         "git_revision": git_revision(),

@@ -2,7 +2,7 @@
 per-run draws, and the success rates against the value (``tools.sweep``).
 
     aar sweep --scenario NAME|PATH --param KEY=V1,V2,... --controllers standard,probe
-              --runs N [--seed S] [--max-attempts K] [--workers K] [--max-time-s T]
+              --runs N [--seed S] [--max-attempts K] [--servos] [--workers K] [--max-time-s T]
               --out DIR [--json] [--resume]
 
 Writes DIR/sweep.json, results.csv, figures/sweep_success.png, scenarios/ (the variant scenario
@@ -90,6 +90,12 @@ def register(p: argparse.ArgumentParser) -> None:
         help="docking attempts per run (runner option max_attempts; default 1, one pass)",
     )
     p.add_argument(
+        "--servos",
+        action="store_true",
+        help="the plant with its primary servos and the FCS set for them, in every campaign "
+        "(docs/turbulence.md, 'Actuator dynamics'; default: neither)",
+    )
+    p.add_argument(
         "--workers",
         type=int_at_least("workers", 1),
         default=None,
@@ -143,6 +149,7 @@ def run(args: argparse.Namespace) -> int:
         max_time_s=args.max_time_s,
         runner=args.runner,
         resume=args.resume,
+        servos=args.servos,
     )
     try:
         doc = run_sweep(cfg)

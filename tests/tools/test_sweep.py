@@ -121,6 +121,11 @@ def test_key_absent_from_the_file_is_added(tmp_path: Path) -> None:
     one = prepare(SweepConfig(scenario=str(base), key="wind.wake.scale", values=("1",),
                               controllers=("probe",), runs=1, out=tmp_path / "o"))  # fmt: skip
     assert "max_attempts" not in campaign_config(one, one.variants[0]).options
+    assert "servos" not in campaign_config(one, one.variants[0]).options
+    sv = prepare(SweepConfig(scenario=str(base), key="wind.wake.scale", values=("1",),
+                             controllers=("probe",), runs=1, out=tmp_path / "o2",
+                             servos=True))  # fmt: skip
+    assert campaign_config(sv, sv.variants[0]).options["servos"] is True
 
 
 # --------------------------------------------------------------------------- a real sweep
@@ -227,6 +232,9 @@ def test_existing_sweep_needs_resume_and_resume_flies_nothing(
     assert (out / "sweep.json").read_text() == text  # untouched
     assert main([*argv(4), "--resume"]) == 2  # another seed than the sweep's
     assert "seed" in capsys.readouterr().err.strip().splitlines()[-1]
+    assert (out / "sweep.json").read_text() == text
+    assert main([*argv(3), "--resume", "--servos"]) == 2  # another plant than the sweep's
+    assert "servos" in capsys.readouterr().err.strip().splitlines()[-1]
     assert (out / "sweep.json").read_text() == text
     assert main([*argv(3), "--resume"]) == 0
     again = json.loads((out / "sweep.json").read_text())
