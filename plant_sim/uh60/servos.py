@@ -12,9 +12,10 @@ three lags are equal, so the same lag on the lateral, longitudinal and collectiv
 thing. The tail-rotor servo is not modelled (no source for its dynamics here): the pedal
 reaches the tail rotor at once, as before.
 
-Off by default (``PlantConfig.servos``): the FCS's inner loops were tuned on a plant without
-them, and the predictive law does not yet stand them (docs/turbulence.md, "Actuator
-dynamics"). The plant core (``plant_sim.plant.PlantCore``) holds the controls over each
+Off by default (``PlantConfig.servos``): the FCS as shipped was tuned on a plant without
+them. With them it needs its servo compensation and the predictive law's attitude loops at
+5 rad/s (``--servos``), and its vertical channel is still short of margin (docs/turbulence.md,
+"Actuator dynamics"). The plant core (``plant_sim.plant.PlantCore``) holds the controls over each
 control period, so the servos are advanced over the period by the exact solution of the
 linear lag with the period's command held, and the airframe gets their mean position over
 the period (exact too: the lag's state augmented with its integral).
