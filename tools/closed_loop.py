@@ -92,7 +92,7 @@ def _default_params(_mtime_ns: int, _size: int) -> FcsParams:
 #: this, 100 % with the compensation; moderate 83 % with the compensation at 0.01 s and
 #: 6 rad/s, 88 / 86 / 85 % at 5 rad/s, 90 / 88 / 85 % at 0.008 s and 5 rad/s (seeds 7 / 11 /
 #: 13; without the servos 93 / 88 / 85 %; light at 0.008 s: 100 / 99 %, seeds 7 / 11).
-SERVO_FCS_PARAMS: dict[str, object] = {
+SERVO_FCS_PARAMS: dict[str, float] = {
     "IL_SRV_TAU": 0.008,
     "PR_ROLL_WN": 5.0,
     "PR_ATT_CMD_WN": 5.0,

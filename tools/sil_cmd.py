@@ -420,8 +420,7 @@ def run(args: argparse.Namespace) -> int:
         tmp = tempfile.TemporaryDirectory(prefix="aar-sil-servos-")
         cfg_dir = Path(tmp.name)  # removed with tmp, when this function returns
         (cfg_dir / "plant.toml").write_text("[plant]\nservos = true\n")
-        fcs_set = {k: float(v) for k, v in SERVO_FCS_PARAMS.items()}  # type: ignore[arg-type]
-        (cfg_dir / "fcs.toml").write_text(params_toml(fcs_set))
+        (cfg_dir / "fcs.toml").write_text(params_toml(SERVO_FCS_PARAMS))
         plant_extra += ["--plant-config", str(cfg_dir / "plant.toml")]
         fcs_extra += ["--params", str(cfg_dir / "fcs.toml")]
     forward = None
